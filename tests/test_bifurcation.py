@@ -40,12 +40,35 @@ def test_leading_multiplier_is_continuous_where_a_pair_turns_real():
     assert bf.leading_multiplier(np.array([1.3, 0.1, 0])) == pytest.approx(1.3)
 
 
-def test_return_map_is_limitcycles_where_the_landing_sticks():
-    z, corner = lc.guess_from_simulation(SIM, 20)
-    ours, dy = bf.return_map(SIM, z, corner)
-    ref, dy_ref = lc.return_map(SIM, z, corner)
-    np.testing.assert_allclose(ours.z, ref.z, rtol=0, atol=1e-12)
-    assert ours.corner == ref.corner and dy == pytest.approx(dy_ref, abs=1e-14)
+def test_return_map_goes_on_past_a_bouncing_landing():
+    """In the period-4 gait at l_p = 0.13 m one leap's first impact on the other wall
+    bounces (bottom corner, the wall would have to pull) and the top corner sticks 1.3 ms
+    later: the map must land there, on the other corner, as the simulator does."""
+    from dynaclimb.hybrid import simulate
+
+    p = bf.apply(SIM, "l_p", 0.13)
+    ev = [e for e in simulate(p, leaps=60, record=False).events if e.kind != "end"]
+    found = 0
+    for k, a in enumerate(ev):
+        if not lc.is_sticking_landing(a):
+            continue
+        # the first impact on the other wall bounces, and the next event sticks there
+        j = next((j for j in range(k + 1, len(ev) - 1)
+                  if ev[j].kind == "impact" and ev[j].wall != a.wall), None)
+        if j is None or lc.is_sticking_landing(ev[j]):
+            continue
+        c = ev[j + 1]
+        if not (lc.is_sticking_landing(c) and c.wall == ev[j].wall):
+            continue
+        start = lc.landing_from_trajectory(p, a)
+        land, _ = lc.return_map(p, start.z, start.corner)
+        want = lc.landing_from_trajectory(p, c)
+        t0 = lc.section_start(p, start.z, start.corner).start.t0
+        assert land.corner == want.corner != start.corner  # bottom corner bounced, top stuck
+        assert land.t - t0 == pytest.approx(c.t - a.t, abs=1e-8)
+        np.testing.assert_allclose(land.z[:2], want.z[:2], atol=1e-6)
+        found += 1
+    assert found >= 3, "the l_p = 0.13 m gait should bounce once every four leaps"
 
 
 def test_failed_designs_are_recorded_not_raised():

@@ -11,7 +11,7 @@ Two independent views of the same question, "what does the steady gait do as par
   Only attractors are seen.  Failed runs (falling, jamming, an exception) are recorded
   with their status; nothing raises.
 * :func:`continue_period1` follows the symmetric period-1 fixed point of the leap-to-leap
-  return map P (:func:`return_map`, on the section of :mod:`dynaclimb.limitcycle`) by
+  return map P (:func:`dynaclimb.limitcycle.return_map`) by
   natural-parameter continuation (the last fixed point, or a secant extrapolation of
   the last two, as the next Newton guess),
   computes its Floquet multipliers at every step and watches three test functions
@@ -38,13 +38,13 @@ Two independent views of the same question, "what does the steady gait do as par
 
 The gait's map is piecewise smooth: where the orbit's contact sequence changes (a
 secondary contact whose stance shrinks to nothing, a landing that stops sticking, a
-flat landing) the Jacobian jumps.  :func:`jacobian` refuses to difference across such
-a border (:class:`BorderError`), and a located point whose two sides differ in contact
-sequence, or whose critical multiplier jumps, is flagged ``smooth=False`` (a
-border-collision bifurcation).  :func:`return_map` ends a leap at the first *sticking*
-impact on the other wall, so orbits with bouncing landings stay inside the 3-D section
-of :mod:`dynaclimb.limitcycle`; its result is that module's map wherever the first
-impact sticks.  docs/period-doubling.md reports what this finds.
+flat landing) the Jacobian jumps.  The continuation differences with
+``limitcycle.jacobian_fd(check_border=True)``, which refuses to difference across such
+a border (:class:`~dynaclimb.limitcycle.BorderError`), and a located point whose two
+sides differ in contact sequence, or whose critical multiplier jumps, is flagged
+``smooth=False`` (a border-collision bifurcation).  The return map ends a leap at the
+first *sticking* impact on the other wall, so orbits with bouncing landings stay inside
+the 3-D section.  docs/period-doubling.md reports what this finds.
 
 The multipliers are those of P^n, one per n leaps, as in :class:`limitcycle.LimitCycle`.
 
@@ -69,8 +69,7 @@ from .hybrid import simulate
 from .params import ClimberParams, ParameterError, field_names, with_overrides
 
 __all__ = ["ParameterPath", "interpolate", "apply", "parameter_unit",
-           "BruteForceResult", "brute_force", "landings", "return_map", "fixed_point",
-           "jacobian", "BorderError",
+           "BruteForceResult", "brute_force", "landings", "BorderError",
            "Branch", "Bifurcation", "ContinuationResult", "continue_period1", "continue_branch",
            "locate", "orbit_events", "feigenbaum_ratios", "leading_multiplier",
            "plot_bifurcation"]
@@ -149,7 +148,7 @@ def _check_section(params: ClimberParams) -> None:
 class BruteForceResult:
     """Steady Poincaré values of simulations, one row per parameter value.
 
-    A *landing* is, as in :func:`return_map`, the first impact on the other wall after
+    A *landing* is, as in :func:`dynaclimb.limitcycle.return_map`, the first impact on the other wall after
     which a corner sticks; a bounce (an impact that leaves at once) does not end a leap.
     Attributes (``n`` values, ``k = record_leaps`` recorded landings; NaN / -1 where a
     run failed or had fewer landings):
@@ -232,8 +231,8 @@ def _xarray():
     return xr
 
 
-def _sticking(e) -> bool:
-    return e.kind == "impact" and e.mode_after.startswith("stance[") and ":stick]" in e.mode_after
+_sticking = lc.is_sticking_landing
+BorderError = lc.BorderError
 
 
 def _landing_of(params: ClimberParams, e) -> lc.Landing:
@@ -253,7 +252,7 @@ def landings(params: ClimberParams, traj) -> list[lc.Landing]:
     """The trajectory's leap landings, mirror-normalised (``limitcycle.Landing``).
 
     A leap to the other wall lands at its first impact there after which a corner
-    sticks (as in :func:`return_map`); a leap with no sticking impact there (a finite
+    sticks (as in :func:`dynaclimb.limitcycle.return_map`); a leap with no sticking impact there (a finite
     mu that lets the corner slide, or bounces only) lands at its first impact there.
     """
     out: list[lc.Landing] = []
@@ -375,137 +374,6 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
         dy_leap=stack("dy_leap", float, (n,)), gait=stack("gait", object, (n,)),
         status=stack("status", object, (n,)), message=stack("message", object, (n,)),
         ok=stack("ok", bool, (n,)), start="follow" if follow else "rest")
-
-
-# -- the return map through bouncing landings -------------------------------------------
-
-def _signature(e) -> str:
-    return f"{e.kind}:{e.corner}:{e.wall}:{e.mode_after}"
-
-
-def _map(params: ClimberParams, z: np.ndarray, corner: int
-         ) -> tuple[lc.Landing, float, tuple[str, ...]]:
-    """:func:`return_map` and the leap's event signature (kinds, corners, modes)."""
-    p = lc.section_start(params, z, corner)
-    t_end = p.start.t0 + 2 * 2 * math.pi / params.drive.omega
-    y0 = float(model.com(np.array([p.start.x, 0.0, p.start.theta,
-                                   params.drive.phi(p.start.t0)[0]]), params.robot)[1])
-    traj = None
-    for leaps in (1, 2):  # leaps=2 runs on past a bouncing landing to the next leap
-        traj = simulate(p, leaps=leaps, t_end=t_end, record=False)
-        sig = []
-        for e in traj.events:
-            if e.kind == "end":
-                continue
-            sig.append(_signature(e))
-            if e.wall == "left" and _sticking(e):
-                land = lc.landing_from_trajectory(params, e)
-                return land, land.y_com - y0, tuple(sig)
-            if e.kind == "impact" and e.wall == "right" and any(
-                    x.kind == "impact" and x.wall == "left" for x in traj.events if x.t < e.t):
-                break  # back on the start wall: the leap never stuck on the other one
-        if traj.status.value != "completed":
-            break
-    assert traj is not None
-    raise lc.MapError(f"no sticking landing on the other wall from "
-                      f"z={np.round(z, 6).tolist()}: {traj.status.value}: {traj.message}")
-
-
-def return_map(params: ClimberParams, z: np.ndarray, corner: int) -> tuple[lc.Landing, float]:
-    """P(z): the next *sticking* landing on the other wall, and the leap's CoM rise (m).
-
-    The same map as :func:`dynaclimb.limitcycle.return_map` whenever the first impact on
-    the other wall sticks (then the two agree to round-off).  When that impact bounces
-    (e = 0, but the wall would have to pull, so the corner leaves at once) the leap goes
-    on to the next impact on that wall after which a corner sticks, often the other end
-    of the body: the landing corner of the returned point may then differ from ``corner``.
-    Raises :class:`~dynaclimb.limitcycle.MapError` when there is none within two forcing
-    periods or the run ends otherwise than completed.
-    """
-    land, dy, _ = _map(params, z, corner)
-    return land, dy
-
-
-def _iterate(params: ClimberParams, z: np.ndarray, corner: int, n: int
-             ) -> tuple[lc.Landing, float, tuple[str, ...]]:
-    """n applications of the map: the last landing, the total rise, and the orbit's
-    event signature.  The orbit must return to ``corner`` after n leaps."""
-    dy, sig, c = 0.0, [], corner
-    land = None
-    for _ in range(n):
-        land, step, s = _map(params, z, c)
-        z, c = land.z, land.corner
-        dy += step
-        sig.extend(s)
-        sig.append("|")
-    if c != corner:
-        raise lc.MapError(f"after {n} leaps the landing corner is {model.CORNERS[c]}, not "
-                          f"{model.CORNERS[corner]}")
-    return land, dy, tuple(sig)
-
-
-class BorderError(lc.MapError):
-    """A border of the piecewise-smooth map (a change of contact sequence) lies within
-    the finite-difference step: the map is not differentiable at the working precision."""
-
-
-def jacobian(params: ClimberParams, z: np.ndarray, corner: int, n: int = 1, *,
-             rel_step: float = 1e-6) -> np.ndarray:
-    """D(P^n) at z by central differences (3 x 3), as ``limitcycle.jacobian_fd`` does.
-
-    Raises :class:`BorderError` when the perturbed orbits do not all go through the
-    same contact sequence (kinds, corners and modes of their events): then a border of
-    the piecewise-smooth map is within the step and a difference quotient would mix
-    the two smooth pieces.
-    """
-    h = rel_step * np.array([1.0, params.drive.omega, 1.0])
-    J = np.zeros((3, 3))
-    ref = None
-    for j in range(3):
-        dz = np.zeros(3)
-        dz[j] = h[j]
-        plus, _, sp = _iterate(params, z + dz, corner, n)
-        minus, _, sm = _iterate(params, z - dz, corner, n)
-        ref = sp if ref is None else ref
-        if sp != ref or sm != ref:
-            raise BorderError("the contact sequence changes within the finite-difference "
-                              f"step at z={np.round(z, 8).tolist()}")
-        J[:, j] = (plus.z - minus.z) / (2 * h[j])
-    return J
-
-
-def fixed_point(params: ClimberParams, z0: np.ndarray, corner: int, *, period: int = 1,
-                tol: float = 1e-10, max_iter: int = 10) -> lc.FixedPoint:
-    """Solve P^n(z) = z by damped Newton, with the map of :func:`return_map` (the same
-    algorithm and scaled residual as ``limitcycle.find_fixed_point``)."""
-    scale = np.array([1.0, params.drive.omega, 1.0])
-    z = np.asarray(z0, dtype=float).copy()
-    land, dy, _ = _iterate(params, z, corner, period)
-    F = land.z - z
-    norm = float(np.max(np.abs(F / scale)))
-    it = 0
-    while norm > tol and it < max_iter:
-        it += 1
-        step = np.linalg.solve(jacobian(params, z, corner, period) - np.eye(3), -F)
-        lam = 1.0
-        while True:
-            try:
-                land, dy_new, _ = _iterate(params, z + lam * step, corner, period)
-                F_new = land.z - (z + lam * step)
-                new = float(np.max(np.abs(F_new / scale)))
-            except lc.MapError:
-                new = math.inf
-            if new < norm or lam < 1e-2:
-                break
-            lam *= 0.5
-        if not math.isfinite(new):
-            return lc.FixedPoint(z, corner, period, norm, it, dy / period, False,
-                                 "the Newton step left the map's domain")
-        z, F, dy, norm = z + lam * step, F_new, dy_new, new
-        if it >= 4 and norm > 1e-6:
-            break  # no quadratic convergence: a poor guess, or no orbit here
-    return lc.FixedPoint(z, corner, period, norm, it, dy / period, norm <= tol,
-                         "" if norm <= tol else f"residual {norm:.3g} after {it} iterations")
 
 
 # -- continuation -----------------------------------------------------------------------
@@ -700,7 +568,7 @@ def _orbit_info(p: ClimberParams, z: np.ndarray, corner: int, period: int
     """The orbit's ``period`` landings from ``z``, their corners and contact events."""
     pts, corners = [np.asarray(z, dtype=float)], [corner]
     for _ in range(period - 1):
-        land, _ = return_map(p, pts[-1], corners[-1])
+        land, _ = lc.return_map(p, pts[-1], corners[-1])
         pts.append(land.z)
         corners.append(land.corner)
     seq = tuple(" ".join(leap) for leap in orbit_events(p, z, corner, period))
@@ -716,10 +584,11 @@ def _solve(params: ClimberParams, name, value: float, guess: np.ndarray, corner:
     """
     try:
         p = apply(params, name, value)
-        fp = fixed_point(p, guess, corner, period=period, tol=tol)
+        fp = lc.find_fixed_point(p, guess, corner, period=period, tol=tol, max_iter=10,
+                                 min_damping=1e-2, stall_after=4, check_border=True)
         if not fp.converged:
             return f"Newton did not converge at {value:.8g}: {fp.message}"
-        J = jacobian(p, fp.z, corner, period)
+        J = lc.jacobian_fd(p, fp.z, corner, n=period, check_border=True)
         orbit, corners, seq = _orbit_info(p, fp.z, corner, period)
     except lc.MapError as exc:
         return f"the map is undefined near the orbit at {value:.8g}: {exc}"
@@ -787,7 +656,7 @@ def _solve_near(params, name, value: float, ref: _Point, period: int, tol: float
         z, c = ref.z, ref.corner
         for _ in range(period):
             try:
-                land, _ = return_map(p, z, c)
+                land, _ = lc.return_map(p, z, c)
             except lc.MapError as exc:
                 return f"{why}; {exc}"
             z, c = land.z, land.corner
@@ -1091,7 +960,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
         try:  # iterate the map: the attractor nearby, if the 2n-orbit is one
             z, c = ref.z + 1e-3 * direction, ref.corner
             for k in range(40 * period + 8):
-                land, _ = return_map(p1, z, c)
+                land, _ = lc.return_map(p1, z, c)
                 z, c = land.z, land.corner
                 if k >= 40 * period and c == ref.corner:
                     guesses.insert(0, z)
@@ -1166,7 +1035,7 @@ def orbit_events(params: ClimberParams, z: np.ndarray, corner: int, leaps: int) 
     (a leap from the left wall is mirrored): e.g. ``["liftoff bottom-right@right",
     "impact top-right@right", "liftoff top-right@right", "impact bottom-left@left"]``.
 
-    A leap ends, as in :func:`return_map`, at the first impact on the other wall after
+    A leap ends, as in :func:`dynaclimb.limitcycle.return_map`, at the first impact on the other wall after
     which a corner sticks.  An impact after which the corner does not stay on the wall
     is written ``impact*`` (a bounce: with e = 0 the wall would have to pull).
     """

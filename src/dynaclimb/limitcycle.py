@@ -36,7 +36,8 @@ from . import model
 from .hybrid import simulate
 from .params import ClimberParams, ParameterError, Start
 
-__all__ = ["Landing", "MapError", "section_start", "return_map", "landing_from_trajectory",
+__all__ = ["Landing", "MapError", "BorderError", "Leap", "leap", "section_start", "return_map",
+           "is_sticking_landing", "landing_from_trajectory",
            "FixedPoint", "find_fixed_point", "jacobian_fd", "jacobian_saltation", "floquet",
            "LimitCycle",
            "limit_cycle"]
@@ -102,31 +103,79 @@ def _normalise(params: ClimberParams, q, qd, t: float, wall: str, corner: str) -
     return Landing(np.array([-q[2], -qd[2], varphi - math.pi]), _mirror_corner(c), y_com, t)
 
 
+def is_sticking_landing(event) -> bool:
+    """An impact after which the struck corner sticks (the section's kind of landing)."""
+    return (event.kind == "impact" and event.mode_after.startswith("stance[")
+            and ":stick]" in event.mode_after)
+
+
 def landing_from_trajectory(params: ClimberParams, event) -> Landing:
     """The mirror-normalised section point of a landing impact event."""
-    if not event.mode_after.startswith("stance[") or ":stick]" not in event.mode_after:
+    if not is_sticking_landing(event):
         raise MapError(f"the landing at t={event.t:.6g} s is not a sticking stance "
                        f"({event.mode_after}); the 3-D section needs e = 0 and no slip at landing")
     return _normalise(params, event.q_after, event.qd_after, event.t, event.wall, event.corner)
 
 
-def return_map(params: ClimberParams, z: np.ndarray, corner: int) -> tuple[Landing, float]:
-    """P(z): the next landing after the section point ``z`` (and the leap's CoM rise dy, m).
+@dataclass(frozen=True)
+class Leap:
+    """One application of the return map: the run behind it and where it landed.
 
-    Raises :class:`MapError` if the robot does not reach the other wall within two forcing
-    periods, ends with a status other than completed, or lands without sticking.
+    ``index`` is the landing event's position in ``traj.events``; ``signature`` lists
+    the kind, corner, wall and following mode of every event up to it (two leaps with the
+    same signature went through the same smooth piece of the map).
     """
+
+    landing: Landing
+    dy: float
+    traj: object
+    index: int
+    signature: tuple[str, ...]
+
+
+def leap(params: ClimberParams, z: np.ndarray, corner: int) -> Leap:
+    """Simulate one leap from the section point ``z`` to the next sticking landing on the
+    other wall; see :func:`return_map`."""
     p = section_start(params, z, corner)
     t_end = p.start.t0 + 2 * 2 * math.pi / params.drive.omega
-    traj = simulate(p, leaps=1, t_end=t_end, record=False)
-    impacts = [e for e in traj.events if e.kind == "impact" and e.wall == "left"]
-    if traj.status.value != "completed" or not impacts:
-        raise MapError(f"no landing on the other wall from z={np.round(z, 6).tolist()}: "
-                       f"{traj.status.value}: {traj.message}")
-    land = landing_from_trajectory(params, impacts[0])
     y0 = float(model.com(np.array([p.start.x, 0.0, p.start.theta,
                                    params.drive.phi(p.start.t0)[0]]), params.robot)[1])
-    return land, land.y_com - y0
+    # leaps=1 ends at the first impact on the left wall; only if that one bounces is the
+    # run repeated with leaps=2, which goes on past it (a bounce is not a new leap)
+    for leaps in (1, 2):
+        traj = simulate(p, leaps=leaps, t_end=t_end, record=False)
+        sig: list[str] = []
+        left = False
+        for k, e in enumerate(traj.events):
+            if e.kind == "end":
+                continue
+            if e.kind == "impact" and e.wall == "right" and left:
+                raise MapError(f"from z={np.round(z, 6).tolist()} the robot bounced off the "
+                               f"other wall without sticking and came back")
+            sig.append(f"{e.kind}:{e.corner}:{e.wall}:{e.mode_after}")
+            if e.wall == "left" and is_sticking_landing(e):
+                land = landing_from_trajectory(params, e)
+                return Leap(land, land.y_com - y0, traj, k, tuple(sig))
+            left = left or (e.kind == "impact" and e.wall == "left")
+        if traj.status.value != "completed" or not left:
+            break
+    raise MapError(f"no sticking landing on the other wall from z={np.round(z, 6).tolist()}: "
+                   f"{traj.status.value}: {traj.message}")
+
+
+def return_map(params: ClimberParams, z: np.ndarray, corner: int) -> tuple[Landing, float]:
+    """P(z): the next sticking landing on the other wall after the section point ``z``
+    (and the leap's CoM rise dy, m).
+
+    Usually the first impact on the other wall sticks.  When it bounces (e = 0, but the
+    wall would have to pull, so the corner leaves at once) the leap goes on to the next
+    impact on that wall after which a corner sticks, often at the other end of the body,
+    so the returned landing corner may differ from ``corner``.  Raises :class:`MapError`
+    if there is none within two forcing periods, the robot comes back to the wall it
+    left first, or the run ends with a status other than completed.
+    """
+    lp = leap(params, z, corner)
+    return lp.landing, lp.dy
 
 
 def _scale(params: ClimberParams) -> np.ndarray:
@@ -134,31 +183,52 @@ def _scale(params: ClimberParams) -> np.ndarray:
     return np.array([1.0, params.drive.omega, 1.0])
 
 
+class BorderError(MapError):
+    """A border of the piecewise-smooth map (a change of contact sequence) lies within
+    the finite-difference step: the map is not differentiable at the working precision."""
+
+
 def jacobian_fd(params: ClimberParams, z: np.ndarray, corner: int, *, n: int = 1,
-                rel_step: float = 1e-6) -> np.ndarray:
-    """DP^n at z by central finite differences (3 x 3)."""
+                rel_step: float = 1e-6, check_border: bool = False) -> np.ndarray:
+    """DP^n at z by central finite differences (3 x 3).
+
+    With ``check_border`` it raises :class:`BorderError` when the perturbed orbits do not
+    all go through the same contact sequence: a border of the piecewise-smooth map is then
+    within the step, and a difference quotient would mix its two smooth pieces.
+    """
     h = rel_step * _scale(params)
     J = np.zeros((3, 3))
+    ref = None
     for j in range(3):
         dz = np.zeros(3)
         dz[j] = h[j]
-        plus = _iterate(params, z + dz, corner, n)[0].z
-        minus = _iterate(params, z - dz, corner, n)[0].z
-        J[:, j] = (plus - minus) / (2 * h[j])
+        plus, _, sp = _iterate(params, z + dz, corner, n)
+        minus, _, sm = _iterate(params, z - dz, corner, n)
+        ref = sp if ref is None else ref
+        if check_border and (sp != ref or sm != ref):
+            raise BorderError("the contact sequence changes within the finite-difference "
+                              f"step at z={np.round(z, 8).tolist()}")
+        J[:, j] = (plus.z - minus.z) / (2 * h[j])
     return J
 
 
-def _iterate(params, z, corner, n):
-    dy = 0.0
+def _iterate(params: ClimberParams, z: np.ndarray, corner: int, n: int
+             ) -> tuple[Landing, float, tuple[str, ...]]:
+    """n applications of P: the last landing, the total rise (m) and the orbit's event
+    signature.  The landing corner may change along the orbit, but must be ``corner``
+    again after n leaps (a fixed point of P^n)."""
+    dy, sig, c = 0.0, [], corner
     land = None
     for _ in range(n):
-        land, step = return_map(params, z, corner)
-        if land.corner != corner:
-            raise MapError(f"the gait changed landing corner ({model.CORNERS[corner]} -> "
-                           f"{model.CORNERS[land.corner]})")
-        z = land.z
-        dy += step
-    return land, dy
+        lp = leap(params, z, c)
+        land, z, c = lp.landing, lp.landing.z, lp.landing.corner
+        dy += lp.dy
+        sig.extend(lp.signature)
+        sig.append("|")
+    if c != corner:
+        raise MapError(f"after {n} leaps the landing corner is {model.CORNERS[c]}, not "
+                       f"{model.CORNERS[corner]}")
+    return land, dy, tuple(sig)
 
 
 @dataclass(frozen=True)
@@ -176,16 +246,22 @@ class FixedPoint:
 
 
 def find_fixed_point(params: ClimberParams, z0: np.ndarray, corner: int, *, period: int = 1,
-                     tol: float = 1e-10, max_iter: int = 20) -> FixedPoint:
+                     tol: float = 1e-10, max_iter: int = 20, min_damping: float = 1e-3,
+                     stall_after: int | None = None, check_border: bool = False
+                     ) -> FixedPoint:
     """Solve P^n(z) = z by Newton's method with a backtracking (damped) line search.
 
-    The residual is measured in scaled units (theta in rad, theta_dot / omega, varphi in rad).
+    The residual is measured in scaled units (theta in rad, theta_dot / omega, varphi in
+    rad).  The step is halved until the residual drops, down to ``min_damping``.
+    ``stall_after``: give up after that many iterations if the residual is still above
+    1e-6 (no quadratic convergence: a poor guess, or no orbit here), which keeps
+    continuation fast.  ``check_border`` is passed to :func:`jacobian_fd`.
     """
     scale = _scale(params)
     z = np.asarray(z0, dtype=float).copy()
 
     def residual(zz):
-        land, dy = _iterate(params, zz, corner, period)
+        land, dy, _ = _iterate(params, zz, corner, period)
         return (land.z - zz), dy
 
     F, dy = residual(z)
@@ -193,7 +269,7 @@ def find_fixed_point(params: ClimberParams, z0: np.ndarray, corner: int, *, peri
     it = 0
     while norm > tol and it < max_iter:
         it += 1
-        J = jacobian_fd(params, z, corner, n=period) - np.eye(3)
+        J = jacobian_fd(params, z, corner, n=period, check_border=check_border) - np.eye(3)
         step = np.linalg.solve(J, -F)
         lam = 1.0
         while True:
@@ -202,13 +278,15 @@ def find_fixed_point(params: ClimberParams, z0: np.ndarray, corner: int, *, peri
                 new = float(np.max(np.abs(F_new / scale)))
             except MapError:
                 new = math.inf
-            if new < norm or lam < 1e-3:
+            if new < norm or lam < min_damping:
                 break
             lam *= 0.5
         if not math.isfinite(new):
             return FixedPoint(z, corner, period, norm, it, dy / period, False,
                               "the Newton step left the map's domain")
         z, F, dy, norm = z + lam * step, F_new, dy_new, new
+        if stall_after is not None and it >= stall_after and norm > 1e-6:
+            break
     return FixedPoint(z, corner, period, norm, it, dy / period, norm <= tol,
                       "" if norm <= tol else f"residual {norm:.3g} after {it} iterations")
 
@@ -253,9 +331,9 @@ class LimitCycle:
 def guess_from_simulation(params: ClimberParams, leaps: int = 40) -> tuple[np.ndarray, int]:
     """A section point and landing corner from the simulator's state after ``leaps`` leaps."""
     traj = simulate(params, leaps=leaps, record=False)
-    landings = [e for e in traj.events if e.kind == "impact"]
+    landings = [e for e in traj.events if is_sticking_landing(e)]
     if not landings:
-        raise MapError(f"no impact to start from: {traj.status.value}: {traj.message}")
+        raise MapError(f"no sticking landing to start from: {traj.status.value}: {traj.message}")
     land = landing_from_trajectory(params, landings[-1])
     return land.z, land.corner
 
@@ -269,7 +347,7 @@ def jacobian_saltation(params: ClimberParams, z: np.ndarray, corner: int, n: int
     for _ in range(n):
         J = one_leap(params, z, corner) @ J
         land, _ = return_map(params, z, corner)
-        z = land.z
+        z, corner = land.z, land.corner
     return J
 
 
@@ -297,15 +375,19 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     J = jacobian_fd(params, fp.z, corner, n=period)
     mult = floquet(J)
     # quantities on the cycle: one leap from the fixed point, with its lift-off
-    p = section_start(params, fp.z, corner)
-    traj = simulate(p, leaps=1, t_end=p.start.t0 + 4 * math.pi / params.drive.omega, record=False)
-    land = [e for e in traj.events if e.kind == "impact" and e.wall == "left"]
-    t_land = land[0].t if land else math.inf
-    # the last moment the body left the right wall: a lift-off, or an impact that rebounds
-    lift = [e for e in traj.events if e.kind in ("liftoff", "impact", "touchdown")
-            and e.wall == "right" and e.mode_after == "flight" and e.t < t_land]
-    theta_trans = float(lift[-1].q_before[2]) if lift else math.nan  # leaves the right wall
-    leap_time = float(land[0].t - p.start.t0) if land else math.nan
+    theta_trans = leap_time = math.nan
+    try:
+        lp = leap(params, fp.z, corner)
+    except MapError:
+        pass
+    else:
+        events = lp.traj.events[:lp.index + 1]
+        t_land = events[-1].t
+        # the last moment the body left the right wall: a lift-off, or an impact that rebounds
+        lift = [e for e in events if e.kind in ("liftoff", "impact", "touchdown")
+                and e.wall == "right" and e.mode_after == "flight"]
+        theta_trans = float(lift[-1].q_before[2]) if lift else math.nan
+        leap_time = float(t_land - section_start(params, fp.z, corner).start.t0)
     details: dict = {"corner": model.CORNERS[corner]}
     if saltation and fp.converged:
         Js = jacobian_saltation(params, fp.z, corner, n=period)

@@ -30,8 +30,8 @@ Method
    wall, at rest; t0 = (varphi - phase) / omega); its derivative dX0/dz (7 x 3) is
    written out in :func:`start_jacobian` (the tests check it against differences of
    ``section_start``).
-2. ``hybrid.simulate(leaps=1)`` gives the mode sequence and approximate event times
-   (for paper-sim: stance on the right wall -> lift-off -> flight -> impact on the left).
+2. ``limitcycle.leap`` (a ``hybrid.simulate`` run) gives the mode sequence and approximate
+   event times (for paper-sim: stance on the right wall -> lift-off -> flight -> impact on the left).
 3. In each mode the flow and its state transition matrix Phi (dX(t) = Phi dX(t_a)) are
    integrated together, Phi' = A(X) Phi with A = dF/dX, by DOP853 at rtol 1e-10.  A is
    taken by central differences of F (steps :data:`FD_REL` of each component's typical
@@ -89,8 +89,7 @@ from scipy.optimize import brentq
 
 from . import contact as ct
 from . import model
-from .hybrid import simulate
-from .limitcycle import MapError, section_start
+from .limitcycle import MapError, leap, section_start
 from .modes import TOUCH_GAP, ModeSystem, mode_label
 from .params import ClimberParams
 
@@ -407,9 +406,9 @@ def leap_variational(params: ClimberParams, z: np.ndarray, corner: int, *,
     """Linearise one leap from the section point ``z`` (landing ``corner`` on the right wall).
 
     Follows the mode sequence that ``hybrid.simulate`` finds (any number of stance and
-    flight segments joined by lift-offs and impacts, up to the first impact on the left
-    wall), integrating the variational equations in each mode and applying saltation
-    matrices at the events.  Raises :class:`MapError` where P is undefined or an event
+    flight segments joined by lift-offs and impacts, up to the first sticking impact on
+    the left wall, as :func:`dynaclimb.limitcycle.return_map` does), integrating the
+    variational equations in each mode and applying saltation matrices at the events.  Raises :class:`MapError` where P is undefined or an event
     kind is not supported (stick/slip changes: the 3-D section needs mu = inf).
     """
     z = np.asarray(z, dtype=float)
@@ -417,13 +416,9 @@ def leap_variational(params: ClimberParams, z: np.ndarray, corner: int, *,
     sim = ModeSystem(p)
     h = FD_REL * extended_scales(params)
     t0 = p.start.t0
-    traj = simulate(p, leaps=1, t_end=t0 + 2 * sim.period, record=False)
-    events = [e for e in traj.events if e.kind != "end"]
-    last = next((k for k, e in enumerate(events) if e.kind == "impact" and e.wall == "left"), None)
-    if traj.status.value != "completed" or last is None:
-        raise MapError(f"no landing on the other wall from z={np.round(z, 6).tolist()}: "
-                       f"{traj.status.value}: {traj.message}")
-    events = events[:last + 1]
+    lp = leap(params, z, corner)  # the mode sequence, and MapError where P is undefined
+    traj = lp.traj
+    events = [e for e in traj.events[:lp.index + 1] if e.kind != "end"]
     for e in events:
         if e.kind not in ("liftoff", "impact", "touchdown"):
             raise MapError(f"event kind {e.kind!r} at t={e.t:.6g} s is not supported")

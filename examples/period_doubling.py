@@ -27,6 +27,7 @@ import numpy as np
 from dynaclimb import bifurcation as bf
 from dynaclimb import model
 from dynaclimb import params as P
+from dynaclimb.plot_bifurcation import plot_bifurcation
 from dynaclimb.plots import save_figure
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,7 +130,7 @@ def main() -> None:
         f"{g}: {len(vs)} values in {min(vs):.4g}..{max(vs):.4g}" for g, vs in gaits.items()))
 
     out = args.out or ROOT / "docs" / "img" / f"bifurcation-{args.param}.png"
-    fig = bf.plot_bifurcation(result, brute, title=(
+    fig = plot_bifurcation(result, brute, title=(
         f"{args.preset}: gait against {args.param} (continuation with multipliers, "
         "and simulation from rest)"))
     save_figure(fig, out, dpi=150)

@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 from dynaclimb import bifurcation as bf
 from dynaclimb import limitcycle as lc
 from dynaclimb import params
+from dynaclimb.plot_bifurcation import plot_bifurcation
 
 SIM = params.preset("paper-sim")
 PD1_LP = 0.0973090  # l_p of paper-sim's first period doubling (docs/period-doubling.md)
@@ -120,7 +121,7 @@ def test_brute_force_and_continuation_agree_on_the_stable_period1_branch(stable_
 
 def test_plot_bifurcation_builds_a_figure(stable_branch, tmp_path):
     cont, brute = stable_branch
-    fig = bf.plot_bifurcation(cont, brute, title="t")
+    fig = plot_bifurcation(cont, brute, title="t")
     assert isinstance(fig, Figure)
     axes = {a.get_label(): a for a in fig.axes}
     assert {"landings", "multipliers"} <= set(axes)
@@ -129,7 +130,7 @@ def test_plot_bifurcation_builds_a_figure(stable_branch, tmp_path):
     assert "l_p (m)" in axes["multipliers"].get_xlabel()
     fig.savefig(tmp_path / "b.png")
     with pytest.raises(ValueError):
-        bf.plot_bifurcation()
+        plot_bifurcation()
 
 
 def test_to_xarray_when_available(stable_branch):
@@ -215,3 +216,14 @@ def test_the_doubling_is_subcritical_with_a_fold_of_the_period2_orbit(doubling):
     p1 = doubling.branches[0]
     i = int(np.argmin(abs(p1.values - 0.0965)))
     assert p1.stable[i] and fold.value < PD1_LP
+
+
+def test_progress_callbacks_count_every_value():
+    seen = []
+    bf.brute_force(SIM, "A", [0.45, 0.5, 0.55], transient_leaps=3, record_leaps=2,
+                   processes=2, progress=lambda done, total: seen.append((done, total)))
+    assert seen == [(1, 3), (2, 3), (3, 3)]
+    steps = []
+    bf.continue_period1(SIM, "A", [0.5, 0.51], switch=False, warmup_leaps=20,
+                        progress=lambda period, done, total: steps.append((period, done, total)))
+    assert steps[0] == (1, 0, 2) and steps[-1] == (1, 2, 2)

@@ -120,3 +120,12 @@ def test_bifurcation_command(tmp_path):
     assert data["bifurcations"] == [] or all("kind" in b for b in data["bifurcations"])
     proc = run("bifurcation", "--param", "l_p", check=False)
     assert proc.returncode == 2 and "--param" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_bifurcation_command_shows_progress_and_a_table(tmp_path):
+    proc = run("bifurcation", "--param", "l_p=0.057,0.0585", "--workers", "2",
+               "--out", str(tmp_path / "b.png"))
+    out = proc.stdout
+    assert "brute force (2 processes)" in out and "2/2" in out
+    assert "continuation, period-1 branch" in out
+    assert "wrote" in out

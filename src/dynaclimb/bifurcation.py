@@ -48,10 +48,9 @@ the 3-D section.  docs/period-doubling.md reports what this finds.
 
 The multipliers are those of P^n, one per n leaps, as in :class:`limitcycle.LimitCycle`.
 
-Results are plain dataclasses of numpy arrays; ``to_xarray()`` converts them when
-xarray is installed (it is optional and imported lazily).  :func:`plot_bifurcation`
-draws a result with ``matplotlib.figure.Figure`` (no pyplot); the physics never imports
-matplotlib.
+Results are plain dataclasses of numpy arrays; ``to_xarray()`` converts them to xarray
+(imported lazily, so the module loads fast).  :func:`dynaclimb.plot_bifurcation.plot_bifurcation`
+draws them; this module never imports matplotlib.
 """
 
 from __future__ import annotations
@@ -71,8 +70,7 @@ from .params import ClimberParams, ParameterError, field_names, with_overrides
 __all__ = ["ParameterPath", "interpolate", "apply", "parameter_unit",
            "BruteForceResult", "brute_force", "landings", "BorderError",
            "Branch", "Bifurcation", "ContinuationResult", "continue_period1", "continue_branch",
-           "locate", "orbit_events", "feigenbaum_ratios", "leading_multiplier",
-           "plot_bifurcation"]
+           "locate", "orbit_events", "feigenbaum_ratios", "leading_multiplier"]
 
 
 # -- the varied parameter ---------------------------------------------------------------
@@ -109,7 +107,6 @@ def interpolate(start: ClimberParams, end: ClimberParams, name: str | None = Non
     """The straight line from ``start`` (s = 0) to ``end`` (s = 1); other settings
     (contact, start, tolerances) come from the ``params`` the path is applied to."""
     return ParameterPath(name or f"s ({start.name} -> {end.name})", start, end)
-
 
 
 def apply(params: ClimberParams, name: str | ParameterPath, value: float) -> ClimberParams:
@@ -226,8 +223,9 @@ class BruteForceResult:
 def _xarray():
     try:
         import xarray as xr
-    except ImportError as exc:  # optional dependency
-        raise ImportError("to_xarray() needs xarray: pip install xarray") from exc
+    except ImportError as exc:  # a broken install
+        raise ImportError("to_xarray() needs xarray (a dependency of dynaclimb): "
+                          "pip install -e .") from exc
     return xr
 
 
@@ -324,7 +322,8 @@ def _brute_star(args):
 def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequence[float], *,
                 transient_leaps: int = 60, record_leaps: int = 16,
                 events_per_leap: float | None = 50.0, follow: bool = False,
-                processes: int | None = 1) -> BruteForceResult:
+                processes: int | None = 1,
+                progress: Callable[[int, int], None] | None = None) -> BruteForceResult:
     """Simulate each value of parameter ``name`` and record the steady Poincaré values of
     the last ``record_leaps`` landings after ``transient_leaps``.
 
@@ -336,7 +335,7 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
     design with an event storm cannot stall the sweep; None keeps the tolerance as it is.
     ``processes`` > 1 spreads the values over that many worker processes (None: all
     cores).  Invalid designs and failed runs are recorded (``ok`` False, ``status``,
-    ``message``), never raised.
+    ``message``), never raised.  ``progress(done, total)`` is called after each value.
     """
     values = np.asarray(values, dtype=float)
     if events_per_leap is not None:
@@ -346,21 +345,29 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
     jobs = [(params, name, float(v), int(transient_leaps), int(record_leaps)) for v in values]
     if processes is None:
         processes = os.cpu_count() or 1
+    tick = progress or (lambda done, total: None)
+    rows: list[dict[str, Any]] = []
     if follow:
-        rows, start = [], None
+        start = None
         for job in jobs:
             row = _brute_one(*job, start=start)
             if not row["ok"] and start is not None:  # the attractor is gone: from rest
                 row = _brute_one(*job)
             rows.append(row)
+            tick(len(rows), len(jobs))
             start = (row["z"][-1], int(row["corner"][-1])) if row["ok"] else None
     elif processes > 1 and len(jobs) > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(max_workers=processes) as pool:
-            rows = list(pool.map(_brute_star, jobs, chunksize=max(1, len(jobs) // (4 * processes))))
+            # pool.map yields in order; small chunks keep the bar moving
+            for row in pool.map(_brute_star, jobs, chunksize=max(1, len(jobs) // (8 * processes))):
+                rows.append(row)
+                tick(len(rows), len(jobs))
     else:
-        rows = [_brute_star(j) for j in jobs]
+        for job in jobs:
+            rows.append(_brute_star(job))
+            tick(len(rows), len(jobs))
     n, k = len(rows), int(record_leaps)
 
     def stack(key, dtype, shape):
@@ -615,7 +622,8 @@ def _aligned(p: ClimberParams, pt: _Point, ref: _Point) -> _Point:
 
 def _domain_failure(why: str) -> bool:
     """Did Newton fail because an orbit left the map's domain (a landing changed corner
-    or stopped sticking), rather than by not converging or at a border?"""
+    or stopped sticking), rather than by not converging or at a border?  (Reads the
+    wording of limitcycle's MapError messages for these two cases.)"""
     return "landing corner" in why or "no sticking landing" in why
 
 
@@ -795,7 +803,9 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
                     locate_rtol: float = 1e-5, secant: bool = True, max_halvings: int = 3,
                     result: ContinuationResult | None = None, parent: int | None = None,
                     switch: bool = True, max_period: int = 8, both_sides: bool = True,
-                    log: Callable[[str], None] | None = None) -> ContinuationResult:
+                    log: Callable[[str], None] | None = None,
+                    progress: Callable[[int, int, int], None] | None = None
+                    ) -> ContinuationResult:
     """Follow the period-``period`` orbit (a fixed point of P^period) from ``z0`` landing
     on ``corner`` at ``values[0]`` through ``values`` in order, and locate the
     bifurcations between steps.
@@ -809,7 +819,8 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
     followed over the rest of ``values`` and, with ``both_sides``, also back through the
     doubling (which shows whether it is subcritical: then the doubled orbit found is the
     stable one beyond a fold, and the way back reaches that fold).  Appends to
-    ``result`` (a new one by default) and returns it.
+    ``result`` (a new one by default) and returns it.  ``progress(period, done, total)``
+    is called after each value of ``values`` (for a progress bar; each branch restarts it).
     """
     _check_section(params)
     values = np.asarray(values, dtype=float)
@@ -821,7 +832,9 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
     end = ""
     fail_value = math.nan
     switches: list[Bifurcation] = []
-    for v in values:
+    for done, v in enumerate(values):
+        if progress is not None:
+            progress(period, done, len(values))
         targets = [float(v)]
         while targets:
             target = targets[-1]
@@ -862,6 +875,8 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
             points.append(pt)
         if end:
             break
+    if progress is not None:
+        progress(period, len(values), len(values))
     branch = Branch(name=_label(name), period=period,
                     values=np.array([q.value for q in points]),
                     z=np.array([q.z for q in points]).reshape(-1, 3),
@@ -886,7 +901,7 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
         for bif in switches:
             _switch(params, name, values, bif, period, result, tol=tol,
                     locate_rtol=locate_rtol, max_period=max_period, parent=idx, log=log,
-                    both_sides=both_sides)
+                    both_sides=both_sides, progress=progress)
     return result
 
 
@@ -922,7 +937,8 @@ def _branch_end(params, name, last: _Point, v_fail, period, idx, why, tol, rtol
 
 
 def _switch(params, name, values, bif: Bifurcation, period: int, result: ContinuationResult,
-            *, tol, locate_rtol, max_period, parent, log, both_sides=True) -> None:
+            *, tol, locate_rtol, max_period, parent, log, both_sides=True,
+            progress=None) -> None:
     """Start the period-2n branch at a period doubling of the period-n one and follow it.
 
     Guesses, at the first grid value past the doubling (on the side where the n-orbit
@@ -976,7 +992,8 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
             say(f"period-{2 * period} branch started at {_label(name)} = {v1:.7g}")
             continue_branch(params, name, side, pt.z, ref.corner, period=2 * period, tol=tol,
                             locate_rtol=locate_rtol, result=result, parent=parent,
-                            max_period=max_period, log=log, both_sides=both_sides)
+                            max_period=max_period, log=log, both_sides=both_sides,
+                            progress=progress)
             if both_sides:
                 # and back through the doubling: a supercritical doubling's orbit shrinks
                 # onto its parent there; a subcritical one's goes on to a fold
@@ -988,7 +1005,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
                     continue_branch(params, name, [v1] + back, pt.z, ref.corner,
                                     period=2 * period, tol=tol, locate_rtol=locate_rtol,
                                     result=result, parent=parent, max_period=max_period,
-                                    log=log, both_sides=both_sides)
+                                    log=log, both_sides=both_sides, progress=progress)
             return
     say(f"no period-{2 * period} orbit found next to the doubling at {v_pd:.7g}")
 
@@ -997,7 +1014,9 @@ def continue_period1(params: ClimberParams, name: str | ParameterPath, values: S
                      *, z0: np.ndarray | None = None, corner: int | None = None,
                      switch: bool = True, max_period: int = 8, both_sides: bool = True,
                      tol: float = 1e-10, locate_rtol: float = 1e-5, warmup_leaps: int = 40,
-                     log: Callable[[str], None] | None = None) -> ContinuationResult:
+                     log: Callable[[str], None] | None = None,
+                     progress: Callable[[int, int, int], None] | None = None
+                     ) -> ContinuationResult:
     """Continue the symmetric period-1 gait over ``values`` (in the order given).
 
     The first guess is ``(z0, corner)`` or, by default, the simulator's state after
@@ -1005,7 +1024,7 @@ def continue_period1(params: ClimberParams, name: str | ParameterPath, values: S
     points are located to ``locate_rtol`` relative; with ``switch`` the period-doubled
     branches are followed too, up to period ``max_period`` (and with ``both_sides`` also
     back through their doubling, see :func:`continue_branch`).  ``log`` receives one
-    line per located point.
+    line per located point, ``progress`` is passed to :func:`continue_branch`.
     """
     _check_section(params)
     values = np.asarray(values, dtype=float)
@@ -1024,7 +1043,7 @@ def continue_period1(params: ClimberParams, name: str | ParameterPath, values: S
             return result
     return continue_branch(params, name, values, z0, corner, period=1, tol=tol,
                            locate_rtol=locate_rtol, switch=switch, max_period=max_period,
-                           both_sides=both_sides, log=log)
+                           both_sides=both_sides, log=log, progress=progress)
 
 
 # -- the gait on an orbit ---------------------------------------------------------------
@@ -1062,13 +1081,7 @@ def orbit_events(params: ClimberParams, z: np.ndarray, corner: int, leaps: int) 
     return out
 
 
-# -- plotting ---------------------------------------------------------------------------
-
-_MARK = {"period-doubling": ("o", "PD"), "fold": ("s", "fold"),
-         "neimark-sacker": ("^", "NS"), "branch-end": ("X", "end")}
-_KIND_LABEL = {"period-doubling": "period doubling", "fold": "fold",
-               "neimark-sacker": "Neimark-Sacker", "branch-end": "branch ends (border)"}
-
+# -- summaries --------------------------------------------------------------------------
 
 def leading_multiplier(mult: np.ndarray) -> float:
     """sign(Re lambda) |lambda| of the multiplier of largest modulus: continuous where a
@@ -1077,131 +1090,3 @@ def leading_multiplier(mult: np.ndarray) -> float:
     mult = np.asarray(mult)
     m = mult[int(np.argmax(np.abs(mult)))]
     return float(math.copysign(abs(m), m.real))
-
-
-def plot_bifurcation(result: ContinuationResult | None = None,
-                     brute: BruteForceResult | Sequence[BruteForceResult] | None = None, *,
-                     title: str | None = None, scale: float = 1.0, unit: str | None = None,
-                     annotate: bool = True):
-    """Bifurcation diagram: landing angle against the parameter (top), and the leading
-    Floquet multiplier of each continued branch (bottom).
-
-    Brute-force landings are grey dots (several results: dots, then crosses); each
-    continued branch is a black line through its orbit's landings, solid where the
-    orbit is stable and dashed where it is not, thinner for longer periods.  Located
-    points are open markers (o period doubling, s fold, ^ Neimark-Sacker, X end of a
-    branch at a border) and, with ``annotate``, labelled with their values.  ``scale``
-    multiplies parameter values for display (e.g. 1e3 with ``unit="mm"``).  Built with
-    ``matplotlib.figure.Figure`` (no pyplot); returns the figure.
-    """
-    from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-
-    brutes = [] if brute is None else ([brute] if isinstance(brute, BruteForceResult)
-                                       else list(brute))
-    if result is None and not brutes:
-        raise ValueError("plot_bifurcation needs a continuation result or a brute-force result")
-    name = result.name if result is not None else brutes[0].name
-    base_unit = result.unit if result is not None else brutes[0].unit
-    unit = base_unit if unit is None else unit
-    xlabel = f"{name} ({unit})" if unit else name
-    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
-    ax, am = fig.subplots(2, 1, sharex=True, height_ratios=[2.3, 1.0])
-    ax.set_label("landings")
-    am.set_label("multipliers")
-    handles = []
-    for k, bres in enumerate(brutes):
-        marker, size, shade = [(".", 2.5, "0.45"), ("+", 3.0, "0.25")][min(k, 1)]
-        xs, ys = [], []
-        for i, v in enumerate(bres.values):
-            th = bres.theta[i][np.isfinite(bres.theta[i])]
-            xs.extend([v * scale] * th.size)
-            ys.extend(th.tolist())
-        ax.plot(xs, ys, linestyle="none", marker=marker, markersize=size, color=shade,
-                gid=f"brute_force_{bres.start}", zorder=2)
-        handles.append(Line2D([], [], linestyle="none", marker=marker, color=shade,
-                              label=f"simulation, last {bres.theta.shape[1]} landings "
-                                    f"({'from rest' if bres.start == 'rest' else 'followed'})"))
-        bad = ~bres.ok
-        if bad.any():  # a rug along the bottom edge
-            ax.plot(bres.values[bad] * scale, np.full(bad.sum(), 0.015), linestyle="none",
-                    marker="|", markersize=7, color="black", gid="failed", zorder=2,
-                    transform=ax.get_xaxis_transform())
-            if k == 0:
-                handles.append(Line2D([], [], linestyle="none", marker="|", color="black",
-                                      label="simulation failed (fell, jammed, ...)"))
-    widths = {1: 2.0, 2: 1.4, 4: 1.0}
-    if result is not None:
-        for br in result.branches:
-            if len(br) == 0:
-                continue
-            x = br.values * scale
-            lw = widths.get(br.period, 0.8)
-            for j in range(br.period):
-                # no line across a change of landing corner (the angle jumps there)
-                cut = np.flatnonzero(np.diff(br.corners[:, j]) != 0) + 1
-                for seg in np.split(np.arange(len(br)), cut):
-                    _segments(ax, x[seg], br.theta[seg, j], br.stable[seg], lw=lw,
-                              gid=f"branch-{br.period}")
-            lead = np.array([leading_multiplier(m) for m in br.multipliers])
-            _segments(am, x, lead, br.stable, lw=lw, gid=f"multiplier-{br.period}")
-            am.annotate(f"P{br.period}" if br.period > 1 else "P", (x[-1], lead[-1]),
-                        textcoords="offset points", xytext=(3, 0), fontsize=7)
-        for b in result.bifurcations:
-            marker, short = _MARK[b.kind]
-            th = _orbit_theta_at(result.branches[b.branch], b)
-            ax.plot([b.value * scale] * len(th), th, linestyle="none", marker=marker,
-                    markersize=7, markerfacecolor="white", markeredgecolor="black",
-                    markeredgewidth=1.2, zorder=5, gid=f"bif-{b.kind}")
-            ms = [leading_multiplier(m) for m in (b.multipliers_before, b.multipliers_after)
-                  if np.all(np.isfinite(m))]
-            am.plot([b.value * scale] * len(ms), ms, linestyle="none", marker=marker,
-                    markersize=6, markerfacecolor="white", markeredgecolor="black", zorder=5)
-            if annotate and b.kind == "period-doubling":
-                for axis in (ax, am):
-                    axis.axvline(b.value * scale, color="0.55", linewidth=0.7, linestyle=":",
-                                 zorder=1)
-                ax.text(b.value * scale, 0.985, f" {b.period}\u2192{2 * b.period} at "
-                        f"{b.value * scale:.6g}", transform=ax.get_xaxis_transform(),
-                        rotation=90, va="top", ha="right", fontsize=7)
-        handles += [Line2D([], [], color="black", lw=1.6, label="continued orbit, stable"),
-                    Line2D([], [], color="black", lw=1.6, linestyle="--",
-                           label="continued orbit, unstable")]
-        kinds = {b.kind for b in result.bifurcations}
-        for kind in _MARK:
-            if kind in kinds:
-                handles.append(Line2D([], [], linestyle="none", marker=_MARK[kind][0],
-                                      markerfacecolor="white", markeredgecolor="black",
-                                      label=_KIND_LABEL[kind]))
-    ax.set_ylabel("landing angle \u03b8 (rad, mirror-normalised)")
-    ax.grid(True, color="0.88", linewidth=0.5)
-    ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.9)
-    if title:
-        ax.set_title(title, fontsize=10)
-    for level in (-1.0, 1.0):
-        am.axhline(level, color="0.3", linewidth=0.8, linestyle=":")
-    am.set_ylabel("leading multiplier\nsign(Re \u03bb)\u00b7|\u03bb| of DP\u207f", fontsize=8)
-    am.set_xlabel(xlabel)
-    am.grid(True, color="0.88", linewidth=0.5)
-    return fig
-
-
-def _orbit_theta_at(br: Branch, b: Bifurcation) -> np.ndarray:
-    if len(br) == 0:
-        return np.array([b.z[0]])
-    i = int(np.argmin(np.abs(br.values - b.value)))
-    return br.theta[i]
-
-
-def _segments(ax, x, y, stable, *, lw, gid):
-    """Solid where stable, dashed where not (split into runs that share their ends)."""
-    x, y, stable = np.asarray(x), np.asarray(y), np.asarray(stable, dtype=bool)
-    if x.size == 0:
-        return
-    start = 0
-    for i in range(1, x.size + 1):
-        if i == x.size or stable[i] != stable[start]:
-            sl = slice(start, min(i + 1, x.size))
-            ax.plot(x[sl], y[sl], color="black", linewidth=lw,
-                    linestyle="-" if stable[start] else "--", gid=gid, zorder=3)
-            start = i

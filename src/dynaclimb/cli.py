@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
@@ -185,7 +186,9 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 
     try:
         p = _load(preset, config, set_)
-        with console.status("Newton iterations on the return map...") if not as_json else _null():
+        spinner = (console.status("Newton iterations on the return map...") if not as_json
+                   else contextlib.nullcontext())
+        with spinner:
             cyc = lc.limit_cycle(p, period=period, warmup_leaps=warmup, saltation=True)
     except (ParameterError, lc.MapError) as exc:
         _fail(str(exc))
@@ -351,6 +354,7 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                              help="Figure file (png, svg or pdf).")) -> None:
     """Bifurcation diagram in one parameter: steady landings and continued branches."""
     from . import bifurcation as bf
+    from .plot_bifurcation import plot_bifurcation
     from .plots import save_figure
 
     try:
@@ -363,25 +367,34 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                  "inf (a sticking landing); use --no-continuation")
     except ParameterError as exc:
         _fail(str(exc))
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
     lines: list[str] = []
     brute_res = cont = None
-    status = console.status("...") if not as_json else _null()
-    with status as st:
+    bar = Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=console, disable=as_json, transient=False)
+    with bar:
         if brute:
-            if st is not None and hasattr(st, "update"):
-                st.update(f"brute force: {len(values)} simulations on {workers} processes")
-            brute_res = bf.brute_force(p, name, values, processes=workers)
+            task = bar.add_task(f"brute force ({workers} processes)", total=len(values))
+            brute_res = bf.brute_force(p, name, values, processes=workers,
+                                       progress=lambda done, _: bar.update(task, completed=done))
         if continuation:
+            ctask = bar.add_task("continuation, period-1 branch", total=len(values))
+
             def log(line: str) -> None:
                 lines.append(line)
-                if st is not None and hasattr(st, "update"):
-                    st.update(f"continuation: {line[:90]}")
+                if not as_json:
+                    bar.console.print(f"  {line}")
+
+            def branch_progress(period: int, done: int, total: int) -> None:
+                bar.update(ctask, description=f"continuation, period-{period} branch",
+                           completed=done, total=total)
 
             try:
-                cont = bf.continue_period1(p, name, values, log=log)
+                cont = bf.continue_period1(p, name, values, log=log, progress=branch_progress)
             except Exception as exc:  # no cycle to start from is a result, not a crash
                 lines.append(f"continuation failed: {exc}")
-    fig = bf.plot_bifurcation(cont, brute_res, title=f"{p.name}: bifurcations in {name}")
+    fig = plot_bifurcation(cont, brute_res, title=f"{p.name}: bifurcations in {name}")
     save_figure(fig, out)
     bifs = []
     if cont is not None:
@@ -397,28 +410,29 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     if as_json:
         typer.echo(json.dumps(_clean(summary)))
         return
-    table = Table(title=f"{p.name}: bifurcations in {name} over {values[0]:g} .. {values[-1]:g}")
-    for col in ("kind", f"{name}", "period", "multipliers"):
-        table.add_column(col)
-    for b in bifs:
-        mult = ", ".join(f"{re:+.4f}{im:+.4f}i" if abs(im) > 1e-12 else f"{re:+.4f}"
-                         for re, im in b["multipliers"])
-        kind = b["kind"] + ("" if b["smooth"] else " (non-smooth)")
-        table.add_row(kind, f"{b['value']:.7g}", str(b["period"]), mult)
-    console.print(table)
+    span = f"{name} over {values[0]:g} .. {values[-1]:g}"
+    if bifs:
+        table = Table(title=f"{p.name}: bifurcations in {span}")
+        for col in ("kind", f"{name}", "period", "multipliers"):
+            table.add_column(col)
+        for b in bifs:
+            mult = ", ".join(f"{re:+.4f}{im:+.4f}i" if abs(im) > 1e-12 else f"{re:+.4f}"
+                             for re, im in b["multipliers"])
+            kind = b["kind"] + ("" if b["smooth"] else " (non-smooth)")
+            table.add_row(kind, f"{b['value']:.7g}", str(b["period"]), mult)
+        console.print(table)
+    elif cont is not None:
+        console.print(f"{p.name}: no bifurcation of the continued branches in {span}")
+    if cont is not None:
+        for br in cont.branches:
+            if len(br.values):
+                m = np.abs(br.multipliers[:, 0])
+                console.print(f"period-{br.period} branch: {len(br.values)} points, "
+                              f"{name} {br.values.min():.6g} .. {br.values.max():.6g}, "
+                              f"max|multiplier| {m.min():.4f} .. {m.max():.4f}")
     if cascade:
         console.print(f"period-doubling cascade at {name} = {', '.join(f'{v:.6g}' for v in cascade)}")
     console.print(f"wrote {out}")
-
-
-class _null:
-    """A context manager that does nothing (no spinner under --json)."""
-
-    def __enter__(self):
-        return None
-
-    def __exit__(self, *exc):
-        return False
 
 
 @app.command("params")

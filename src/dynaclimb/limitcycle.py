@@ -150,8 +150,9 @@ def leap(params: ClimberParams, z: np.ndarray, corner: int) -> Leap:
             if e.kind == "end":
                 continue
             if e.kind == "impact" and e.wall == "right" and left:
-                raise MapError(f"from z={np.round(z, 6).tolist()} the robot bounced off the "
-                               f"other wall without sticking and came back")
+                raise MapError(f"no sticking landing on the other wall from "
+                               f"z={np.round(z, 6).tolist()}: the robot bounced off it and "
+                               f"came back")
             sig.append(f"{e.kind}:{e.corner}:{e.wall}:{e.mode_after}")
             if e.wall == "left" and is_sticking_landing(e):
                 land = landing_from_trajectory(params, e)

@@ -408,8 +408,9 @@ def leap_variational(params: ClimberParams, z: np.ndarray, corner: int, *,
     Follows the mode sequence that ``hybrid.simulate`` finds (any number of stance and
     flight segments joined by lift-offs and impacts, up to the first sticking impact on
     the left wall, as :func:`dynaclimb.limitcycle.return_map` does), integrating the
-    variational equations in each mode and applying saltation matrices at the events.  Raises :class:`MapError` where P is undefined or an event
-    kind is not supported (stick/slip changes: the 3-D section needs mu = inf).
+    variational equations in each mode and applying saltation matrices at the events.
+    Raises :class:`MapError` where P is undefined or an event kind is not supported
+    (stick/slip changes: the 3-D section needs mu = inf).
     """
     z = np.asarray(z, dtype=float)
     p = section_start(params, z, corner)

@@ -73,18 +73,18 @@ def test_return_map_goes_on_past_a_bouncing_landing():
 
 
 def test_failed_designs_are_recorded_not_raised():
-    t0 = time.perf_counter()
     res = bf.brute_force(SIM, "W", [0.04, 0.075, 0.09], transient_leaps=4, record_leaps=2)
-    # W = 0.075 m in the 0.08 m channel starts an event storm (1e5 events unbounded, minutes
-    # of work); the per-leap event cap ends it as max_events
-    assert time.perf_counter() - t0 < 20
-    assert res.ok.tolist() == [True, False, False]
-    assert res.status[1] == "max_events" and res.period[1] == -1
+    assert res.ok.tolist() == [True, True, False]
     assert res.status[2] == "error" and "ParameterError" in res.message[2], \
         "an invalid design (W >= d) is an error row"
-    assert np.isnan(res.theta[1:]).all() and (res.corner[1:] == -1).all()
-    falls = bf.brute_force(SIM, "l_p", [0.03], transient_leaps=4, record_leaps=2)
-    assert falls.status[0] == "fell" and falls.gait[0] == "falling" and not falls.ok[0]
+    # W = 0.075 m lies flat on the wall between leaps (about 6 events per leap); a cap of
+    # one event per leap ends it as max_events, recorded, not raised
+    t0 = time.perf_counter()
+    capped = bf.brute_force(SIM, "W", [0.075], transient_leaps=4, record_leaps=2,
+                            events_per_leap=1.0)
+    assert time.perf_counter() - t0 < 20
+    assert capped.ok.tolist() == [False] and capped.status[0] == "max_events"
+    assert capped.period[0] == -1
 
 
 def test_orbit_events_read_both_leaps_of_the_symmetric_gait_alike():

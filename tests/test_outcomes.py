@@ -70,3 +70,15 @@ def test_small_restitution_bounces_settle_into_stance():
             for c in corner:
                 xc = model.corner_positions(traj.q[k], p.robot)[c, 0]
                 assert abs(abs(xc) - p.channel.d / 2) < 1e-8, "a settled corner stays on its wall"
+
+
+@pytest.mark.parametrize("W", [0.06, 0.075])
+def test_a_wide_body_lies_flat_on_the_wall_instead_of_storming(W):
+    """A corner that reaches the wall at rest while the other end of the body is in
+    stance needs no impulse but a force: it must join a two-point stance.  (It used to be
+    left out of the force problem, touch down again at the same instant, and run 1e5
+    events in 0.03 s of simulated time.)"""
+    traj, s = run(f"W={W}")
+    assert traj.status is Status.COMPLETED and traj.stats["leaps"] == 40
+    assert any(m.startswith("two-point[") for m in traj.modes)
+    assert len(traj.events) < 10 * 40

@@ -249,14 +249,15 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
             w_motor += imp.tau * qd[3]
             loss += impact_loss
             # corners that rebound faster than zeno_velocity separate; the rest stay closed
+            # (every touching corner, not only those the impulse problem closed: one that
+            # needed no impulse may still need a force, as a body lying flat on a wall does)
             keep = []
-            for cp in imp.contacts:
-                vn_after = ct.contact_kinematics(q, qd_after, sim.robot, cp.corner, cp.wall)[1][0]
+            for cc, ww in pairs:
+                vn_after = ct.contact_kinematics(q, qd_after, sim.robot, cc, ww)[1][0]
                 if vn_after <= tol.zeno_velocity:
-                    keep.append((cp.corner, cp.wall))
+                    keep.append((cc, ww))
                 else:
-                    gap_now = ct.gap(q, sim.robot, sim.d)[cp.corner, cp.wall]
-                    release_gaps[(cp.corner, cp.wall)] = float(gap_now)
+                    release_gaps[(cc, ww)] = float(ct.gap(q, sim.robot, sim.d)[cc, ww])
             states = {(cp.corner, cp.wall): cp.state for cp in imp.contacts}
             qd = qd_after
             sol_f = sim.solve_force(q, qd, phi_ddot, keep, states)
@@ -264,6 +265,13 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
                 status, message = Status.INCONSISTENT, f"after impact at t={t:.6g} s: {sol_f.message}"
                 break
             new_contacts = sol_f.contacts
+            # a corner that touched at rest but that the force problem leaves open must
+            # not fire its gap guard again at this same instant (an endless touchdown)
+            kept_now = {(cp.corner, cp.wall) for cp in new_contacts}
+            gaps_after = ct.gap(q, sim.robot, sim.d)
+            for pair in pairs:
+                if pair not in kept_now and pair not in release_gaps:
+                    release_gaps[pair] = float(gaps_after[pair])
             qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
             tau_impulse += rest_tau
             impact_loss += rest_loss
@@ -278,7 +286,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
                 if last_impact_wall is not None and w != last_impact_wall:
                     n_leaps += 1
                 last_impact_wall = w
-                event_times.append(t)
+            event_times.append(t)  # touchdowns too: a storm of them is chattering
         else:
             pairs = [(cp.corner, cp.wall) for cp in contacts]
             # at a guard's zero both neighbouring states are consistent to round-off: prefer

@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast bench study clean
+.PHONY: demo test test-fast bench bench-mujoco study clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,11 @@ test-fast: $(STAMP)
 ## bench: seconds per simulated leap for both presets
 bench: $(STAMP)
 	$(VENV)/bin/python benchmarks/bench_leap.py
+
+## bench-mujoco: dynaclimb beside the same robot in MuJoCo (installs the 'bench' extra), ~3 min
+bench-mujoco: $(STAMP)
+	$(VENV)/bin/pip install -q -e '.[bench]'
+	$(VENV)/bin/python benchmarks/bench_mujoco.py --contact-study
 
 ## study: regenerate the numbers of docs/closed-form-vs-full-model.md
 study: $(STAMP)

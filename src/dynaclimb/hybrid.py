@@ -53,7 +53,7 @@ class _Recorder:
 
 
 def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
-             record: bool = True) -> Trajectory:
+             record: bool = True, engine: str = "auto") -> Trajectory:
     """Simulate the climber from ``params.start``.
 
     Parameters
@@ -67,6 +67,11 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     record : bool
         Keep dense samples (every ``tolerances.sample_dt`` and at every event).  Without
         them the trajectory holds the event log and the status only.
+    engine : {"auto", "general", "fast"}
+        "auto": the compiled fast path (:mod:`dynaclimb.fast`) where it applies, this
+        general path otherwise or when the run meets a state the fast path does not model
+        (re-run from the start); "general": always this path; "fast": the fast path or
+        :class:`ParameterError` saying why not.  ``stats["engine"]`` says which ran.
 
     Returns
     -------
@@ -74,6 +79,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         Its ``status`` says how the run ended; it never raises for a physical outcome.
         A start with a corner outside the channel raises :class:`ParameterError`.
     """
+    from .fast import hook as _fast_hook
+    if not _fast_hook.in_general_body():
+        return _fast_hook.dispatch(simulate, params, leaps=leaps, t_end=t_end, record=record, engine=engine)
     sim = ModeSystem(params)
     tol = sim.tol
     t, q, qd = initial_state(params)

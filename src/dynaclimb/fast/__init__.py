@@ -21,6 +21,8 @@ Public API: :func:`applicable`, :func:`simulate` (a Trajectory like hybrid.simul
 """
 
 from .api import FastPathUnsupported, Stat, StreamSummary, simulate, stream
+from .cycles import FloquetResult, floquet_map, return_map, steady_and_floquet
 from .layout import applicable
 
-__all__ = ["applicable", "simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported"]
+__all__ = ["applicable", "simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported",
+           "return_map", "steady_and_floquet", "FloquetResult", "floquet_map"]

@@ -115,11 +115,14 @@ def _flight_samples(P, F, t0, t1, wm, loss, SM, n):
 
 
 @njit(cache=True)
-def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events):
+def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events,
+        stop_at_left_landing=False):
     """Simulate from ``start`` = (x, y, theta, x_dot, y_dot, theta_dot, t0).
 
     ``leaps`` < 0 means no leap limit; ``max_events`` caps the event count (the general
-    path's tolerances.max_events; inf for streaming).  Returns
+    path's tolerances.max_events; inf for streaming).  ``stop_at_left_landing`` ends the
+    run right after the first impact on the left wall that sticks (the return map's
+    landing; the events up to it are the general path's).  Returns
     (status, reason, aux, t, q, qd, leaps, events, nfev, EV, n_events_kept, SM, n_samples,
     modes (first-appearance order of the segment mode codes, padded with -9), S).
     """
@@ -342,6 +345,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
             if last_wall >= 0 and w != last_wall:
                 n_leaps += 1
             last_wall = w
+            if stop_at_left_landing and w == 0 and after >= 0:
+                break
             ring[n_ring % n_window] = t
             n_ring += 1
             # the leap table (metrics.leap_table): leaps start and end at impacts

@@ -1,0 +1,224 @@
+"""Running a sweep on Dask: local cluster or remote scheduler, resumable, nothing lost.
+
+:func:`run_sweep` splits the designs into chunks of ``chunk`` consecutive designs, submits
+one Dask task per chunk that is not yet done, and writes each chunk's results to the
+Zarr store (:mod:`.store`) from this process as soon as the task finishes.  So:
+
+* **One code path.**  Without ``scheduler`` it starts a ``distributed.LocalCluster`` of
+  ``workers`` single-threaded worker processes on this machine; with ``scheduler`` (an
+  address such as ``tcp://10.0.0.5:8786``) it connects to an existing cluster.  The tasks,
+  the writes and the results are the same.
+* **Failures are results.**  A design that fails is a row with its reason
+  (:func:`~.evaluate.evaluate_design` never raises).  A worker that dies has its task
+  rescheduled by Dask on another worker (``retries`` more times); a chunk whose task
+  still fails is recorded as failed designs with the task's error, and the sweep goes on.
+* **Resumable.**  Started again with the same arguments on the same ``out``, a sweep reads
+  the ``done`` flags and computes only the chunks that are missing.  Different arguments
+  on an existing store are refused with a one-line error.
+* **Deterministic.**  Every design's result depends on the design alone, so the store's
+  values are the same bit for bit for any number of workers or chunk size.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from ..params import ClimberParams, ParameterError
+from . import store
+from .evaluate import Settings, evaluate_overrides, is_failed
+from .space import DesignSpace
+
+__all__ = ["SweepSummary", "run_sweep", "spec_json", "summarize_store", "default_chunk"]
+
+FORMAT = 1
+
+
+def spec_json(base: ClimberParams, space: DesignSpace, settings: Settings) -> str:
+    """What identifies a sweep: base parameters, designs, evaluation settings."""
+    return json.dumps({"format": FORMAT, "base": base.to_dict(), "space": space.spec(),
+                       "settings": settings.to_dict()}, sort_keys=True, default=str)
+
+
+def default_chunk(n_designs: int, workers: int) -> int:
+    """About 8 tasks per worker (load balance), at most 64 designs per task."""
+    return int(max(1, min(64, math.ceil(n_designs / (8 * max(1, workers))))))
+
+
+def evaluate_chunk(base: ClimberParams, names: tuple[str, ...], block: np.ndarray,
+                   settings: Settings) -> tuple[list[dict[str, Any]], list[bool]]:
+    """Evaluate the designs of one chunk (rows of ``block``); runs on a worker."""
+    rows = []
+    for values in block:
+        overrides = [f"{n}={float(v)!r}" for n, v in zip(names, values)]
+        rows.append(evaluate_overrides(base, overrides, settings))
+    return rows, [is_failed(r) for r in rows]
+
+
+@dataclass
+class SweepSummary:
+    """What a sweep did and found (``to_dict`` for ``--json``)."""
+
+    path: str
+    designs: int
+    computed: int
+    resumed: int
+    failed: int
+    stable: int
+    gaits: dict[str, int]
+    best: dict[str, Any] | None
+    wall_time: float
+    workers: int | None
+    scheduler: str | None
+    chunk: int
+    task_failures: int = 0
+    reasons: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def designs_per_second(self) -> float:
+        return self.computed / self.wall_time if self.wall_time > 0 else math.nan
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        d["designs_per_second"] = self.designs_per_second
+        return d
+
+
+@contextmanager
+def _client(workers: int | None, scheduler: str | None, client=None) -> Iterator[Any]:
+    if client is not None:
+        yield client
+        return
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            c = Client(scheduler, timeout="20s")
+        except OSError as exc:
+            raise ParameterError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+        try:
+            yield c
+        finally:
+            c.close()
+        return
+    cluster = LocalCluster(n_workers=int(workers or 1), threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    c = Client(cluster)
+    try:
+        yield c
+    finally:
+        c.close()
+        cluster.close()
+
+
+def _failed_rows(n: int, why: str) -> tuple[list[dict[str, Any]], list[bool]]:
+    from .evaluate import _empty
+
+    rows = []
+    for _ in range(n):
+        r = _empty()
+        r["reason"] = why
+        rows.append(r)
+    return rows, [True] * n
+
+
+def run_sweep(base: ClimberParams, space: DesignSpace, out: str | Path, *,
+              settings: Settings = Settings(), workers: int | None = 2,
+              scheduler: str | None = None, chunk: int | None = None, client=None,
+              retries: int = 3,
+              progress: Callable[[int, int, int], None] | None = None) -> SweepSummary:
+    """Evaluate every design of ``space`` on ``base`` into the Zarr store ``out``.
+
+    ``progress(done, total, failed)`` is called once at the start (designs already done)
+    and after each chunk.  ``client``: an existing ``distributed.Client`` to use (then
+    ``workers`` and ``scheduler`` are ignored).  Returns the summary of the whole store.
+    """
+    out = Path(out)
+    spec = spec_json(base, space, settings)
+    if workers is not None and workers < 1:
+        raise ParameterError(f"--workers {workers} is out of range; allowed: >= 1")
+    if out.exists():
+        chunk_used = store.open_existing(out, spec)
+        done = store.done_mask(out)
+    else:
+        chunk_used = int(chunk or default_chunk(space.size, workers or 2))
+        if chunk_used < 1:
+            raise ParameterError(f"--chunk {chunk_used} is out of range; allowed: >= 1")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        store.create(out, space, spec, chunk_used)
+        done = np.zeros(space.size, dtype=bool)
+    resumed = int(done.sum())
+    starts = [a for a in range(0, space.size, chunk_used)
+              if not done[a:a + chunk_used].all()]
+    t0 = time.perf_counter()
+    finished, failed_now, task_failures = resumed, 0, 0
+    tick = progress or (lambda done_, total, failed: None)
+    tick(finished, space.size, 0)
+    if starts:
+        from distributed import as_completed
+
+        with _client(workers, scheduler, client) as cl:
+            futures = {}
+            for a in starts:
+                block = space.table[a:a + chunk_used]
+                fut = cl.submit(evaluate_chunk, base, space.names, block, settings,
+                                retries=retries, pure=False)
+                futures[fut] = (a, len(block))
+            for fut in as_completed(futures):
+                a, n = futures.pop(fut)
+                try:
+                    rows, failed = fut.result()
+                except Exception as exc:  # the task itself failed: its designs fail
+                    task_failures += 1
+                    rows, failed = _failed_rows(n, f"task failed: {type(exc).__name__}: {exc}")
+                store.write_chunk(out, a, rows, failed)
+                finished += n
+                failed_now += sum(failed)
+                tick(finished, space.size, failed_now)
+    wall = time.perf_counter() - t0
+    summary = summarize_store(out)
+    summary.computed = space.size - resumed
+    summary.resumed = resumed
+    summary.wall_time = wall
+    summary.workers = None if scheduler or client is not None else workers
+    summary.scheduler = scheduler
+    summary.task_failures = task_failures
+    return summary
+
+
+def summarize_store(path: str | Path) -> SweepSummary:
+    """Counts and the best stable design of the store at ``path``."""
+    ds = store.load(path, unstack=False)
+    done = ds["done"].values.astype(bool)
+    gait = ds["gait"].values
+    failed = ds["failed"].values.astype(bool) & done
+    mult = ds["max_abs_multiplier"].values
+    dy = ds["dy_leap"].values
+    stable = done & (mult < 1.0) & (dy > 0)
+    gaits: dict[str, int] = {}
+    for g in gait[done]:
+        gaits[str(g)] = gaits.get(str(g), 0) + 1
+    reasons: dict[str, int] = {}
+    for r in ds["reason"].values[failed]:
+        key = str(r).split(":")[0]
+        reasons[key] = reasons.get(key, 0) + 1
+    best = None
+    if stable.any():
+        rate = np.where(stable, ds["climb_rate"].values, -np.inf)
+        i = int(np.argmax(rate))
+        names = json.loads(ds.attrs["names"])
+        best = {"design": i, **{n: float(ds[n].values[i]) for n in names},
+                "climb_rate": float(ds["climb_rate"].values[i]), "dy_leap": float(dy[i]),
+                "max_abs_multiplier": float(mult[i]), "gait": str(gait[i])}
+    return SweepSummary(path=str(path), designs=int(done.size), computed=0, resumed=0,
+                        failed=int(failed.sum()), stable=int(stable.sum()), gaits=gaits,
+                        best=best, wall_time=0.0, workers=None, scheduler=None,
+                        chunk=int(ds.attrs.get("chunk", 0)), reasons=reasons)

@@ -1,0 +1,127 @@
+"""The sweep's results on disk: a Zarr store written chunk by chunk, and read back.
+
+Layout (Zarr format 2, readable by xarray, zarr-python and other Zarr libraries):
+
+* one dimension ``design`` (0 .. N-1, the numbering of :class:`~.space.DesignSpace`),
+  chunked by the sweep's chunk size, so that every task writes whole Zarr chunks;
+* a coordinate per varied parameter along ``design`` (units in its attributes);
+* one float64 variable per metric of :data:`~.evaluate.FLOAT_METRICS`, text variables
+  ``gait``, ``status`` and ``reason`` (fixed width), ``failed`` (int8) and ``done``
+  (int8: 1 once the design's results are written);
+* attributes: ``sweep_spec`` (JSON: the base parameters, the space and the evaluation
+  settings; a resumed sweep must match it), ``chunk``, and the grid's axes.
+
+A chunk's results are written before its ``done`` flags, so a design marked done is
+always complete, whenever the process is killed.  :func:`load` returns the Dataset, and
+for a grid unstacks ``design`` into one dimension per parameter.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..params import ParameterError
+from .evaluate import DESCRIPTIONS, FLOAT_METRICS, TEXT_FIELDS, UNITS
+from .space import DesignSpace
+
+__all__ = ["create", "open_existing", "write_chunk", "done_mask", "load", "TEXT_WIDTH"]
+
+TEXT_WIDTH = {"gait": 48, "status": 24, "reason": 240}
+"""Characters kept of each text field (a longer reason is cut)."""
+
+
+def _xr():
+    import xarray as xr
+
+    return xr
+
+
+def create(path: Path, space: DesignSpace, spec_json: str, chunk: int) -> None:
+    """Write an empty store for ``space`` (every design not done)."""
+    xr = _xr()
+    n = space.size
+    data: dict[str, Any] = {}
+    for k in FLOAT_METRICS:
+        data[k] = ("design", np.full(n, np.nan), {"units": UNITS[k], "long_name": DESCRIPTIONS[k]})
+    for k in TEXT_FIELDS:
+        data[k] = ("design", np.full(n, "", dtype=f"<U{TEXT_WIDTH[k]}"))
+    data["failed"] = ("design", np.zeros(n, np.int8),
+                      {"meaning": "1: the simulator gave no physical answer (see reason)"})
+    data["done"] = ("design", np.zeros(n, np.int8), {"meaning": "1: results written"})
+    coords: dict[str, Any] = {"design": ("design", np.arange(n))}
+    for j, (name, unit) in enumerate(zip(space.names, space.units)):
+        coords[name] = ("design", space.table[:, j].copy(), {"units": unit})
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update(sweep_spec=spec_json, chunk=int(chunk), kind=space.kind,
+                    names=json.dumps(list(space.names)),
+                    axes=json.dumps([list(a) for a in space.axes]),
+                    description="dynaclimb sweep: gait, climb, stability, motor demands and "
+                                "the closed form per design")
+    encoding = {v: {"chunks": (chunk,)} for v in list(data) + list(coords)}
+    ds.to_zarr(path, mode="w-", zarr_format=2, consolidated=True, encoding=encoding)
+
+
+def open_existing(path: Path, spec_json: str) -> int:
+    """Check that the store at ``path`` holds this sweep; return its chunk size."""
+    xr = _xr()
+    try:
+        with xr.open_zarr(path, consolidated=True) as ds:
+            old, chunk = ds.attrs.get("sweep_spec"), int(ds.attrs.get("chunk", 0))
+    except Exception as exc:
+        raise ParameterError(f"--out {str(path)!r} exists but is not a dynaclimb sweep store "
+                             f"({type(exc).__name__}); choose another path") from None
+    if old != spec_json:
+        raise ParameterError(f"--out {str(path)!r} holds a different sweep (other preset, "
+                             "parameters, designs or settings); use a new --out to start "
+                             "afresh, or the same arguments to resume")
+    return chunk
+
+
+def done_mask(path: Path) -> np.ndarray:
+    """The ``done`` flags of the store (bool per design)."""
+    xr = _xr()
+    with xr.open_zarr(path, consolidated=True) as ds:
+        return ds["done"].values.astype(bool)
+
+
+def write_chunk(path: Path, start: int, rows: list[dict[str, Any]], failed: list[bool]) -> None:
+    """Write the results of designs ``start .. start + len(rows) - 1``, then mark them done."""
+    xr = _xr()
+    n = len(rows)
+    region = {"design": slice(start, start + n)}
+    data: dict[str, Any] = {}
+    for k in FLOAT_METRICS:
+        data[k] = ("design", np.array([r[k] for r in rows], dtype=float))
+    for k in TEXT_FIELDS:
+        width = TEXT_WIDTH[k]
+        data[k] = ("design", np.array([str(r[k])[:width] for r in rows], dtype=f"<U{width}"))
+    data["failed"] = ("design", np.array(failed, dtype=np.int8))
+    xr.Dataset(data).to_zarr(path, region=region, zarr_format=2, consolidated=True)
+    xr.Dataset({"done": ("design", np.ones(n, np.int8))}).to_zarr(
+        path, region=region, zarr_format=2, consolidated=True)
+
+
+def load(path: str | Path, *, unstack: bool = True):
+    """The sweep at ``path`` as an ``xarray.Dataset`` (in memory).
+
+    With ``unstack`` a grid sweep gets one dimension per parameter instead of ``design``
+    (designs not yet done are NaN / empty there).
+    """
+    xr = _xr()
+    with xr.open_zarr(path, consolidated=True) as ds:
+        ds = ds.load()
+    if unstack and ds.attrs.get("kind") == "grid":
+        names = json.loads(ds.attrs["names"])
+        axes = json.loads(ds.attrs["axes"])
+        shape = tuple(len(a) for a in axes)
+        out = xr.Dataset(attrs=ds.attrs)
+        for name, axis in zip(names, axes):
+            out.coords[name] = (name, np.asarray(axis, float), ds[name].attrs)
+        for k, var in ds.data_vars.items():
+            out[k] = (tuple(names), var.values.reshape(shape), var.attrs)
+        return out
+    return ds

@@ -60,14 +60,14 @@ def evaluate_design(params: ClimberParams, *, warmup_leaps: int = 40) -> dict[st
     if s.period >= 1 and s.gait.endswith("climbing") and params.contact.e == 0 \
             and math.isinf(params.contact.mu):
         try:
-            landings = [e for e in traj.events if e.kind == "impact"]
+            landings = [e for e in traj.events if lc.is_sticking_landing(e)]
             land = lc.landing_from_trajectory(params, landings[-1])
             cyc = lc.limit_cycle(params, z0=land.z, corner=land.corner, period=s.period)
             out["max_abs_multiplier"] = cyc.max_abs_multiplier
             out["residual"] = cyc.fixed_point.residual
             if not cyc.fixed_point.converged:
                 out["message"] = f"Newton: {cyc.fixed_point.message}"
-        except (lc.MapError, np.linalg.LinAlgError) as exc:
+        except (lc.MapError, IndexError, np.linalg.LinAlgError) as exc:
             out["message"] = f"no fixed point: {exc}"
     return out
 

@@ -130,3 +130,29 @@ def test_other_arguments_on_an_existing_store_are_refused(reference):
     other = sweep.grid([("A", [0.4, 0.5])])
     with pytest.raises(ParameterError, match="holds a different sweep"):
         sweep.run_sweep(BASE, other, reference[0], settings=FAST, workers=1)
+
+
+def test_the_command_line_sweeps_resumes_and_refuses_bad_input(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "dynaclimb.cli", "sweep", *args],
+                              capture_output=True, text=True, timeout=300)
+
+    out = tmp_path / "cli.zarr"
+    args = ["--grid", "A=0.45,0.5", "--grid", "omega=70", "--warmup", "24", "--workers", "2",
+            "--out", str(out), "--json"]
+    first = run(*args)
+    assert first.returncode == 0, first.stderr
+    data = json.loads(first.stdout)
+    assert data["designs"] == 2 and data["computed"] == 2 and data["failed"] == 0
+    assert data["best"]["gait"] == "period-1 climbing" and (tmp_path / "cli.dy_leap.png").exists()
+    again = json.loads(run(*args).stdout)
+    assert again["computed"] == 0 and again["resumed"] == 2
+    for bad, words in ((["--grid", "A=1:2"], "--grid"), (["--grid", "Q=1,2"], "unknown parameter"),
+                       (["--samples", "4", "--bounds", "A=2:1"], "LO < HI"),
+                       (["--grid", "A=0.4", "--plot", "nope"], "--plot")):
+        proc = run(*bad, "--out", str(tmp_path / "bad.zarr"))
+        assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr

@@ -486,6 +486,9 @@ def params_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     typer.echo(tomli_w.dumps(p.to_dict()))
 
 
+from . import cli_sweep  # noqa: E402,F401  (registers the sweep and optimize commands)
+
+
 def main() -> None:
     """Entry point of the ``dynaclimb`` script."""
     try:
@@ -496,4 +499,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    # run the imported module's app: cli_sweep registers its commands on that one, not on
+    # this __main__ copy of the module
+    from dynaclimb.cli import main as _main
+
+    _main()

@@ -153,7 +153,7 @@ def run_sweep(base: ClimberParams, space: DesignSpace, out: str | Path, *,
         if chunk_used < 1:
             raise ParameterError(f"--chunk {chunk_used} is out of range; allowed: >= 1")
         out.parent.mkdir(parents=True, exist_ok=True)
-        store.create(out, space, spec, chunk_used)
+        store.create(out, space, spec, chunk_used, preset=base.name)
         done = np.zeros(space.size, dtype=bool)
     resumed = int(done.sum())
     starts = [a for a in range(0, space.size, chunk_used)

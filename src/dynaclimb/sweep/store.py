@@ -40,7 +40,7 @@ def _xr():
     return xr
 
 
-def create(path: Path, space: DesignSpace, spec_json: str, chunk: int) -> None:
+def create(path: Path, space: DesignSpace, spec_json: str, chunk: int, preset: str = "") -> None:
     """Write an empty store for ``space`` (every design not done)."""
     xr = _xr()
     n = space.size
@@ -56,7 +56,7 @@ def create(path: Path, space: DesignSpace, spec_json: str, chunk: int) -> None:
     for j, (name, unit) in enumerate(zip(space.names, space.units)):
         coords[name] = ("design", space.table[:, j].copy(), {"units": unit})
     ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update(sweep_spec=spec_json, chunk=int(chunk), kind=space.kind,
+    ds.attrs.update(sweep_spec=spec_json, chunk=int(chunk), kind=space.kind, preset=preset,
                     names=json.dumps(list(space.names)),
                     axes=json.dumps([list(a) for a in space.axes]),
                     description="dynaclimb sweep: gait, climb, stability, motor demands and "

@@ -1,0 +1,344 @@
+"""The compiled fast path (:mod:`dynaclimb.fast`) against the general path and the laws.
+
+The fast path is a different solver of the same model (closed-form flight, a one-degree-of-
+freedom stance ODE, a 3 x 3 impact map), so agreement with :func:`dynaclimb.hybrid.simulate`
+is a real check of both.  Tolerances: event times 1e-10 s and per-leap dy 1e-9 m, the
+general path's own accuracy at its default rtol = 1e-10 (docs/model.md); where the general
+path's own error is larger (it is 1.4e-10 s for paper-experiment with a raised hinge, shown
+by tightening its rtol) the comparison runs the general path at rtol = 1e-12.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+import tracemalloc
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings, strategies as st
+
+from dynaclimb import fast, hybrid, limitcycle, metrics, model
+from dynaclimb.params import ParameterError, preset, with_overrides
+from dynaclimb.trajectory import Status
+from lawhelpers import check_stance, segments, vary
+
+PROPERTY = dict(deadline=None, derandomize=True, database=None,
+                phases=[Phase.explicit, Phase.generate],
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+general = functools.partial(hybrid.simulate, engine="general")
+
+
+def raised_hinge(p, h=0.01):
+    return dataclasses.replace(p, robot=dataclasses.replace(p.robot, hinge_height=h))
+
+
+def tightened(p, rtol=1e-12):
+    return dataclasses.replace(p, tolerances=dataclasses.replace(p.tolerances, rtol=rtol, atol=rtol / 100))
+
+
+def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
+    """Same statuses, leap counts and event sequence; event times within dt, dy within ddy."""
+    assert a.stats["engine"] == "fast", a.stats
+    assert a.status == b.status, (a.status, b.status, a.message, b.message)
+    assert a.stats["leaps"] == b.stats["leaps"]
+    assert len(a.events) == len(b.events), (len(a.events), len(b.events))
+    for x, y in zip(a.events, b.events):
+        assert (x.kind, x.corner, x.wall, x.mode_after) == (y.kind, y.corner, y.wall, y.mode_after), (x, y)
+        assert abs(x.t - y.t) < dt, f"{x.kind} at t={x.t:.12f} vs {y.t:.12f}: {x.t - y.t:.3g} s"
+    la, lb = metrics.leap_table(a), metrics.leap_table(b)
+    assert len(la) == len(lb)
+    for r, s in zip(la, lb):
+        assert abs(r["dy"] - s["dy"]) < ddy, (r["dy"], s["dy"])
+        assert abs(r["leap_time"] - s["leap_time"]) < 2 * dt
+    return la
+
+
+@functools.lru_cache(maxsize=None)
+def pair(name: str, leaps: int = 40, record: bool = False):
+    p = {"paper-sim": preset("paper-sim"), "paper-experiment": preset("paper-experiment"),
+         "paper-sim-hinge": raised_hinge(preset("paper-sim"))}[name]
+    return fast.simulate(p, leaps=leaps, record=record, fallback=False), general(p, leaps=leaps, record=record)
+
+
+# --------------------------------------------------------------------------------------------
+# where the fast path applies, and the engine switch
+# --------------------------------------------------------------------------------------------
+
+
+def test_applicable_presets_and_reasons():
+    for name in ("paper-sim", "paper-experiment"):
+        assert fast.applicable(preset(name)) == (True, "")
+    base = preset("paper-sim")
+    for sections, word in (({"robot": {"m_body": 0.02}}, "m_body"), ({"robot": {"I_p": 1e-6}}, "I_p"),
+                           ({"contact": {"mu": 1.0}}, "mu"), ({"contact": {"e": 0.2}}, "contact.e")):
+        ok, why = fast.applicable(vary(base, **sections))
+        assert not ok and word in why and "\n" not in why
+
+
+def test_engine_switch():
+    p = preset("paper-sim")
+    assert hybrid.simulate(p, leaps=2, record=False).stats["engine"] == "fast"
+    assert hybrid.simulate(p, leaps=2, record=False, engine="general").stats["engine"] == "general"
+    slip = vary(p, contact={"mu": 1.0})
+    with pytest.raises(ParameterError, match="contact.mu"):
+        hybrid.simulate(slip, leaps=1, engine="fast")
+    tr = hybrid.simulate(slip, leaps=1, t_end=0.05, record=False)
+    assert tr.stats["engine"] == "general" and "contact.mu" in tr.stats["fallback_reason"]
+    with pytest.raises(ParameterError, match="engine"):
+        hybrid.simulate(p, leaps=1, engine="turbo")
+
+
+def test_runtime_fallback_on_a_two_point_stance():
+    # a wide body lands a second corner on the wall during stance: not the fast path's model
+    p = with_overrides(preset("paper-sim"), ["W=0.06"])
+    assert fast.applicable(p)[0]
+    tr = hybrid.simulate(p, leaps=3, record=False)
+    assert tr.stats["engine"] == "general"
+    assert "second corner" in tr.stats["fallback_reason"]
+    with pytest.raises(fast.FastPathUnsupported, match="second corner"):
+        fast.simulate(p, leaps=3, fallback=False)
+    with pytest.raises(fast.FastPathUnsupported):
+        hybrid.simulate(p, leaps=3, engine="fast")
+    assert tr.status == general(p, leaps=3, record=False).status
+
+
+def test_start_in_a_wall_is_a_parameter_error():
+    p = vary(preset("paper-sim"), start={"x": 0.05})
+    with pytest.raises(ParameterError, match="beyond the right wall"):
+        fast.simulate(p, leaps=1)
+
+
+# --------------------------------------------------------------------------------------------
+# agreement with the general path
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["paper-sim", "paper-experiment", "paper-sim-hinge"])
+def test_fast_matches_general(name):
+    a, b = pair(name)
+    rows = assert_same_run(a, b)
+    assert len(rows) == 40
+    sa, sb = metrics.summarize(a), metrics.summarize(b)
+    assert sa.gait == sb.gait and sa.period == sb.period
+    assert abs(sa.dy_leap - sb.dy_leap) < 1e-9
+    assert abs(sa.theta_trans - sb.theta_trans) < 1e-8
+
+
+@pytest.mark.slow
+def test_fast_matches_general_raised_hinge_experiment():
+    p = raised_hinge(preset("paper-experiment"))
+    a = fast.simulate(p, leaps=40, record=False, fallback=False)
+    # the general path's own error here is 1.4e-10 s at rtol 1e-10: compare with it converged
+    assert_same_run(a, general(tightened(p), leaps=40, record=False))
+    assert_same_run(a, general(p, leaps=40, record=False), dt=3e-10)
+
+
+def test_fell_and_end_time_agree():
+    p = with_overrides(preset("paper-sim"), ["omega=40"])
+    a, b = fast.simulate(p, leaps=10, record=False, fallback=False), general(p, leaps=10, record=False)
+    assert a.status is Status.FELL
+    assert_same_run(a, b)
+    assert a.message == b.message
+    # t_end reached mid-flight: the same end
+    a, b = (fast.simulate(preset("paper-sim"), leaps=None, t_end=0.1, record=False, fallback=False),
+            general(preset("paper-sim"), leaps=None, t_end=0.1, record=False))
+    assert_same_run(a, b)
+    assert a.events[-1].t == b.events[-1].t == 0.1 and a.message == b.message
+
+
+def test_recorded_samples_match_general():
+    a, b = pair("paper-sim", 30, True)
+    assert a.modes == b.modes
+    assert a.t.shape == b.t.shape
+    np.testing.assert_allclose(a.t, b.t, rtol=0, atol=1e-10)
+    assert np.array_equal(a.mode, b.mode)
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(a.qd, b.qd, rtol=0, atol=1e-6)
+    for name, scale in (("tau", 1.0), ("kinetic", 1.0), ("potential", 1.0), ("motor_work", 1.0),
+                        ("impact_loss", 1.0), ("forces", 10.0)):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-6 * scale,
+                                   err_msg=name)
+    sa, sb = metrics.summarize(a), metrics.summarize(b)
+    for key in ("dy_leap", "theta_trans", "tau_peak", "power_peak", "energy_per_metre", "mu_required_held"):
+        assert getattr(sa, key) == pytest.approx(getattr(sb, key), rel=1e-6, abs=1e-9, nan_ok=True), key
+        assert not math.isnan(sa.dy_leap)
+
+
+# --------------------------------------------------------------------------------------------
+# laws on the fast path's own samples
+# --------------------------------------------------------------------------------------------
+
+
+def check_flight_laws(tr) -> int:
+    p, r = tr.params, tr.params.robot
+    g = p.gravity.g_eff
+    n = 0
+    for a, b, label in segments(tr):
+        if label != "flight":
+            continue
+        c0, v0 = model.com(tr.q[a], r), model.com_velocity(tr.q[a], tr.qd[a], r)
+        L0 = model.angular_momentum_com(tr.q[a], tr.qd[a], r)
+        L_scale = r.m_total * r.l_p**2 * p.drive.A * p.drive.omega
+        for i in range(a, b):
+            dt = tr.t[i] - tr.t[a]
+            np.testing.assert_allclose(model.com(tr.q[i], r), c0 + v0 * dt + [0.0, -0.5 * g * dt * dt],
+                                       rtol=0, atol=1e-12)
+            assert abs(model.angular_momentum_com(tr.q[i], tr.qd[i], r) - L0) < 1e-12 * L_scale
+            assert abs(tr.tau[i]) == 0.0
+            n += 1
+    return n
+
+
+def check_energy_law(tr) -> None:
+    E = tr.kinetic + tr.potential
+    residual = (E - E[0]) - (tr.motor_work + tr.friction_work - tr.impact_loss)
+    scale = max(np.max(np.abs(tr.motor_work)), np.max(tr.kinetic), 1e-6)
+    assert np.max(np.abs(residual)) < 1e-8 * scale, np.max(np.abs(residual))
+    assert np.all(np.diff(tr.impact_loss) >= 0.0)
+    r = tr.params.robot
+    for ev in tr.impacts():
+        dT = (model.kinetic_energy(np.array(ev.q_after), np.array(ev.qd_after), r)
+              - model.kinetic_energy(np.array(ev.q_before), np.array(ev.qd_before), r))
+        assert dT == pytest.approx(ev.motor_impulse * ev.qd_before[3] - ev.energy_loss, abs=1e-12)
+        assert ev.energy_loss > 0
+
+
+@pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
+def test_laws_on_fast_samples(name):
+    p = preset(name)
+    tr = fast.simulate(p, leaps=10, record=True, fallback=False)
+    assert check_flight_laws(tr) > 100
+    assert check_stance(tr) > 50
+    check_energy_law(tr)
+    # the pinned corner is at rest and the stance force is the constraint force: Newton on the
+    # two masses with the wall force recorded in tr.forces
+    for a, b, label in segments(tr):
+        if label.startswith("stance"):
+            c = model.CORNERS.index(label[7:label.index("@")])
+            for i in range(a, b):
+                v = model.corner_jacobian(tr.q[i], p.robot, c) @ tr.qd[i]
+                assert np.max(np.abs(v)) < 1e-12
+                assert tr.forces[i, c, 0] * (1 if "@left" in label else -1) >= -1e-9
+
+
+@settings(max_examples=4, **PROPERTY)
+@given(A=st.floats(0.35, 0.65), omega=st.floats(55.0, 90.0), l_p=st.floats(0.045, 0.075))
+def test_property_fast_agrees_and_obeys_laws(A, omega, l_p):
+    p = vary(preset("paper-sim"), drive={"A": A, "omega": omega}, robot={"l_p": l_p})
+    a = fast.simulate(p, leaps=6, record=True)
+    b = general(p, leaps=6, record=False)
+    if a.stats["engine"] == "fast":
+        # a different solver of the same model: the same run to the general path's accuracy
+        assert_same_run(a, b, dt=1e-9, ddy=1e-9)
+        check_flight_laws(a)
+        check_stance(a)
+        check_energy_law(a)
+    else:
+        assert a.status == b.status and a.stats["fallback_reason"]
+
+
+# --------------------------------------------------------------------------------------------
+# streaming summaries
+# --------------------------------------------------------------------------------------------
+
+
+def test_stream_matches_leap_table():
+    p = preset("paper-sim")
+    tr = fast.simulate(p, leaps=200, record=False, fallback=False)
+    rows = metrics.leap_table(tr)[20:]
+    s = fast.stream(p, 200, transient=20)
+    assert s.status == "completed" and s.leaps == 200 and s.events == len(tr.events) - 1
+    for key, stat in (("dy", s.dy), ("leap_time", s.leap_time), ("theta_trans", s.theta_trans),
+                      ("flight_rise", s.flight_rise)):
+        vals = np.array([r[key] for r in rows])
+        assert stat.count == len(vals)
+        assert stat.mean == pytest.approx(vals.mean(), rel=1e-12, abs=1e-15)
+        assert stat.std == pytest.approx(vals.std(ddof=1), rel=1e-6, abs=1e-15)
+        np.testing.assert_allclose([stat.min, stat.max, stat.last], [vals.min(), vals.max(), vals[-1]],
+                                   rtol=1e-12, atol=1e-15)
+
+
+def _stream_peak(p, leaps) -> int:
+    tracemalloc.start()
+    s = fast.stream(p, leaps)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert s.leaps == leaps
+    return peak
+
+
+def _nrt_live() -> int:
+    from numba.core.runtime import rtsys
+
+    st_ = rtsys.get_allocation_stats()
+    return st_.alloc - st_.free
+
+
+def test_stream_memory_flat_quick():
+    p = preset("paper-sim")
+    fast.stream(p, 10)
+    a, b = _stream_peak(p, 1_000), _stream_peak(p, 10_000)
+    assert abs(b - a) < 4096, (a, b)
+
+
+@pytest.mark.slow
+def test_stream_memory_flat():
+    p = preset("paper-sim")
+    fast.stream(p, 10)
+    a, b = _stream_peak(p, 10_000), _stream_peak(p, 100_000)
+    assert abs(b - a) < 4096, (a, b)
+
+
+# --------------------------------------------------------------------------------------------
+# the limit-cycle section
+# --------------------------------------------------------------------------------------------
+
+
+def _general_limitcycle(monkeypatch):
+    monkeypatch.setattr(limitcycle, "simulate", general)
+
+
+@pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
+def test_return_map_matches_limitcycle(name, monkeypatch):
+    _general_limitcycle(monkeypatch)
+    p = preset(name)
+    z, corner = limitcycle.guess_from_simulation(p, 12)
+    scale = np.array([1.0, p.drive.omega, 1.0])
+    for dz in (np.zeros(3), np.array([0.01, -0.5, 0.02])):
+        land, dy = limitcycle.return_map(p, z + dz, corner)
+        z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
+        assert c1 == land.corner
+        assert np.max(np.abs((z1 - land.z) / scale)) < 1e-10
+        assert abs(dy1 - dy) < 1e-10
+
+
+def test_return_map_error_like_limitcycle():
+    p = preset("paper-sim")
+    with pytest.raises(limitcycle.MapError):
+        fast.return_map(p, np.array([0.0, 500.0, 0.0]), 3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
+def test_steady_and_floquet_matches_limit_cycle(name, monkeypatch):
+    _general_limitcycle(monkeypatch)
+    p = preset(name)
+    lc = limitcycle.limit_cycle(p)
+    r = fast.steady_and_floquet(p)
+    assert r.ok and r.converged and r.corner == lc.fixed_point.corner
+    np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
+    assert abs(r.dy_leap - lc.dy_leap) < 1e-9
+    # the finite-difference Jacobians differ by their truncation and round-off (~1e-8)
+    np.testing.assert_allclose(np.abs(r.multipliers[:2]), np.abs(lc.multipliers[:2]), rtol=0, atol=1e-6)
+
+
+def test_floquet_map_small_grid():
+    p = preset("paper-sim")
+    out = fast.floquet_map(p, [0.5], [70.0, 72.0])
+    one = fast.steady_and_floquet(p)
+    assert out["ok"].all() and out["converged"].all()
+    assert out["max_abs_multiplier"][0, 0] == pytest.approx(one.max_abs_multiplier, rel=1e-12)
+    assert math.isfinite(out["dy_leap"][0, 1])

@@ -129,3 +129,108 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     if figure:
         table.add_row("figure", str(figure))
     console.print(table)
+
+
+@app.command("optimize")
+def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                 set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
+                 bounds: Optional[list[str]] = typer.Option(
+                     None, "--bounds", help="A parameter to optimise and its range, NAME=LO:HI; "
+                                            "repeatable (default: A=0.3:0.7 and omega=50:90)."),
+                 objective: str = typer.Option("climb_rate", "--objective",
+                                               help="climb_rate or dy_leap (maximised), or "
+                                                    "energy_per_metre (minimised)."),
+                 torque_limit: Optional[float] = typer.Option(
+                     None, "--torque-limit", help="Largest allowed peak motor torque (N m)."),
+                 generations: int = typer.Option(12, "--generations", min=1,
+                                                 help="Differential-evolution generations."),
+                 popsize: int = typer.Option(8, "--popsize", min=2,
+                                             help="Population per parameter."),
+                 seed: int = typer.Option(0, "--seed", help="Seed of the search."),
+                 warmup: int = typer.Option(40, "--warmup", min=4,
+                                            help="Leaps simulated per design."),
+                 workers: int = typer.Option(2, "--workers", min=1,
+                                             help="Local Dask worker processes."),
+                 scheduler: Optional[str] = typer.Option(
+                     None, "--scheduler", help="Address of an existing Dask scheduler."),
+                 out: Path = typer.Option(Path("out/optimize"), "--out",
+                                          help="Directory for best.toml, history.csv and "
+                                               "figures.")) -> None:
+    """Find the best stable design within bounds (differential evolution on Dask)."""
+    from . import sweep
+    from .optimize import Problem, optimize
+
+    try:
+        base = _load(preset, config, set_)
+        parsed = [sweep.parse_bounds(b) for b in (bounds or ["A=0.3:0.7", "omega=50:90"])]
+        problem = Problem(base, tuple(n for n, _, _ in parsed),
+                          tuple((lo, hi) for _, lo, hi in parsed), objective, torque_limit,
+                          sweep.Settings(warmup_leaps=warmup))
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        bar = Progress(TextColumn("differential evolution"), BarColumn(), MofNCompleteColumn(),
+                       TextColumn("{task.fields[best]}"), TimeElapsedColumn(), console=console,
+                       disable=as_json)
+        with bar:
+            task = bar.add_task("opt", total=generations, best="")
+
+            def tick(gen: int, total: int, best: float) -> None:
+                shown = f"best {objective} {abs(best):.4g}" if best < 1e2 else "no feasible design yet"
+                bar.update(task, completed=gen, best=shown)
+
+            result = optimize(problem, generations=generations, popsize=popsize, seed=seed,
+                              workers=workers, scheduler=scheduler, progress=tick)
+    except ParameterError as exc:
+        _fail(str(exc))
+    files = _write_optimize_outputs(out, result)
+    summary = result.to_dict()
+    summary["files"] = [str(f) for f in files]
+    summary["preset"] = base.name
+    if as_json:
+        typer.echo(json.dumps(_clean(summary)))
+        return
+    table = Table(title=f"{base.name}: best {objective} within "
+                        + ", ".join(f"{n} {lo:g}..{hi:g}" for n, lo, hi in parsed)
+                        + (f", tau_peak <= {torque_limit:g} N m" if torque_limit else ""))
+    for col in ("quantity", "optimised design", f"{base.name}"):
+        table.add_column(col)
+    b, a = summary["best"], summary["baseline"]
+    for key in list(problem.names) + ["gait", "dy_leap", "climb_rate", "max_abs_multiplier",
+                                       "tau_peak", "power_peak", "energy_per_metre",
+                                       "theta_trans", "dy_closed_form"]:
+        table.add_row(key, _fmt(b[key]), _fmt(a[key]))
+    console.print(table)
+    if not result.found_feasible:
+        console.print("[red]no feasible design found: widen the bounds or add generations")
+    console.print(f"{result.evaluations} designs in {result.wall_time:.1f} s; wrote "
+                  + ", ".join(str(f) for f in files))
+
+
+def _write_optimize_outputs(out: Path, result) -> list[Path]:
+    import pandas as pd
+
+    from . import params as P
+    from .hybrid import simulate
+    from .optimize_plots import plot_convergence, plot_search
+    from .plots import plot_climb, save_figure
+
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    best = result.params
+    P.save_toml(best, out / "best.toml")
+    files.append(out / "best.toml")
+    table = pd.DataFrame(result.history_x, columns=list(result.problem.names))
+    for key in ("gait", "dy_leap", "climb_rate", "max_abs_multiplier", "tau_peak",
+                "energy_per_metre", "reason"):
+        table[key] = [r[key] for r in result.history]
+    table["score"] = result.history_score
+    table["feasible"] = result.feasible
+    table.to_csv(out / "history.csv", index=False)
+    files.append(out / "history.csv")
+    files.append(save_figure(plot_convergence(result), out / "convergence.png"))
+    if len(result.problem.names) >= 2:
+        files.append(save_figure(plot_search(result), out / "search.png"))
+    if result.found_feasible:
+        traj = simulate(best, leaps=12, record=True)
+        files.append(save_figure(plot_climb(traj), out / "best_climb.png"))
+    return files

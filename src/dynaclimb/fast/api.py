@@ -9,6 +9,7 @@ says so in ``traj.stats["engine"]`` / ``traj.stats["fallback_reason"]``.
 
 from __future__ import annotations
 
+import gc
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -81,6 +82,29 @@ def _message(params, status: str, reason: int, aux, t, n_leaps, leaps, n_events,
     return status
 
 
+def _events(EV, n_ev) -> list[Event]:
+    """Event objects from the compiled event rows.
+
+    The cyclic garbage collector is paused meanwhile: building many small containers
+    triggers full collections that cost more than the whole compiled run.
+    """
+    labels = {c: mode_label(c) for c in range(-1, 8)}
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        events = []
+        for row in EV[:n_ev].tolist():
+            c, w = int(row[2]), int(row[3])
+            events.append(Event(row[0], _KINDS[int(row[1])], model.CORNERS[c], model.WALLS[w],
+                                tuple(row[4:8]), tuple(row[8:12]), tuple(row[12:16]),
+                                tuple(row[16:20]), (row[20], row[21]), row[22], row[23],
+                                labels[int(row[24])]))
+    finally:
+        if was_enabled:
+            gc.enable()
+    return events
+
+
 def _general(params, leaps, t_end, record, reason):
     from ..hybrid import simulate as general
 
@@ -121,12 +145,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         return _general(params, leaps, t_end, record, why)
     codes = [int(c) for c in modes_c if c != -9]
     modes = [mode_label(c) for c in codes]
-    events = []
-    for row in EV[:n_ev].tolist():
-        c, w = int(row[2]), int(row[3])
-        events.append(Event(row[0], _KINDS[int(row[1])], model.CORNERS[c], model.WALLS[w],
-                            tuple(row[4:8]), tuple(row[8:12]), tuple(row[12:16]), tuple(row[16:20]),
-                            (row[20], row[21]), row[22], row[23], mode_label(int(row[24]))))
+    events = _events(EV, n_ev)
     last_code = int(EV[n_ev - 1, 24]) if n_ev else (codes[0] if codes else -1)
     message = _message(params, status, reason, aux, t, n_leaps, leaps, len(events), last_code)
     qt, qdt = tuple(q.tolist()), tuple(qd.tolist())

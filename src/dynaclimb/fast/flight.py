@@ -15,7 +15,8 @@ explicit function of time.  A flight is stored as F = (t0, Cx, Cy, Vx, Vy, psi0,
 Events (:func:`next_gap_event`): the first zero of the eight gap guards is found by *safe
 marching*: on a flight |g''| <= K (a bound from psi_dot, A omega and A omega^2), so from a
 point where g > 0 no zero can occur within the first positive root h of
-g + g' h - K h^2 / 2; the march takes the smallest such step over all guards and converges
+g + g' h - K h^2 / 2 (and, for a guard moving away from its wall, none within the
+first root of the cubic bound g + g'' h^2 / 2 - J h^3 / 6 either); the march takes the smallest such step over all guards and converges
 to the first zero from below, which no sampling can miss.  Near it a bracket is closed and
 a safeguarded Newton iteration locates the root to ~1e-16 s.  A guard that starts at a
 wall (a corner just released at rest) is convex there; it is excluded over the interval
@@ -100,19 +101,23 @@ def _bounds(P, F, corner):
 
 
 @njit(cache=True)
-def _all_gaps(P, F, t, off, vals, ders):
-    """Gap guard values (offsets included) and rates of all eight pairs at t."""
+def _all_gaps(P, F, t, off, vals, ders, curv):
+    """Gap guard values (offsets included), rates and second derivatives of all eight pairs."""
     x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t)
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]
+    hxdd = beta(P) * F[6] * F[6] * math.sin(th + phi)
     for corner in range(4):
         a, b = corner_ab(P, corner)
         xc = x + a * s + b * c
         xcd = xd + (a * c - b * s) * thd
+        xcdd = hxdd - (a * s + b * c) * thd * thd - (a * c - b * s) * phidd
         vals[2 * corner] = xc + half + off[2 * corner]
         ders[2 * corner] = xcd
+        curv[2 * corner] = xcdd
         vals[2 * corner + 1] = half - xc + off[2 * corner + 1]
         ders[2 * corner + 1] = -xcd
+        curv[2 * corner + 1] = -xcdd
 
 
 @njit(cache=True)
@@ -162,14 +167,17 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
     """
     vals = np.empty(8)
     ders = np.empty(8)
+    curv = np.empty(8)
     Ks = np.empty(8)
+    Js = np.empty(8)
     free = np.empty(8)
-    _all_gaps(P, F, t0, off, vals, ders)
+    _all_gaps(P, F, t0, off, vals, ders, curv)
     x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t0)
     for k in range(8):
         corner = k // 2
         K, J = _bounds(P, F, corner)
         Ks[k] = K
+        Js[k] = J
         free[k] = t0
         if closed[k]:
             free[k] = math.inf
@@ -186,7 +194,7 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
     for _ in range(_MAX_MARCH):
         if t >= t_lim:
             return 0, t_lim, -1
-        _all_gaps(P, F, t, off, vals, ders)
+        _all_gaps(P, F, t, off, vals, ders, curv)
         k_min = -1
         for k in range(8):
             if free[k] == math.inf:
@@ -198,6 +206,13 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
                 if f <= 0.0:
                     return -1, t, k
                 steps[k] = 2.0 * f / (math.sqrt(fd * fd + 2.0 * Ks[k] * f) - fd)
+                if fd >= 0.0:
+                    # cubic bound g >= f + g'' s^2 / 2 - J s^3 / 6 (g' >= 0): positive for
+                    # s < 3 g'' / J and for s < (6 f / J)^(1/3)
+                    hc = (6.0 * f / Js[k]) ** (1.0 / 3.0)
+                    if curv[k] > 0.0:
+                        hc = max(hc, 3.0 * curv[k] / Js[k])
+                    steps[k] = max(steps[k], hc)
             if k_min < 0 or steps[k] < steps[k_min]:
                 k_min = k
         h_second = math.inf

@@ -1,0 +1,192 @@
+"""Benchmark (not a test): the compiled fast path (dynaclimb.fast) against the general path.
+
+Prints one table with
+
+* leaps per second, fast vs general, on the same run (preset, leaps, record=False), and
+  their ratio; the fast path both as ``fast.simulate`` (a full Trajectory with its event
+  list) and as ``fast.stream`` (summaries only);
+* the agreement of that run: largest event-time and per-leap dy difference;
+* designs per second of ``fast.steady_and_floquet`` (steady state + Newton + Floquet
+  multipliers), one at a time and as a numba-parallel ``fast.floquet_map`` grid;
+* peak memory of ``fast.stream`` over 1e6 leaps against 1e4 (tracemalloc for Python
+  objects, and the process's peak RSS from a fresh subprocess for everything, compiled
+  allocations included);
+* cold start (a subprocess with NUMBA_CACHE_DIR an empty temporary directory: compiles
+  everything) and warm start (a second subprocess with the same cache): wall time from
+  process start to the first 40-leap run finished.
+
+Usage:  .venv/bin/python benchmarks/bench_fast.py [--leaps 2000] [--general-leaps 40]
+        [--stream-leaps 1000000] [--grid 10] [--skip-cold]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+
+import numpy as np
+
+from dynaclimb import fast, hybrid, metrics
+from dynaclimb.params import preset
+
+PRESETS = ("paper-sim", "paper-experiment")
+
+
+def best_of(fn, repeat=3):
+    best, out = float("inf"), None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def agreement(a, b):
+    dt = max(abs(x.t - y.t) for x, y in zip(a.events, b.events))
+    la, lb = metrics.leap_table(a), metrics.leap_table(b)
+    ddy = max(abs(r["dy"] - s["dy"]) for r, s in zip(la, lb))
+    same = [(x.kind, x.corner, x.wall, x.mode_after) for x in a.events] == \
+        [(y.kind, y.corner, y.wall, y.mode_after) for y in b.events]
+    return dt, ddy, same and a.status == b.status and a.stats["leaps"] == b.stats["leaps"]
+
+
+def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
+    rows = []
+    for name in PRESETS:
+        p = preset(name)
+        fast.simulate(p, leaps=2, record=False)           # load the compiled code
+        tg, g = best_of(lambda: hybrid.simulate(p, leaps=general_leaps, record=False, engine="general"), 2)
+        tf_same, f = best_of(lambda: fast.simulate(p, leaps=general_leaps, record=False, fallback=False), 5)
+        dt, ddy, same = agreement(f, g)
+        tf, f_long = best_of(lambda: fast.simulate(p, leaps=leaps, record=False, fallback=False))
+        ts, s = best_of(lambda: fast.stream(p, leaps))
+        n_g, n_f, n_s = g.stats["leaps"], f_long.stats["leaps"], s.leaps
+        rows.append([name, "general", str(n_g), f"{n_g / tg:,.0f}", "1", "", "", ""])
+        rows.append([name, "fast.simulate (same run)", str(f.stats["leaps"]), f"{f.stats['leaps'] / tf_same:,.0f}",
+                     f"{(f.stats['leaps'] / tf_same) / (n_g / tg):,.0f}", f"{dt:.1e}", f"{ddy:.1e}",
+                     "yes" if same else "NO"])
+        rows.append([name, "fast.simulate", str(n_f), f"{n_f / tf:,.0f}", f"{(n_f / tf) / (n_g / tg):,.0f}",
+                     "", "", ""])
+        rows.append([name, "fast.stream", str(n_s), f"{n_s / ts:,.0f}", f"{(n_s / ts) / (n_g / tg):,.0f}",
+                     "", "", ""])
+    return rows
+
+
+def floquet_rows(grid: int) -> list[list[str]]:
+    rows = []
+    for name in PRESETS:
+        p = preset(name)
+        fast.steady_and_floquet(p)
+        t, r = best_of(lambda: fast.steady_and_floquet(p), 5)
+        rows.append([name, "steady_and_floquet (1 design)", f"{1 / t:,.0f}", f"{t * 1e3:.2f}",
+                     f"max|m| = {r.max_abs_multiplier:.4f}"])
+        A = np.linspace(0.8, 1.2, grid) * p.drive.A
+        w = np.linspace(0.8, 1.2, grid) * p.drive.omega
+        fast.floquet_map(p, A[:2], w[:1])
+        t0 = time.perf_counter()
+        out = fast.floquet_map(p, A, w)
+        tm = time.perf_counter() - t0
+        n = grid * grid
+        rows.append([name, f"floquet_map {grid}x{grid} (parallel, {os.cpu_count()} cpus)", f"{n / tm:,.0f}",
+                     f"{tm / n * 1e3:.2f}", f"ok {int(out['ok'].sum())}/{n}, stable "
+                     f"{int((out['ok'] & (out['max_abs_multiplier'] < 1)).sum())}"])
+    return rows
+
+
+_CHILD = r"""
+import json, resource, sys, time, tracemalloc
+t0 = time.perf_counter()
+from dynaclimb import fast
+from dynaclimb.params import preset
+mode = sys.argv[1]
+p = preset("paper-sim")
+if mode == "start":
+    fast.simulate(p, leaps=40, record=False, fallback=False)
+    t1 = time.perf_counter()
+    fast.steady_and_floquet(p)
+    print(json.dumps({"first_run": t1 - t0, "with_floquet": time.perf_counter() - t0}))
+else:
+    n = int(sys.argv[2])
+    fast.stream(p, 10)
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    tracemalloc.start()
+    t1 = time.perf_counter()
+    s = fast.stream(p, n)
+    dt = time.perf_counter() - t1
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(json.dumps({"leaps": s.leaps, "seconds": dt, "tracemalloc_peak": peak, "rss_before_kb": rss0,
+                      "rss_after_kb": rss1, "dy_mean": s.dy.mean}))
+"""
+
+
+def child(args, env=None) -> dict:
+    out = subprocess.run([sys.executable, "-c", _CHILD, *args], capture_output=True, text=True,
+                         env=env, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def start_rows() -> list[list[str]]:
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        t0 = time.perf_counter()
+        cold = child(["start"], env)
+        cold_wall = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        warm = child(["start"], env)
+        warm_wall = time.perf_counter() - t0
+    return [["cold (empty NUMBA_CACHE_DIR)", f"{cold['first_run']:.2f}", f"{cold['with_floquet']:.2f}",
+             f"{cold_wall:.2f}"],
+            ["warm (same cache, new process)", f"{warm['first_run']:.2f}", f"{warm['with_floquet']:.2f}",
+             f"{warm_wall:.2f}"]]
+
+
+def memory_rows(stream_leaps: int) -> list[list[str]]:
+    rows = []
+    for n in (10_000, stream_leaps):
+        r = child(["stream", str(n)])
+        rows.append([f"{r['leaps']:,}", f"{r['seconds']:.2f}", f"{r['leaps'] / r['seconds']:,.0f}",
+                     f"{r['tracemalloc_peak'] / 1024:.1f}", f"{r['rss_before_kb'] / 1024:.1f}",
+                     f"{r['rss_after_kb'] / 1024:.1f}"])
+    return rows
+
+
+def table(header, rows, title):
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    print(title)
+    print("  ".join(h.ljust(w) for h, w in zip(header, widths)))
+    print("  ".join("-" * w for w in widths))
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    print()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--leaps", type=int, default=2000)
+    ap.add_argument("--general-leaps", type=int, default=40)
+    ap.add_argument("--stream-leaps", type=int, default=1_000_000)
+    ap.add_argument("--grid", type=int, default=10)
+    ap.add_argument("--skip-cold", action="store_true")
+    a = ap.parse_args()
+    table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m", "same events"],
+          leaps_rows(a.leaps, a.general_leaps), "leaps per second (record=False, single thread, best of runs)")
+    table(["preset", "what", "designs / s", "ms / design", "result"], floquet_rows(a.grid),
+          "steady state + Newton fixed point + finite-difference Floquet multipliers")
+    table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB", "peak RSS after MiB"],
+          memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
+    if not a.skip_cold:
+        table(["start", "import + first 40 leaps s", "+ steady_and_floquet s", "process wall s"], start_rows(),
+              "cold vs warm start (subprocess, NUMBA_CACHE_DIR = a fresh temporary directory)")
+    tracemalloc.stop()
+
+
+if __name__ == "__main__":
+    main()

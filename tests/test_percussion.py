@@ -60,8 +60,8 @@ def test_the_impact_law_stops_a_rigid_rotation_about_the_pivot_exactly_at_the_re
     """Independent check through the simulator's own impact solver: a frozen robot
     (phi_dot = 0) rotating about its bottom-right corner strikes the right wall with its
     top-right corner; it stops dead iff (C - G).(G - B) = k^2."""
-    theta, t = 0.35, math.pi / 2 / SIM.drive.omega       # phi_dot(t) = 0, phi = A
-    phi = SIM.drive.A
+    theta = 0.35
+    phi = SIM.drive.A  # the drive at omega t = pi/2: phi = A, phi_dot = 0 (a frozen robot)
     r0 = SIM.robot
     s = pc.mass_ratio_for_percussion(r0, theta, phi, TR) + offset
     total = r0.m_b + r0.m_p

@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast bench bench-mujoco study clean
+.PHONY: demo test test-fast figures bench bench-mujoco study clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -15,13 +15,30 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(VENV)/bin/dynaclimb simulate --preset paper-sim --leaps 40 --out out/paper-sim
 
+# The report's browser test drives Debian's chromium (never a downloaded browser build):
+# installed here when it is missing and apt-get is available; otherwise that one test skips.
+CHROMIUM := /usr/bin/chromium
+$(CHROMIUM):
+	@if command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing Debian's chromium for the report's browser test"; \
+	  (apt-get update -q >/dev/null && apt-get install -y -q chromium >/dev/null) || \
+	  echo "could not install chromium: the browser test will skip"; \
+	else echo "no apt-get: the browser test will skip"; fi
+
 ## test: the whole test suite, slow physics runs included (what .ci/run runs)
-test: $(STAMP)
+test: $(STAMP) | $(CHROMIUM)
 	$(VENV)/bin/pytest
 
 ## test-fast: the suite without the tests marked slow
 test-fast: $(STAMP)
 	$(VENV)/bin/pytest -m "not slow"
+
+## figures: regenerate the README's images in docs/img (and every figure in out/figures)
+figures: $(STAMP)
+	$(VENV)/bin/dynaclimb figures --preset paper-sim --out out/figures
+	cp out/figures/fig5_phase.png out/figures/fig3_gaits.png docs/img/
+	$(VENV)/bin/dynaclimb animate --preset paper-sim --leaps 12 --t0 0.3 --speed 0.2 \
+	  --width 288 --height 368 --out docs/img/climb.gif
 
 ## bench: seconds per simulated leap for both presets
 bench: $(STAMP)

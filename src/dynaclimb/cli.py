@@ -117,6 +117,7 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
     from .hybrid import simulate
     from .metrics import summarize
+    from .report import comparison_rows
 
     try:
         p = _load(preset, config, set_)
@@ -136,30 +137,8 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     table = Table(title=f"{p.name}: full simulation vs closed form vs paper")
     for col in ("quantity", "full simulation", "closed form", "paper"):
         table.add_column(col)
-    s = summary
-    paper_dy = (f"{paper['dy_working_model']:g} m (Working Model 2D)" if "dy_working_model" in paper
-                else f"{paper['dy_measured']:g} m (measured)" if "dy_measured" in paper else "-")
-    table.add_row("dy_leap", _fmt(s.dy_leap, "m"), _fmt(cf.dy if cf else None, "m") + " (eq. 9)", paper_dy)
-    table.add_row("theta_trans", _fmt(s.theta_trans, "rad"),
-                  _fmt(cf.theta_trans if cf else None, "rad") + " (eq. 10)",
-                  _fmt(paper.get("theta_trans"), "rad"))
-    table.add_row("flight_rise", _fmt(s.flight_rise, "m"), _fmt(cf.dy if cf else None, "m") + " (eq. 9)", "-")
-    table.add_row("leap_time", _fmt(s.leap_time, "s"),
-                  _fmt(cf.flight_time if cf else None, "s") + " (eq. 8, flight only)", "-")
-    table.add_row("lift-off phi", _fmt(s.liftoff_phi, "rad"), "0 (assumed)", "-")
-    table.add_row("climb_rate", _fmt(s.climb_rate, "m/s"),
-                  _fmt(cf.dy / p.drive.half_period if cf else None, "m/s") + " (eq. 9 per pi/omega)", "-")
-    table.add_row("mu_required", _fmt(s.mu_required), "inf (no slip assumed)", "-")
-    table.add_row("  while F_n > 5% of peak", _fmt(s.mu_required_held), "-", "-")
-    table.add_row("  at impacts", _fmt(s.mu_required_impact), "-", "-")
-    table.add_row("tau_peak", _fmt(s.tau_peak, "N m"), "-", "-")
-    table.add_row("power_peak", _fmt(s.power_peak, "W"), "-", "-")
-    table.add_row("energy_per_metre", _fmt(s.energy_per_metre, "J/m"), "-", "-")
-    paper_gait = {"paper-sim": "period-1 (Fig. 6)", "paper-experiment": "periodic"}.get(p.name, "-")
-    table.add_row("gait", s.gait, "period-1 (assumed)", paper_gait)
-    table.add_row("leaps (steady)", f"{s.leaps} ({s.steady_leaps})", "-", "-")
-    table.add_row("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-")
-    table.add_row("status", f"{s.status}: {s.message}", "-", "-")
+    for row in comparison_rows(p, summary, cf):
+        table.add_row(*row)
     console.print(table)
     if out is not None:
         console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json, climb.png")
@@ -487,6 +466,7 @@ def params_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 
 
 from . import cli_sweep  # noqa: E402,F401  (registers the sweep and optimize commands)
+from . import cli_figures  # noqa: E402,F401  (registers the figures, animate and report commands)
 
 
 def main() -> None:

@@ -359,11 +359,19 @@ def _paper_experiment() -> ClimberParams:
     )
 
 
+def _paper_two_point() -> ClimberParams:
+    # Fig. 3b's double support: in the exact model a longer pendulum alone never gives it
+    # (docs/figures.md); a body nearly as wide as the channel does, W = 0.075 m in d = 0.08 m
+    return ClimberParams(robot=Robot(W=0.075), name="paper-two-point")
+
+
 PRESETS: dict[str, Any] = {
     "paper-sim": _paper_sim,
     "paper-experiment": _paper_experiment,
+    "paper-two-point": _paper_two_point,
 }
-"""Named parameter sets: the paper's simulation (section V.A) and experiment (V.B)."""
+"""Named parameter sets: the paper's simulation (section V.A) and experiment (V.B), and
+paper-two-point, paper-sim with a wider body that climbs in Fig. 3b's double support."""
 
 
 def preset(name: str) -> ClimberParams:

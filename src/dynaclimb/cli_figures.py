@@ -1,0 +1,177 @@
+"""``dynaclimb figures``, ``dynaclimb animate`` and ``dynaclimb report``: the paper's figures,
+animations and a one-page HTML report from the command line.
+
+Registered on :data:`dynaclimb.cli.app` (imported at the end of ``cli.py``); a thin layer
+over :mod:`dynaclimb.figures`, :mod:`dynaclimb.animate` and :mod:`dynaclimb.report`.  Each
+command simulates the run it draws once (or reads it with ``--from FILE.npz``, as written
+by ``dynaclimb simulate --out``); the drawing code itself never simulates.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from .cli import ConfigOpt, PresetOpt, SetOpt, _fail, _load, app, console
+from .params import ParameterError
+
+__all__: list[str] = []
+
+FromOpt = typer.Option(None, "--from", help="Draw this saved trajectory (.npz from `dynaclimb "
+                       "simulate --out`) instead of simulating; --preset/--config/--set are ignored.")
+TWO_POINT_PRESET = "paper-two-point"
+
+
+def _positive(name: str, value: float) -> None:
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(f"{name} = {value:g} is out of range; allowed: > 0")
+
+
+def _trajectory(preset: str, config: Optional[Path], sets: Optional[list[str]], leaps: int,
+                source: Optional[Path]):
+    """The run to draw: loaded from ``source``, or simulated (record=True)."""
+    from .hybrid import simulate
+    from .trajectory import Trajectory
+
+    if source is not None:
+        if not source.exists():
+            raise ParameterError(f"--from {str(source)!r} does not exist")
+        try:
+            return Trajectory.load(source)
+        except (OSError, ValueError, KeyError) as exc:
+            raise ParameterError(f"--from {str(source)!r} is not a dynaclimb trajectory: {exc}") from None
+    p = _load(preset, config, sets)
+    return simulate(p, leaps=leaps)
+
+
+def _two_point(name: str, leaps: int):
+    from . import params as P
+    from .hybrid import simulate
+
+    if name.lower() == "none":
+        return None
+    return simulate(P.preset(name), leaps=min(leaps, 16))  # Fig. 3b shows two cycles
+
+
+@app.command("figures")
+def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+                leaps: int = typer.Option(30, "--leaps", min=1, help="Leaps to simulate (Fig. 9 "
+                                          "wants nine steady cycles: 18 leaps after the transient)."),
+                two_point: str = typer.Option(TWO_POINT_PRESET, "--two-point",
+                                              help="Preset of Fig. 3b (double support), or 'none'."),
+                formats: str = typer.Option("png,svg", "--formats", help="Comma-separated: png, svg, pdf."),
+                dpi: int = typer.Option(150, "--dpi", min=20, help="Raster resolution."),
+                out: Path = typer.Option(Path("out/figures"), "--out", help="Directory to write.")
+                ) -> None:
+    """The paper's figures (Figs. 3, 5, 6, 7, 9 and a time series) as PNG and SVG files."""
+    from . import figures
+
+    try:
+        fmts = [f.strip().lower() for f in formats.split(",") if f.strip()]
+        bad = [f for f in fmts if f not in ("png", "svg", "pdf")]
+        if bad or not fmts:
+            raise ParameterError(f"--formats {formats!r}: allowed: png, svg, pdf (comma-separated)")
+        start = time.perf_counter()
+        traj = _trajectory(preset, config, set_, leaps, source)
+        tp = _two_point(two_point, leaps)
+        sim_s = time.perf_counter() - start
+    except ParameterError as exc:
+        _fail(str(exc))
+    start = time.perf_counter()
+    try:
+        figs = figures.paper_figures(traj, tp)
+    except ValueError as exc:  # e.g. a run without a completed leap
+        _fail(f"cannot draw the figures of {traj.params.name}: {exc}")
+    paths = figures.write_figures(figs, out, fmts, dpi=dpi)
+    draw_s = time.perf_counter() - start
+    console.print(f"{traj.params.name}: {len(figs)} figures, {len(paths)} files in {out}/ "
+                  f"(simulated {sim_s:.1f} s, drawn and written {draw_s:.1f} s)")
+    for path in paths:
+        console.print(f"  {path}")
+
+
+@app.command("animate")
+def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+                leaps: int = typer.Option(20, "--leaps", min=1, help="Leaps to simulate."),
+                speed: float = typer.Option(1.0, "--speed", help="Simulated seconds per second of "
+                                            "video: 1 real time, 0.1 ten times slower."),
+                fps: float = typer.Option(25.0, "--fps", help="Frames per second."),
+                t0: Optional[float] = typer.Option(None, "--t0", help="Start of the span shown (s)."),
+                t1: Optional[float] = typer.Option(None, "--t1", help="End of the span shown (s)."),
+                width: int = typer.Option(384, "--width", min=64, help="Frame width (px)."),
+                height: int = typer.Option(480, "--height", min=64, help="Frame height (px)."),
+                out: Path = typer.Option(Path("climb.gif"), "--out", help="File: .gif or .mp4.")
+                ) -> None:
+    """Animate the climb (walls, body, pendulum, CoM trail, time, height) as GIF or MP4."""
+    from . import animate
+
+    try:
+        _positive("--speed", speed)
+        _positive("--fps", fps)
+        if out.suffix.lower() not in animate.FORMATS:
+            raise ParameterError(f"--out {str(out)!r}: unknown animation format; allowed: "
+                                 f"{', '.join(animate.FORMATS)}")
+        traj = _trajectory(preset, config, set_, leaps, source)
+        animate.frame_times(traj, speed=speed, fps=fps, t0=t0, t1=t1)  # checks the span
+    except (ParameterError, ValueError) as exc:
+        _fail(str(exc))
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeRemainingColumn(), console=console, transient=True) as bar:
+        task = bar.add_task("frames", total=None)
+        info = animate.animate(traj, out, speed=speed, fps=fps, t0=t0, t1=t1, size=(width, height),
+                               progress=lambda done, total: bar.update(task, completed=done,
+                                                                       total=total))
+    size_kb = out.stat().st_size / 1024
+    console.print(f"wrote {out}: {info.frames} frames at {fps:g} fps, speed {speed:g} "
+                  f"({info.times[-1] - info.times[0]:.3f} s of the run), {info.size[0]}x{info.size[1]} px, "
+                  f"{size_kb:.0f} KiB; {info.seconds_per_frame * 1e3:.1f} ms per frame")
+
+
+@app.command("report")
+def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+               set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+               leaps: int = typer.Option(30, "--leaps", min=1, help="Leaps to simulate."),
+               two_point: str = typer.Option(TWO_POINT_PRESET, "--two-point",
+                                             help="Preset of Fig. 3b (double support), or 'none'."),
+               speed: float = typer.Option(0.25, "--speed", help="Animation speed (1: real time)."),
+               fps: float = typer.Option(25.0, "--fps", help="Animation frames per second."),
+               anim_leaps: int = typer.Option(6, "--animation-leaps", min=0,
+                                              help="Animate the last this many leaps (0: no animation)."),
+               out: Path = typer.Option(Path("report.html"), "--out", help="HTML file to write.")
+               ) -> None:
+    """One self-contained HTML page: parameters, summary table, figures and the animation."""
+    from . import animate, metrics, report
+
+    try:
+        _positive("--speed", speed)
+        _positive("--fps", fps)
+        start = time.perf_counter()
+        traj = _trajectory(preset, config, set_, leaps, source)
+        tp = _two_point(two_point, leaps)
+        sim_s = time.perf_counter() - start
+    except ParameterError as exc:
+        _fail(str(exc))
+    start = time.perf_counter()
+    gif = None
+    note = ""
+    if anim_leaps > 0 and len(traj.t):
+        rows = metrics.leap_table(traj)
+        t0 = rows[max(len(rows) - anim_leaps, 0)]["t_start"] if rows else None
+        gif, info = animate.gif_bytes(traj, speed=speed, fps=fps, t0=t0)
+        note = (f"The last {min(anim_leaps, len(rows)) if rows else 0} leaps "
+                f"(t = {info.times[0]:.3f} .. {info.times[-1]:.3f} s) at {speed:g} x real time, "
+                f"{info.frames} frames at {fps:g} fps, drawn from the stored trajectory.")
+    try:
+        path = report.write_report(out, traj, two_point=tp, gif=gif, animation_note=note)
+    except ValueError as exc:
+        _fail(f"cannot draw the report of {traj.params.name}: {exc}")
+    console.print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB; simulated {sim_s:.1f} s, "
+                  f"drawn {time.perf_counter() - start:.1f} s)")

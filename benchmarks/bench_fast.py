@@ -61,15 +61,17 @@ def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
     for name in PRESETS:
         p = preset(name)
         fast.simulate(p, leaps=2, record=False)           # load the compiled code
-        tg, g = best_of(lambda: hybrid.simulate(p, leaps=general_leaps, record=False, engine="general"), 2)
-        tf_same, f = best_of(lambda: fast.simulate(p, leaps=general_leaps, record=False, fallback=False), 5)
+        n = general_leaps
+        tg, g = best_of(lambda p=p: hybrid.simulate(p, leaps=n, record=False, engine="general"), 2)
+        tf_same, f = best_of(lambda p=p: fast.simulate(p, leaps=n, record=False, fallback=False), 5)
         dt, ddy, same = agreement(f, g)
-        tf, f_long = best_of(lambda: fast.simulate(p, leaps=leaps, record=False, fallback=False))
-        ts, s = best_of(lambda: fast.stream(p, leaps))
+        tf, f_long = best_of(lambda p=p: fast.simulate(p, leaps=leaps, record=False, fallback=False))
+        ts, s = best_of(lambda p=p: fast.stream(p, leaps))
         n_g, n_f, n_s = g.stats["leaps"], f_long.stats["leaps"], s.leaps
         rows.append([name, "general", str(n_g), f"{n_g / tg:,.0f}", "1", "", "", ""])
-        rows.append([name, "fast.simulate (same run)", str(f.stats["leaps"]), f"{f.stats['leaps'] / tf_same:,.0f}",
-                     f"{(f.stats['leaps'] / tf_same) / (n_g / tg):,.0f}", f"{dt:.1e}", f"{ddy:.1e}",
+        n_same = f.stats["leaps"]
+        rows.append([name, "fast.simulate (same run)", str(n_same), f"{n_same / tf_same:,.0f}",
+                     f"{(n_same / tf_same) / (n_g / tg):,.0f}", f"{dt:.1e}", f"{ddy:.1e}",
                      "yes" if same else "NO"])
         rows.append([name, "fast.simulate", str(n_f), f"{n_f / tf:,.0f}", f"{(n_f / tf) / (n_g / tg):,.0f}",
                      "", "", ""])
@@ -83,7 +85,7 @@ def floquet_rows(grid: int) -> list[list[str]]:
     for name in PRESETS:
         p = preset(name)
         fast.steady_and_floquet(p)
-        t, r = best_of(lambda: fast.steady_and_floquet(p), 5)
+        t, r = best_of(lambda p=p: fast.steady_and_floquet(p), 5)
         rows.append([name, "steady_and_floquet (1 design)", f"{1 / t:,.0f}", f"{t * 1e3:.2f}",
                      f"max|m| = {r.max_abs_multiplier:.4f}"])
         A = np.linspace(0.8, 1.2, grid) * p.drive.A
@@ -176,15 +178,16 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=10)
     ap.add_argument("--skip-cold", action="store_true")
     a = ap.parse_args()
-    table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m", "same events"],
-          leaps_rows(a.leaps, a.general_leaps), "leaps per second (record=False, single thread, best of runs)")
+    table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m",
+           "same events"], leaps_rows(a.leaps, a.general_leaps),
+          "leaps per second (record=False, single thread, best of runs)")
     table(["preset", "what", "designs / s", "ms / design", "result"], floquet_rows(a.grid),
           "steady state + Newton fixed point + finite-difference Floquet multipliers")
-    table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB", "peak RSS after MiB"],
-          memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
+    table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB",
+           "peak RSS after MiB"], memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
     if not a.skip_cold:
-        table(["start", "import + first 40 leaps s", "+ steady_and_floquet s", "process wall s"], start_rows(),
-              "cold vs warm start (subprocess, NUMBA_CACHE_DIR = a fresh temporary directory)")
+        table(["start", "import + first 40 leaps s", "+ steady_and_floquet s", "process wall s"],
+              start_rows(), "cold vs warm start (subprocess, NUMBA_CACHE_DIR = a fresh temporary directory)")
     tracemalloc.stop()
 
 

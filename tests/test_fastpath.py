@@ -20,7 +20,7 @@ import pytest
 from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 
 from dynaclimb import fast, hybrid, limitcycle, metrics, model
-from dynaclimb.params import ParameterError, preset, with_overrides
+from dynaclimb.params import PRESETS, ParameterError, preset, with_overrides
 from dynaclimb.trajectory import Status
 from lawhelpers import check_stance, segments, vary
 
@@ -60,7 +60,8 @@ def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
 def pair(name: str, leaps: int = 40, record: bool = False):
     p = {"paper-sim": preset("paper-sim"), "paper-experiment": preset("paper-experiment"),
          "paper-sim-hinge": raised_hinge(preset("paper-sim"))}[name]
-    return fast.simulate(p, leaps=leaps, record=record, fallback=False), general(p, leaps=leaps, record=record)
+    return (fast.simulate(p, leaps=leaps, record=record, fallback=False),
+            general(p, leaps=leaps, record=record))
 
 
 # --------------------------------------------------------------------------------------------
@@ -103,6 +104,19 @@ def test_runtime_fallback_on_a_two_point_stance():
     with pytest.raises(fast.FastPathUnsupported):
         hybrid.simulate(p, leaps=3, engine="fast")
     assert tr.status == general(p, leaps=3, record=False).status
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_every_preset_fast_or_falls_back_with_a_reason(name):
+    p = preset(name)
+    a, b = hybrid.simulate(p, leaps=4, record=False), general(p, leaps=4, record=False)
+    if a.stats["engine"] == "fast":
+        assert_same_run(a, b)
+    else:
+        ok, why = fast.applicable(p)
+        reason = a.stats["fallback_reason"]
+        assert reason and (ok or reason == why) and "\n" not in reason
+        assert a.status == b.status and a.stats["leaps"] == b.stats["leaps"]
 
 
 def test_start_in_a_wall_is_a_parameter_error():

@@ -1,3 +1,4 @@
+# ruff: noqa: E501
 """Dormand-Prince 8(5,3) tableau with its 7th-order dense output (Hairer, Norsett & Wanner,
 "Solving ODEs I", sec. II.10; the DOP853 code), the same numbers as scipy's
 ``scipy/integrate/_ivp/dop853_coefficients.py`` (BSD licence), written out as literals so

@@ -138,7 +138,8 @@ def floquet_map(params: ClimberParams, A, omega, *, transient_leaps: int = 40, t
         order = np.argsort(-np.abs(ev), axis=1)
         mult[ok] = np.take_along_axis(ev, order, axis=1)
     shape = (len(A), len(omega))
-    return {"max_abs_multiplier": np.abs(mult[:, 0]).reshape(shape), "converged": (infos[:, 2] == 1).reshape(shape),
+    return {"max_abs_multiplier": np.abs(mult[:, 0]).reshape(shape),
+            "converged": (infos[:, 2] == 1).reshape(shape),
             "ok": ok.reshape(shape), "dy_leap": infos[:, 5].reshape(shape), "theta": Z[:, 0].reshape(shape),
             "code": code.reshape(shape), "multipliers": mult.reshape(shape + (3,))}
 

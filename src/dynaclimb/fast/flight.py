@@ -16,7 +16,8 @@ Events (:func:`next_gap_event`): the first zero of the eight gap guards is found
 marching*: on a flight |g''| <= K (a bound from psi_dot, A omega and A omega^2), so from a
 point where g > 0 no zero can occur within the first positive root h of
 g + g' h - K h^2 / 2 (and, for a guard moving away from its wall, none within the
-first root of the cubic bound g + g'' h^2 / 2 - J h^3 / 6 either); the march takes the smallest such step over all guards and converges
+first root of the cubic bound g + g'' h^2 / 2 - J h^3 / 6 either); the march takes the
+smallest such step over all guards and converges
 to the first zero from below, which no sampling can miss.  Near it a bracket is closed and
 a safeguarded Newton iteration locates the root to ~1e-16 s.  A guard that starts at a
 wall (a corner just released at rest) is convex there; it is excluded over the interval
@@ -31,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from .kin import beta, corner_ab, drive, drive_jerk, wall_sign
-from .layout import AMP, D, G, OMEGA
+from .layout import D, G
 
 __all__ = ["flight_init", "flight_eval", "gap_terms", "next_gap_event", "ballistic_root"]
 

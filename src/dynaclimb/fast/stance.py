@@ -98,7 +98,7 @@ def stance_rhs(P, corner, wall, px, py, t, yv, out):
 def stance_guards(P, corner, wall, px, py, t, th, thd, off, closed, y_thr, out, ders):
     """All guard values at (t, theta, theta_dot) into ``out`` (11,), gap rates into ``ders``."""
     r = stance_eval(P, corner, wall, px, py, t, th, thd)
-    x, y, xd, yd = r[0], r[1], r[2], r[3]
+    x, y, xd = r[0], r[1], r[2]
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]
     for j in range(4):

@@ -62,8 +62,8 @@ def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
         p = preset(name)
         fast.simulate(p, leaps=2, record=False)           # load the compiled code
         n = general_leaps
-        tg, g = best_of(lambda p=p: hybrid.simulate(p, leaps=n, record=False, engine="general"), 2)
-        tf_same, f = best_of(lambda p=p: fast.simulate(p, leaps=n, record=False, fallback=False), 5)
+        tg, g = best_of(lambda p=p, n=n: hybrid.simulate(p, leaps=n, record=False, engine="general"), 2)
+        tf_same, f = best_of(lambda p=p, n=n: fast.simulate(p, leaps=n, record=False, fallback=False), 5)
         dt, ddy, same = agreement(f, g)
         tf, f_long = best_of(lambda p=p: fast.simulate(p, leaps=leaps, record=False, fallback=False))
         ts, s = best_of(lambda p=p: fast.stream(p, leaps))

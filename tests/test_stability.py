@@ -18,11 +18,21 @@ def test_map_matches_single_designs(small_map):
     assert ds["dy_leap"].dims == ("omega", "A") and ds["A"].attrs["units"] == "rad"
     for omega in (70.0, 75.0):
         for A in (0.3, 0.5):
-            single = stability.evaluate_design(params.with_overrides(p, [f"A={A}", f"omega={omega}"]))
+            d = params.with_overrides(p, [f"A={A}", f"omega={omega}"])
+            single = stability.evaluate_design_fast(d)
             cell = ds.sel(A=A, omega=omega)
             assert str(cell["gait"].values) == single["gait"]
             for key in ("dy_leap", "max_abs_multiplier", "theta_trans"):
                 np.testing.assert_allclose(float(cell[key]), single[key], rtol=1e-12, equal_nan=True)
+            # the fast settlement and the full evaluation describe the same gait; they differ
+            # by what is left of the transient after 40 leaps (0.646^40 ~ 3e-8 of the start)
+            full = stability.evaluate_design(d)
+            assert full["gait"] == single["gait"]
+            np.testing.assert_allclose(full["dy_leap"], single["dy_leap"], atol=2e-7, equal_nan=True)
+            np.testing.assert_allclose(full["max_abs_multiplier"], single["max_abs_multiplier"],
+                                       atol=1e-6, equal_nan=True)
+            np.testing.assert_allclose(full["theta_trans"], single["theta_trans"], atol=1e-5,
+                                       equal_nan=True)
 
 
 def test_failed_designs_are_recorded_and_stability_flag(small_map):

@@ -39,7 +39,7 @@ from .params import ClimberParams, ParameterError, Start
 __all__ = ["Landing", "MapError", "BorderError", "Leap", "leap", "section_start", "return_map",
            "is_sticking_landing", "landing_from_trajectory",
            "FixedPoint", "find_fixed_point", "jacobian_fd", "jacobian_saltation", "floquet",
-           "LimitCycle",
+           "LimitCycle", "cycle_quantities",
            "limit_cycle"]
 
 
@@ -329,6 +329,21 @@ class LimitCycle:
         return n * math.log(10.0) / -math.log(m) if 0 < m < 1 else math.inf
 
 
+def cycle_quantities(params: ClimberParams, z: np.ndarray, corner: int) -> tuple[float, float]:
+    """(theta_trans, leap_time) of one leap from the section point ``z`` (rad, s): theta at
+    the last moment the body leaves the start wall (a lift-off, or an impact that rebounds),
+    and the time to the landing.  NaN where the map is undefined."""
+    try:
+        lp = leap(params, z, corner)
+    except MapError:
+        return math.nan, math.nan
+    events = lp.traj.events[:lp.index + 1]
+    lift = [e for e in events if e.kind in ("liftoff", "impact", "touchdown")
+            and e.wall == "right" and e.mode_after == "flight"]
+    theta_trans = float(lift[-1].q_before[2]) if lift else math.nan
+    return theta_trans, float(events[-1].t - section_start(params, z, corner).start.t0)
+
+
 def guess_from_simulation(params: ClimberParams, leaps: int = 40) -> tuple[np.ndarray, int]:
     """A section point and landing corner from the simulator's state after ``leaps`` leaps."""
     traj = simulate(params, leaps=leaps, record=False)
@@ -376,19 +391,7 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     J = jacobian_fd(params, fp.z, corner, n=period)
     mult = floquet(J)
     # quantities on the cycle: one leap from the fixed point, with its lift-off
-    theta_trans = leap_time = math.nan
-    try:
-        lp = leap(params, fp.z, corner)
-    except MapError:
-        pass
-    else:
-        events = lp.traj.events[:lp.index + 1]
-        t_land = events[-1].t
-        # the last moment the body left the right wall: a lift-off, or an impact that rebounds
-        lift = [e for e in events if e.kind in ("liftoff", "impact", "touchdown")
-                and e.wall == "right" and e.mode_after == "flight"]
-        theta_trans = float(lift[-1].q_before[2]) if lift else math.nan
-        leap_time = float(t_land - section_start(params, fp.z, corner).start.t0)
+    theta_trans, leap_time = cycle_quantities(params, fp.z, corner)
     details: dict = {"corner": model.CORNERS[corner]}
     if saltation and fp.converged:
         Js = jacobian_saltation(params, fp.z, corner, n=period)

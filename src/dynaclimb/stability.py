@@ -27,7 +27,8 @@ from .hybrid import simulate
 from .metrics import summarize
 from .params import ClimberParams, ParameterError, describe_fields, with_overrides
 
-__all__ = ["evaluate_design", "stability_map", "GAIT_CODES", "save_map", "load_map"]
+__all__ = ["evaluate_design", "evaluate_design_fast", "stability_map", "GAIT_CODES", "save_map",
+           "load_map"]
 
 GAIT_CODES = {"period-1 climbing": 1, "period-n climbing": 2, "descending": 3, "falling": 4,
               "jammed": 5, "chattering": 6, "irregular": 7, "other": 8, "error": 9}
@@ -72,8 +73,41 @@ def evaluate_design(params: ClimberParams, *, warmup_leaps: int = 40) -> dict[st
     return out
 
 
-def _evaluate(args: tuple[ClimberParams, int]) -> dict[str, Any]:
-    return evaluate_design(args[0], warmup_leaps=args[1])
+def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> dict[str, Any]:
+    """:func:`evaluate_design` through the compiled fast path where it settles the design.
+
+    Where ``dynaclimb.fast`` applies, one compiled call simulates the transient, solves
+    for the symmetric period-1 fixed point and differences the map
+    (``fast.steady_and_floquet``).  A *stable* period-1 fixed point is the gait: its rise
+    per leap is dy_leap, exactly the steady value, and theta_trans and the leap time come
+    from one leap on the cycle.  Every other design (no stable period-1 cycle: period-n,
+    falling, irregular, ..., or a state the fast path does not model) is evaluated in
+    full by :func:`evaluate_design`, so its gait label is the simulator's.
+    """
+    from . import fast
+
+    if not fast.applicable(params)[0]:
+        return evaluate_design(params, warmup_leaps=warmup_leaps)
+    try:
+        res = fast.steady_and_floquet(params, transient_leaps=warmup_leaps)
+    except Exception:  # the fast attempt failed: the full evaluation decides
+        return evaluate_design(params, warmup_leaps=warmup_leaps)
+    if not (res.stable and math.isfinite(res.dy_leap)):
+        return evaluate_design(params, warmup_leaps=warmup_leaps)
+    theta_trans, leap_time = lc.cycle_quantities(params, res.z, res.corner)
+    dy = float(res.dy_leap)
+    return {"dy_leap": dy, "climb_rate": dy / leap_time if leap_time > 0 else math.nan,
+            "max_abs_multiplier": res.max_abs_multiplier, "theta_trans": theta_trans,
+            "leap_time": leap_time, "period": 1.0, "residual": float(res.residual),
+            "gait": "period-1 climbing" if dy > 0 else "period-1 descending",
+            "message": "fast path: stable period-1 fixed point"}
+
+
+def _evaluate(args: tuple[ClimberParams, int, bool]) -> dict[str, Any]:
+    params, warmup, use_fast = args
+    if use_fast:
+        return evaluate_design_fast(params, warmup_leaps=warmup)
+    return evaluate_design(params, warmup_leaps=warmup)
 
 
 def _unit(name: str) -> str:
@@ -85,7 +119,7 @@ def _unit(name: str) -> str:
 
 def stability_map(params: ClimberParams, x_name: str, x_values: Sequence[float], y_name: str,
                   y_values: Sequence[float], *, workers: int = 1, warmup_leaps: int = 40,
-                  progress: Callable[[int, int], None] | None = None):
+                  progress: Callable[[int, int], None] | None = None, use_fast: bool = True):
     """Evaluate every (x, y) design and return an ``xarray.Dataset``.
 
     Parameters
@@ -96,6 +130,9 @@ def stability_map(params: ClimberParams, x_name: str, x_values: Sequence[float],
         Processes to use (1: in this process).
     progress : callable, optional
         Called as ``progress(done, total)`` after each design.
+    use_fast : bool
+        Settle stable period-1 designs on the compiled fast path
+        (:func:`evaluate_design_fast`); False evaluates every design in full.
     """
     import xarray as xr
 
@@ -107,15 +144,18 @@ def stability_map(params: ClimberParams, x_name: str, x_values: Sequence[float],
             designs.append(with_overrides(params, [f"{x_name}={float(x)!r}", f"{y_name}={float(y)!r}"]))
     total = len(designs)
     results: list[dict] = []
+    jobs = [(d, warmup_leaps, use_fast) for d in designs]
     if workers <= 1:
-        for k, d in enumerate(designs):
-            results.append(evaluate_design(d, warmup_leaps=warmup_leaps))
+        for k, job in enumerate(jobs):
+            results.append(_evaluate(job))
             if progress:
                 progress(k + 1, total)
     else:
+        # chunks of a few dozen designs: a fast design costs milliseconds, so one per task
+        # would be mostly inter-process traffic
+        chunk = max(1, min(32, total // (8 * workers)))
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            for k, r in enumerate(pool.map(_evaluate, [(d, warmup_leaps) for d in designs],
-                                           chunksize=1)):
+            for k, r in enumerate(pool.map(_evaluate, jobs, chunksize=chunk)):
                 results.append(r)
                 if progress:
                     progress(k + 1, total)

@@ -276,16 +276,37 @@ def main(argv: list[str] | None = None) -> None:
     runs, conv = converge(params, settings, args.leaps, args.transient, args.dt, args.min_dt,
                           args.rel_tol)
     print()
+    fastest = min(rows, key=lambda r: r["per_leap"])
+
+    def off(dy):  # relative distance from the exact model's dy_leap
+        return f"{abs(dy - ref['dy_leap']) / abs(ref['dy_leap']):.1%}" if math.isfinite(dy) else "-"
+
     table = [[r["engine"], r["step"], f"{r['per_leap']:.4g}", f"{r['dy_leap'] * 1e3:.4f}", r["gait"],
-              f"{r['per_leap'] / ref['per_leap']:.3g}"] for r in rows]
+              off(r["dy_leap"]), f"{r['per_leap'] / ref['per_leap']:.3g}",
+              f"{r['per_leap'] / fastest['per_leap']:.3g}"] for r in rows]
     for run in runs:
         mark = " (converged)" if run is conv else ""
-        dy = (f"{run.dy_leap * 1e3:.4f} +- {run.dy_bound * 1e3:.3f}" if run.status == "completed"
-              else "-")
+        done = run.status == "completed"
+        dy = f"{run.dy_leap * 1e3:.4f} +- {run.dy_bound * 1e3:.3f}" if done else "-"
         table.append([f"mujoco {settings.integrator}{mark}", f"dt {run.timestep:.4g} s",
-                      f"{run.per_leap:.4g}", dy, gait(run), f"{run.per_leap / ref['per_leap']:.3g}"])
+                      f"{run.per_leap:.4g}", dy, gait(run), off(run.dy_leap) if done else "-",
+                      f"{run.per_leap / ref['per_leap']:.3g}",
+                      f"{run.per_leap / fastest['per_leap']:.3g}"])
     print_table(["engine", "step / tolerance", "s / leap", "dy_leap (mm)", "gait",
-                 f"s/leap over {ref['engine']}"], table)
+                 "dy off exact", f"x {ref['engine']}", f"x {fastest['engine']}"], table)
+    done = [r for r in runs if r.status == "completed"]
+    if done:
+        # MuJoCo's cost at the step the issue quotes (2e-5 s), interpolated in log-log
+        steps = np.log([r.timestep for r in done])
+        cost = np.log([r.per_leap for r in done])
+        order = np.argsort(steps)
+        at = float(np.exp(np.interp(np.log(2e-5), steps[order], cost[order])))
+        finest = min(done, key=lambda r: r.timestep)
+        print(f"MuJoCo at dt = 2e-5 s (interpolated): {at * 1e3:.2f} ms / leap = "
+              f"{at / fastest['per_leap']:.0f} x {fastest['engine']}; at its finest step "
+              f"{finest.timestep:.3g} s: {finest.per_leap * 1e3:.2f} ms / leap = "
+              f"{finest.per_leap / fastest['per_leap']:.0f} x, dy_leap still {off(finest.dy_leap)} "
+              f"off the exact model")
     if conv is not None:
         print(f"MuJoCo's converged dy_leap = {conv.dy_leap * 1e3:.4f} mm at dt = {conv.timestep:.4g} s "
               f"({conv.per_leap * 1e3:.2f} ms / leap) vs dynaclimb's {ref['dy_leap'] * 1e3:.4f} mm: "

@@ -53,4 +53,11 @@ def dispatch(simulate, params, *, leaps, t_end, record, engine):
     except api.FastPathUnsupported as exc:
         if engine == "fast":
             raise
-        return _general(simulate, params, leaps, t_end, record, str(exc))
+        from . import handover
+
+        def general(p, *, leaps, t_end, record):
+            return _general(simulate, p, leaps, t_end, record, str(exc))
+
+        # the general path only over the leaps the fast path does not model
+        return handover.simulate(params, leaps=leaps, t_end=t_end, record=record,
+                                 general=general, first_error=str(exc))

@@ -1,0 +1,217 @@
+"""Handing a run back and forth between the fast and the general path, leap by leap.
+
+Without this, a run that meets one state the fast path does not model (say a
+Painleve-type impact in the transient from rest, at t = 0.7 forcing periods) is re-run
+from the start on the general path, 100-1000 times slower, although every later leap
+would have been on the fast path.  :func:`simulate` instead
+
+1. runs the fast path from the current start until it stops at an unsupported state at
+   time t_u (nothing of that attempt is kept);
+2. runs the general path from the same start over a window up to t_u + ``WINDOW``
+   forcing periods, and cuts it at its last *clean landing* in the window: an impact
+   after which one corner sticks alone (the state there is complete: the landing corner
+   at rest on its wall, the rest of the state in (q, q_dot, t));
+3. starts the fast path again from that landing, and so on.
+
+The pieces are joined into one :class:`~dynaclimb.trajectory.Trajectory` with the
+semantics of a single run: absolute times and heights, the fall distance measured from
+the original start, the event cap and the leap count over the whole run, the work and
+loss accumulators continued across the cut.  Restarting an integration at a landing is
+what the general path itself does at every event, so the joined run agrees with the
+general path's own to its integration tolerance (tests/test_fastpath.py).  If the
+general window has no clean landing, the rest of the run stays on the general path.
+``traj.stats["engine"]`` is ``"fast+general"`` and ``stats["handovers"]`` counts the
+general windows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import time as _time
+
+import numpy as np
+
+from .. import model
+from ..params import ClimberParams
+from ..trajectory import Event, Status, Trajectory
+
+__all__ = ["simulate", "WINDOW", "MAX_HANDOVERS"]
+
+WINDOW = 2.0
+"""Forcing periods of general path after the unsupported state before the cut."""
+
+MAX_HANDOVERS = 50
+"""After this many general windows the rest of the run stays on the general path."""
+
+_T_U = re.compile(r"at t=([-+0-9.eE]+) s")
+
+
+def _clean_landing(e: Event) -> bool:
+    return (e.kind == "impact" and e.mode_after.startswith("stance[")
+            and e.mode_after.endswith(":stick]"))
+
+
+def _start_at(params: ClimberParams, e: Event, fall_distance: float, max_events: float
+              ) -> ClimberParams:
+    x, y, theta, _ = e.q_after
+    xd, yd, thd, _ = e.qd_after
+    start = dataclasses.replace(params.start, x=float(x), y=float(y), theta=float(theta),
+                                x_dot=float(xd), y_dot=float(yd), theta_dot=float(thd),
+                                t0=float(e.t))
+    tol = dataclasses.replace(params.tolerances, fall_distance=float(fall_distance),
+                              max_events=float(max(1.0, max_events)))
+    return dataclasses.replace(params, start=start, tolerances=tol)
+
+
+class _Joined:
+    """The pieces of a run, joined as they come."""
+
+    def __init__(self, params: ClimberParams, record: bool):
+        self.params, self.record = params, record
+        self.events: list[Event] = []
+        self.modes: list[str] = []
+        self.cols: dict[str, list[np.ndarray]] = {k: [] for k in (
+            "t", "q", "qd", "mode", "forces", "tau", "kinetic", "potential", "motor_work",
+            "friction_work", "impact_loss")}
+        self.offsets = np.zeros(3)  # motor work, friction work, impact loss at the cut
+        self.leaps = 0
+        self.nfev = 0
+        self.painleve = 0
+        self.handovers = 0
+        self.reasons: list[str] = []
+
+    def add(self, traj: Trajectory, upto: int | None) -> None:
+        """Append ``traj`` (its events up to index ``upto`` inclusive, or all of them)."""
+        events = [e for e in traj.events if e.kind != "end"] if upto is None else traj.events[:upto + 1]
+        self.events.extend(events)
+        self.nfev += int(traj.stats.get("nfev", 0))
+        self.painleve += int(traj.stats.get("painleve_fallbacks", 0))
+        if upto is None:
+            self.leaps += int(traj.stats.get("leaps", 0))
+        else:
+            self.leaps += _leaps_upto(traj, upto)
+        for m in traj.modes:
+            self._mode(m)
+        if not self.record or len(traj.t) == 0:
+            return
+        t = traj.t
+        if upto is None:
+            keep = np.ones(len(t), dtype=bool)
+        else:
+            # samples before the cut landing and its pre-impact sample; the next piece
+            # starts with the post-impact state
+            t_cut = traj.events[upto].t
+            first = int(np.searchsorted(t, t_cut, side="left"))
+            keep = np.zeros(len(t), dtype=bool)
+            keep[:first + 1] = True
+        index = {m: self._mode(m) for m in traj.modes}
+        remap = np.array([index[m] for m in traj.modes], dtype=int)
+        self.cols["t"].append(t[keep])
+        self.cols["q"].append(traj.q[keep])
+        self.cols["qd"].append(traj.qd[keep])
+        self.cols["mode"].append(remap[traj.mode[keep]])
+        self.cols["forces"].append(traj.forces[keep])
+        self.cols["tau"].append(traj.tau[keep])
+        self.cols["kinetic"].append(traj.kinetic[keep])
+        self.cols["potential"].append(traj.potential[keep])
+        for j, k in enumerate(("motor_work", "friction_work", "impact_loss")):
+            self.cols[k].append(getattr(traj, k)[keep] + self.offsets[j])
+        if upto is not None:
+            # the accumulators just after the landing impact: the next piece starts there
+            t_cut = traj.events[upto].t
+            after = int(np.searchsorted(t, t_cut, side="right")) - 1
+            self.offsets = self.offsets + np.array([traj.motor_work[after], traj.friction_work[after],
+                                                    traj.impact_loss[after]])
+
+    def _mode(self, label: str) -> int:
+        if label not in self.modes:
+            self.modes.append(label)
+        return self.modes.index(label)
+
+    def build(self, last: Trajectory, wall_clock: float) -> Trajectory:
+        cat = {}
+        for k, parts in self.cols.items():
+            if parts:
+                cat[k] = np.concatenate(parts)
+        if not cat:
+            cat = dict(t=np.zeros(0), q=np.zeros((0, 4)), qd=np.zeros((0, 4)),
+                       mode=np.zeros(0, dtype=int), forces=np.zeros((0, 4, 2)), tau=np.zeros(0),
+                       kinetic=np.zeros(0), potential=np.zeros(0), motor_work=np.zeros(0),
+                       friction_work=np.zeros(0), impact_loss=np.zeros(0))
+        end = [e for e in last.events if e.kind == "end"]
+        events = self.events + end
+        for m in last.modes:
+            self._mode(m)
+        stats = {"nfev": self.nfev, "leaps": self.leaps, "events": len(events),
+                 "painleve_fallbacks": self.painleve, "wall_time": _time.perf_counter() - wall_clock,
+                 "engine": "fast+general", "handovers": self.handovers,
+                 "fallback_reason": "; ".join(self.reasons)}
+        return Trajectory(params=self.params, modes=self.modes, events=events, status=last.status,
+                          message=last.message, stats=stats, **cat)
+
+
+def _leaps_upto(traj: Trajectory, upto: int) -> int:
+    """Leaps of ``traj`` completed by its event ``upto``: its leap count minus the leaps
+    after that event (impacts on the wall opposite the previous impact)."""
+    wall = traj.events[upto].wall
+    after = 0
+    for e in traj.events[upto + 1:]:
+        if e.kind == "impact":
+            if e.wall != wall:
+                after += 1
+            wall = e.wall
+    return int(traj.stats.get("leaps", 0)) - after
+
+
+def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, record: bool,
+             general, first_error: str) -> Trajectory:
+    """Run ``params`` on the fast path wherever it applies, the general path in between.
+
+    ``general(params, leaps=, t_end=, record=)`` runs the general body; ``first_error`` is
+    the fast path's message for its first unsupported state (from the start)."""
+    from . import api
+
+    wall_clock = _time.perf_counter()
+    sim_t_end = t_end if t_end is not None else api.default_t_end(params, leaps)
+    period = 2 * math.pi / params.drive.omega
+    y0 = float(model.com(np.array([params.start.x, params.start.y, params.start.theta,
+                                   params.drive.phi(params.start.t0)[0]]), params.robot)[1])
+    joined = _Joined(params, record)
+    current, error = params, first_error
+    while True:
+        joined.reasons.append(error)
+        left = None if leaps is None else leaps - joined.leaps
+        match = _T_U.search(error)
+        t_u = float(match.group(1)) if match else sim_t_end
+        window_end = min(sim_t_end, t_u + WINDOW * period)
+        joined.handovers += 1
+        final = joined.handovers >= MAX_HANDOVERS or window_end >= sim_t_end
+        g = general(current, leaps=left, t_end=sim_t_end if final else window_end, record=record)
+        cut = None
+        if not final and g.status is Status.COMPLETED and (left is None or g.stats.get("leaps", 0) < left):
+            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e)]
+            cut = cuts[-1] if cuts else None
+        if cut is None:
+            if not final and g.status is Status.COMPLETED and (left is None or g.stats.get("leaps", 0) < left):
+                # no clean landing in the window: the rest of the run on the general path
+                g = general(current, leaps=left, t_end=sim_t_end, record=record)
+            joined.add(g, None)
+            return joined.build(g, wall_clock)
+        joined.add(g, cut)
+        land = g.events[cut]
+        y_land = float(model.com(np.array(land.q_after), params.robot)[1])
+        fall = params.tolerances.fall_distance + (y_land - y0)
+        events_left = params.tolerances.max_events - len(joined.events)
+        current = _start_at(params, land, fall, events_left)
+        left = None if leaps is None else leaps - joined.leaps
+        if left is not None and left <= 0:  # cannot happen: cut is before the last leap
+            return joined.build(g, wall_clock)
+        try:
+            f = api.simulate(current, leaps=left, t_end=sim_t_end, record=record, fallback=False)
+        except api.FastPathUnsupported as exc:
+            error = str(exc)
+            continue
+        joined.add(f, None)
+        return joined.build(f, wall_clock)

@@ -190,11 +190,12 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
         final = joined.handovers >= MAX_HANDOVERS or window_end >= sim_t_end
         g = general(current, leaps=left, t_end=sim_t_end if final else window_end, record=record)
         cut = None
-        if not final and g.status is Status.COMPLETED and (left is None or g.stats.get("leaps", 0) < left):
+        more = left is None or g.stats.get("leaps", 0) < left
+        if not final and g.status is Status.COMPLETED and more:
             cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e)]
             cut = cuts[-1] if cuts else None
         if cut is None:
-            if not final and g.status is Status.COMPLETED and (left is None or g.stats.get("leaps", 0) < left):
+            if not final and g.status is Status.COMPLETED and more:
                 # no clean landing in the window: the rest of the run on the general path
                 g = general(current, leaps=left, t_end=sim_t_end, record=record)
             joined.add(g, None)

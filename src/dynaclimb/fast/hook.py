@@ -55,9 +55,11 @@ def dispatch(simulate, params, *, leaps, t_end, record, engine):
             raise
         from . import handover
 
+        reason = str(exc)
+
         def general(p, *, leaps, t_end, record):
-            return _general(simulate, p, leaps, t_end, record, str(exc))
+            return _general(simulate, p, leaps, t_end, record, reason)
 
         # the general path only over the leaps the fast path does not model
         return handover.simulate(params, leaps=leaps, t_end=t_end, record=record,
-                                 general=general, first_error=str(exc))
+                                 general=general, first_error=reason)

@@ -78,7 +78,8 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
 
     Where ``dynaclimb.fast`` applies, one compiled call simulates the transient, solves
     for the symmetric period-1 fixed point and differences the map
-    (``fast.steady_and_floquet``).  A *stable* period-1 fixed point is the gait: its rise
+    (``fast.steady_and_floquet``); a transient with a state the compiled loop does not
+    model is simulated with the handover to the general path first.  A *stable* period-1 fixed point is the gait: its rise
     per leap is dy_leap, exactly the steady value, and theta_trans and the leap time come
     from one leap on the cycle.  Every other design (no stable period-1 cycle: period-n,
     falling, irregular, ..., or a state the fast path does not model) is evaluated in
@@ -90,6 +91,16 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
         return evaluate_design(params, warmup_leaps=warmup_leaps)
     try:
         res = fast.steady_and_floquet(params, transient_leaps=warmup_leaps)
+        if not res.ok and "does not model" in res.message:
+            # the transient met a state the compiled loop does not model: simulate it with
+            # the handover (the general path only where needed), then settle the cycle
+            # from its last sticking landing
+            traj = simulate(params, leaps=warmup_leaps, record=False)
+            lands = [e for e in traj.events if lc.is_sticking_landing(e)]
+            if traj.status.value == "completed" and lands:
+                land = lc.landing_from_trajectory(params, lands[-1])
+                res = fast.steady_and_floquet(lc.section_start(params, land.z, land.corner),
+                                              transient_leaps=2)
     except Exception:  # the fast attempt failed: the full evaluation decides
         return evaluate_design(params, warmup_leaps=warmup_leaps)
     if not (res.stable and math.isfinite(res.dy_leap)):

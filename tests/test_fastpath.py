@@ -22,7 +22,7 @@ from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 from dynaclimb import fast, hybrid, limitcycle, metrics, model
 from dynaclimb.params import PRESETS, ParameterError, preset, with_overrides
 from dynaclimb.trajectory import Status
-from lawhelpers import check_stance, segments, vary
+from lawhelpers import check_stance, contacts_of, segments, vary
 
 PROPERTY = dict(deadline=None, derandomize=True, database=None,
                 phases=[Phase.explicit, Phase.generate],
@@ -56,10 +56,27 @@ def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
     return la
 
 
+def wide():
+    """paper-sim with W = 0.075 m: its gait lies flat on each wall (two-point stance)."""
+    return with_overrides(preset("paper-sim"), ["W=0.075"])
+
+
+GRID_A, GRID_OMEGA = np.linspace(0.3, 0.7, 20), np.linspace(50.0, 90.0, 20)
+TWO_POINT_DESIGNS = [(14, 0), (14, 9), (18, 0), (18, 1), (19, 6), (19, 19)]
+"""(i, j) on the 20 x 20 (A, omega) grid around paper-sim whose runs fell back with "a second
+corner reached a wall during stance" before the fast path had the two-point stance: one
+falls, the rest climb; every one has impacts of a second corner on the stance wall (rocking
+from one corner to the other, or stopping the body), four of them a two-point phase."""
+
+
+def grid_design(i, j):
+    return vary(preset("paper-sim"), drive={"A": float(GRID_A[i]), "omega": float(GRID_OMEGA[j])})
+
+
 @functools.lru_cache(maxsize=None)
 def pair(name: str, leaps: int = 40, record: bool = False):
     p = {"paper-sim": preset("paper-sim"), "paper-experiment": preset("paper-experiment"),
-         "paper-sim-hinge": raised_hinge(preset("paper-sim"))}[name]
+         "paper-sim-hinge": raised_hinge(preset("paper-sim")), "paper-sim-wide": wide()}[name]
     return (fast.simulate(p, leaps=leaps, record=record, fallback=False),
             general(p, leaps=leaps, record=record))
 
@@ -92,14 +109,15 @@ def test_engine_switch():
         hybrid.simulate(p, leaps=1, engine="turbo")
 
 
-def test_runtime_fallback_on_a_two_point_stance():
-    # a wide body lands a second corner on the wall during stance: not the fast path's model
-    p = with_overrides(preset("paper-sim"), ["W=0.06"])
+def test_runtime_fallback_on_a_painleve_impact():
+    # sticking at this impact needs the wall to pull: not the fast path's model
+    p = vary(preset("paper-sim"), drive={"A": 0.5105263157894737, "omega": 50.0})
     assert fast.applicable(p)[0]
     tr = hybrid.simulate(p, leaps=3, record=False)
-    assert tr.stats["engine"] == "general"
-    assert "second corner" in tr.stats["fallback_reason"]
-    with pytest.raises(fast.FastPathUnsupported, match="second corner"):
+    # the general path runs the run, or (fast.handover) the leaps the fast path does not model
+    assert tr.stats["engine"] in ("general", "fast+general")
+    assert "Painleve" in tr.stats["fallback_reason"]
+    with pytest.raises(fast.FastPathUnsupported, match="Painleve"):
         fast.simulate(p, leaps=3, fallback=False)
     with pytest.raises(fast.FastPathUnsupported):
         hybrid.simulate(p, leaps=3, engine="fast")
@@ -252,6 +270,140 @@ def test_property_fast_agrees_and_obeys_laws(A, omega, l_p):
         check_energy_law(a)
     else:
         assert a.status == b.status and a.stats["fallback_reason"]
+
+
+# --------------------------------------------------------------------------------------------
+# two corners on one wall: the two-point stance and the impacts that lead into it
+# --------------------------------------------------------------------------------------------
+
+
+def assert_same_event_data(a, b):
+    """Impulses, motor impulses, losses and post-event states of every event agree."""
+    for x, y in zip(a.events, b.events):
+        np.testing.assert_allclose(x.impulse, y.impulse, rtol=1e-8, atol=1e-9, err_msg=str(x))
+        assert x.motor_impulse == pytest.approx(y.motor_impulse, rel=1e-8, abs=1e-10), (x, y)
+        assert x.energy_loss == pytest.approx(y.energy_loss, rel=1e-8, abs=1e-10), (x, y)
+        np.testing.assert_allclose(x.q_after, y.q_after, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(x.qd_after, y.qd_after, rtol=0, atol=1e-7)
+
+
+def test_two_point_matches_general():
+    a, b = pair("paper-sim-wide")
+    rows = assert_same_run(a, b)
+    assert len(rows) == 40 and a.modes == b.modes
+    assert any(m.startswith("two-point[") for m in a.modes)
+    kinds = {(e.kind, e.mode_after.split("[")[0]) for e in a.events}
+    # rocking impacts that hand the stance from one corner to the other, impacts into the
+    # two-point stance and lift-offs out of it into a single-corner stance
+    assert {("impact", "stance"), ("impact", "two-point"), ("liftoff", "stance")} <= kinds
+    assert_same_event_data(a, b)
+    sa, sb = metrics.summarize(a), metrics.summarize(b)
+    assert sa.gait == sb.gait and sa.period == sb.period
+    assert abs(sa.dy_leap - sb.dy_leap) < 1e-9
+    assert abs(sa.theta_trans - sb.theta_trans) < 1e-8
+
+
+def test_two_point_samples_and_laws():
+    p = wide()
+    a = fast.simulate(p, leaps=12, record=True, fallback=False)
+    b = general(p, leaps=12, record=True)
+    assert a.modes == b.modes and a.t.shape == b.t.shape and np.array_equal(a.mode, b.mode)
+    two = np.array([a.modes[m].startswith("two-point") for m in a.mode])
+    assert two.sum() > 500
+    np.testing.assert_allclose(a.t, b.t, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(a.q, b.q, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(a.qd, b.qd, rtol=0, atol=1e-6)
+    for name, atol in (("tau", 1e-8), ("kinetic", 1e-9), ("potential", 1e-9), ("motor_work", 1e-8),
+                       ("impact_loss", 1e-8), ("forces", 1e-7)):
+        x, y = getattr(a, name), getattr(b, name)
+        np.testing.assert_allclose(x, y, rtol=0, atol=atol, err_msg=name)
+        np.testing.assert_allclose(x[two], y[two], rtol=0, atol=atol, err_msg=name)
+    sa, sb = metrics.summarize(a), metrics.summarize(b)
+    for key in ("dy_leap", "tau_peak", "power_peak", "energy_per_metre", "mu_required_held",
+                "mu_required_impact", "motor_impulse_peak"):
+        assert getattr(sa, key) == pytest.approx(getattr(sb, key), rel=1e-6, abs=1e-9), key
+    check_stance(a)
+    check_energy_law(a)      # motor work = change of energy + impact losses, impacts included
+    r, g = p.robot, p.gravity.g_eff
+    n = 0
+    for lo, hi, label in segments(a):
+        if not label.startswith("two-point"):
+            continue
+        (c1, w, _), (c2, _, _) = contacts_of(label)
+        phi, phid, phidd = np.array([p.drive.phi(tt) for tt in a.t[lo:hi]]).T
+        psi = a.q[lo:hi, 2] + phi
+        # the body is fixed; only the pendulum moves
+        assert np.all(a.qd[lo:hi, :3] == 0.0) and np.all(a.q[lo:hi, :3] == a.q[lo, :3])
+        # Newton: the wall forces carry the bob's inertia and the weight
+        bob = r.l_p * np.stack([np.cos(psi) * phidd - np.sin(psi) * phid**2,
+                                -np.sin(psi) * phidd - np.cos(psi) * phid**2], axis=1)
+        F = a.forces[lo:hi]
+        np.testing.assert_allclose(F.sum(axis=1), r.m_p * bob + [0.0, r.m_total * g], rtol=0, atol=1e-10)
+        assert np.all(F[:, [c1, c2], 0] * (1 if w == 0 else -1) >= -1e-9)
+        # the least-norm split of the indeterminate tangential forces: equal at theta = 0
+        np.testing.assert_allclose(F[:, c1, 1], F[:, c2, 1], rtol=0, atol=1e-9)
+        # the motor holds the pendulum's prescribed motion; its work is the bob's energy change
+        np.testing.assert_allclose(a.tau[lo:hi], r.m_p * r.l_p * (r.l_p * phidd - g * np.sin(psi)),
+                                   rtol=0, atol=1e-12)
+        bob_energy = 0.5 * r.m_p * r.l_p**2 * phid**2 + r.m_p * g * r.l_p * np.cos(psi)
+        np.testing.assert_allclose(a.motor_work[lo:hi] - a.motor_work[lo], bob_energy - bob_energy[0],
+                                   rtol=0, atol=1e-12)
+        n += 1
+    assert n >= 10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ij", TWO_POINT_DESIGNS)
+def test_two_point_grid_designs_match_general(ij):
+    p = grid_design(*ij)
+    a, b = fast.simulate(p, leaps=40, record=False, fallback=False), general(p, leaps=40, record=False)
+    assert_same_run(a, b)
+    assert a.modes == b.modes
+    assert_same_event_data(a, b)
+
+
+def test_two_point_stream_and_return_map(monkeypatch):
+    p = wide()
+    tr = fast.simulate(p, leaps=60, record=False, fallback=False)
+    rows = metrics.leap_table(tr)[10:]
+    s = fast.stream(p, 60, transient=10)
+    assert s.leaps == 60 and s.events == len(tr.events) - 1
+    assert s.dy.mean == pytest.approx(np.mean([r["dy"] for r in rows]), rel=1e-12)
+    assert s.theta_trans.mean == pytest.approx(np.mean([r["theta_trans"] for r in rows]), rel=1e-12)
+    _general_limitcycle(monkeypatch)
+    z, corner = limitcycle.guess_from_simulation(p, 12)
+    for dz in (np.zeros(3), np.array([0.001, -0.05, 0.002])):
+        land, dy = limitcycle.return_map(p, z + dz, corner)
+        z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
+        assert c1 == land.corner
+        assert np.max(np.abs((z1 - land.z) / [1.0, p.drive.omega, 1.0])) < 1e-10
+        assert abs(dy1 - dy) < 1e-10
+
+
+@pytest.mark.slow
+def test_two_point_steady_and_floquet_matches_limit_cycle(monkeypatch):
+    _general_limitcycle(monkeypatch)
+    p = wide()
+    lc = limitcycle.limit_cycle(p)
+    r = fast.steady_and_floquet(p)
+    assert r.ok and r.converged and r.corner == lc.fixed_point.corner
+    np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
+    assert abs(r.dy_leap - lc.dy_leap) < 1e-9
+    # the two-point stance stops the body: the map forgets its start, all multipliers ~ 0
+    assert r.max_abs_multiplier < 1e-5 and np.max(np.abs(lc.multipliers)) < 1e-5
+
+
+@pytest.mark.slow
+def test_floquet_map_fallbacks_over_the_grid():
+    out = fast.floquet_map(preset("paper-sim"), GRID_A, GRID_OMEGA)
+    unsupported = out["code"] == 3
+    # measured: 148 of 400 designs (37 %) needed the general path before the two-point stance,
+    # 120 of them at a two-point contact; 124 (31 %) now, every one at a Painleve-type state
+    # (the general path itself resolves it with its large-mu limit) but one near-flat landing
+    assert unsupported.mean() < 0.33, unsupported.mean()
+    reasons = [fast.steady_and_floquet(grid_design(i, j)).message for i, j in np.argwhere(unsupported)]
+    assert not [m for m in reasons if "second corner" in m or "two-corner" in m or "two-point" in m]
+    assert sum("Painleve" in m for m in reasons) >= len(reasons) - 2
 
 
 # --------------------------------------------------------------------------------------------

@@ -36,10 +36,17 @@ class FastPathUnsupported(RuntimeError):
 
 
 def mode_label(code: int) -> str:
-    """The general path's label of a fast-path mode code (-1 flight, 2 corner + wall stance)."""
+    """The general path's label of a fast-path mode code: -1 flight, 2 corner + wall a
+    stance, 8 + 2 (4 c1 + c2) + wall the two-point contact of corners c1, c2 (in the
+    general path's contact order) on one wall."""
     if code < 0:
         return "flight"
-    return f"stance[{model.CORNERS[code // 2]}@{model.WALLS[code % 2]}:stick]"
+    if code < 8:
+        return f"stance[{model.CORNERS[code // 2]}@{model.WALLS[code % 2]}:stick]"
+    k, w = divmod(code - 8, 2)
+    c1, c2 = divmod(k, 4)
+    wall = model.WALLS[w]
+    return f"two-point[{model.CORNERS[c1]}@{wall}:stick, {model.CORNERS[c2]}@{wall}:stick]"
 
 
 def start_vector(params: ClimberParams) -> np.ndarray:
@@ -88,7 +95,7 @@ def _events(EV, n_ev) -> list[Event]:
     The cyclic garbage collector is paused meanwhile: building many small containers
     triggers full collections that cost more than the whole compiled run.
     """
-    labels = {c: mode_label(c) for c in range(-1, 8)}
+    labels = {c: mode_label(c) for c in range(-1, 40)}
     was_enabled = gc.isenabled()
     gc.disable()
     try:

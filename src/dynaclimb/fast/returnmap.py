@@ -71,7 +71,7 @@ def return_map_c(P, z, corner, z_out):
         kind, c, w, after = EV[i, 1], int(EV[i, 2]), int(EV[i, 3]), EV[i, 24]
         if kind == 0.0 and w == 1 and left:
             return MAP_CAME_BACK, -1, math.nan, math.nan, 0
-        if w == 0 and kind == 0.0 and after >= 0.0:
+        if w == 0 and kind == 0.0 and 0.0 <= after < 8.0:   # a sticking single-corner stance
             t = EV[i, 0]
             th, phi, thd = EV[i, 14], EV[i, 15], EV[i, 18]
             z_out[0] = -th
@@ -145,7 +145,7 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
         return
     last = -1
     for i in range(n_ev):
-        if EV[i, 1] == 0.0 and EV[i, 24] >= 0.0:
+        if EV[i, 1] == 0.0 and 0.0 <= EV[i, 24] < 8.0:
             last = i
     if last < 0:
         info[0] = MAP_NO_START

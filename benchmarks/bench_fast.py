@@ -8,6 +8,9 @@ Prints one table with
 * the agreement of that run: largest event-time and per-leap dy difference;
 * designs per second of ``fast.steady_and_floquet`` (steady state + Newton + Floquet
   multipliers), one at a time and as a numba-parallel ``fast.floquet_map`` grid;
+* a ``fast.floquet_map`` over the (A, omega) box [0.3, 0.7] x [50, 90] of paper-sim
+  (``--sweep`` N x N): wall time and how many designs end with each code, the fallbacks
+  ("the fast path does not model this leap") among them;
 * peak memory of ``fast.stream`` over 1e6 leaps against 1e4 (tracemalloc for Python
   objects, and the process's peak RSS from a fresh subprocess for everything, compiled
   allocations included);
@@ -16,7 +19,7 @@ Prints one table with
   process start to the first 40-leap run finished.
 
 Usage:  .venv/bin/python benchmarks/bench_fast.py [--leaps 2000] [--general-leaps 40]
-        [--stream-leaps 1000000] [--grid 10] [--skip-cold]
+        [--stream-leaps 1000000] [--grid 10] [--sweep 20] [--skip-cold]
 """
 
 from __future__ import annotations
@@ -33,9 +36,12 @@ import tracemalloc
 import numpy as np
 
 from dynaclimb import fast, hybrid, metrics
+from dynaclimb.fast import returnmap
+from dynaclimb.params import PRESETS as _KNOWN
 from dynaclimb.params import preset
 
-PRESETS = ("paper-sim", "paper-experiment")
+# paper-two-point (W = 0.075 m) climbs through two-point stances on each wall
+PRESETS = tuple(n for n in ("paper-sim", "paper-experiment", "paper-two-point") if n in _KNOWN)
 
 
 def best_of(fn, repeat=3):
@@ -98,6 +104,19 @@ def floquet_rows(grid: int) -> list[list[str]]:
         rows.append([name, f"floquet_map {grid}x{grid} (parallel, {os.cpu_count()} cpus)", f"{n / tm:,.0f}",
                      f"{tm / n * 1e3:.2f}", f"ok {int(out['ok'].sum())}/{n}, stable "
                      f"{int((out['ok'] & (out['max_abs_multiplier'] < 1)).sum())}"])
+    return rows
+
+
+def sweep_rows(n: int) -> list[list[str]]:
+    p = preset("paper-sim")
+    A, w = np.linspace(0.3, 0.7, n), np.linspace(50.0, 90.0, n)
+    fast.floquet_map(p, A[:2], w[:1])
+    t0 = time.perf_counter()
+    out = fast.floquet_map(p, A, w)
+    tm = time.perf_counter() - t0
+    codes, counts = np.unique(out["code"], return_counts=True)
+    rows = [[f"{n}x{n}", f"{tm:.2f}", f"{n * n / tm:,.0f}", str(int(c)), returnmap.MAP_CODES[c],
+             f"{k} ({k / (n * n):.1%})"] for c, k in zip(codes, counts)]
     return rows
 
 
@@ -176,6 +195,7 @@ def main() -> None:
     ap.add_argument("--general-leaps", type=int, default=40)
     ap.add_argument("--stream-leaps", type=int, default=1_000_000)
     ap.add_argument("--grid", type=int, default=10)
+    ap.add_argument("--sweep", type=int, default=20)
     ap.add_argument("--skip-cold", action="store_true")
     a = ap.parse_args()
     table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m",
@@ -183,6 +203,9 @@ def main() -> None:
           "leaps per second (record=False, single thread, best of runs)")
     table(["preset", "what", "designs / s", "ms / design", "result"], floquet_rows(a.grid),
           "steady state + Newton fixed point + finite-difference Floquet multipliers")
+    if a.sweep:
+        table(["grid", "seconds", "designs / s", "code", "meaning", "designs"], sweep_rows(a.sweep),
+              "floquet_map of paper-sim over A in [0.3, 0.7] rad, omega in [50, 90] rad/s")
     table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB",
            "peak RSS after MiB"], memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
     if not a.skip_cold:

@@ -59,15 +59,9 @@ def _clean(obj: Any) -> Any:
 
 
 def _fmt(value: Any, unit: str = "", digits: int = 4) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "-"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.{digits}g}{(' ' + unit) if unit else ''}"
-    return str(value)
+    from .report import format_value  # one number format for the tables and the report
+
+    return format_value(value, unit, digits)
 
 
 def _closed_form_or_none(p: ClimberParams) -> analytic.ClosedForm | None:
@@ -221,29 +215,9 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 
 def _axis(spec: str, flag: str) -> tuple[str, list[float]]:
     """Parse NAME=START:STOP:COUNT or NAME=v1,v2,... into (name, values)."""
-    if "=" not in spec:
-        raise ParameterError(f"{flag} {spec!r} is malformed; expected NAME=START:STOP:COUNT or "
-                             "NAME=v1,v2,...")
-    name, _, text = spec.partition("=")
-    name = name.strip()
-    if name not in P.field_names():
-        raise ParameterError(f"{flag} {spec!r}: unknown parameter {name!r}; allowed: "
-                             f"{', '.join(P.field_names())}")
-    try:
-        if ":" in text:
-            start, stop, count = text.split(":")
-            n = int(count)
-            if n < 1:
-                raise ValueError
-            values = list(np.linspace(float(start), float(stop), n))
-        else:
-            values = [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise ParameterError(f"{flag} {spec!r} is malformed; expected NAME=START:STOP:COUNT "
-                             "(COUNT >= 1) or NAME=v1,v2,...") from None
-    if not values:
-        raise ParameterError(f"{flag} {spec!r} has no values")
-    return name, [float(v) for v in values]
+    from .sweep.space import parse_axis
+
+    return parse_axis(spec, flag)
 
 
 @app.command("stability-map")

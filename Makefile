@@ -11,9 +11,10 @@ $(STAMP): pyproject.toml Makefile
 	$(VENV)/bin/pip install -q -e '.[test,bench]'
 	touch $(STAMP)
 
-## demo: the main job -- paper-sim simulated end to end, summary table, figures in out/paper-sim
+## demo: the main job -- paper-sim simulated end to end, summary table, the paper's figures in out/paper-sim
 demo: $(STAMP)
 	$(VENV)/bin/dynaclimb simulate --preset paper-sim --leaps 40 --out out/paper-sim
+	$(VENV)/bin/dynaclimb figures --preset paper-sim --out out/paper-sim/figures
 
 # The report's browser test drives Debian's chromium (never a downloaded browser build):
 # installed here when it is missing and apt-get is available; otherwise that one test skips.

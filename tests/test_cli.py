@@ -129,3 +129,16 @@ def test_bifurcation_command_shows_progress_and_a_table(tmp_path):
     assert "brute force (2 processes)" in out and "2/2" in out
     assert "continuation, period-1 branch" in out
     assert "wrote" in out
+
+
+def test_simulate_stream_summarises_a_long_run_in_constant_memory():
+    data = json.loads(run("simulate", "--stream", "--leaps", "3000", "--transient", "40",
+                          "--json").stdout)
+    assert data["status"] == "completed" and data["leaps"] == 3000
+    assert data["dy"]["count"] == 2960
+    # the steady period-1 gait: every leap the same, the limit cycle's dy_leap
+    assert data["dy"]["mean"] == pytest.approx(0.0053337, abs=1e-6) and data["dy"]["std"] < 1e-9
+    for args, words in ((["--set", "mu=1"], "--stream needs the fast path"),
+                        (["--out", "x"], "--stream keeps no trajectory")):
+        proc = run("simulate", "--stream", *args, check=False)
+        assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr

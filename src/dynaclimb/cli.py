@@ -106,13 +106,23 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  leaps: int = typer.Option(40, "--leaps", min=1, help="Leaps to simulate."),
                  t_end: Optional[float] = typer.Option(None, "--t-end", help="Stop at this time (s)."),
                  out: Optional[Path] = typer.Option(None, "--out", help="Write trajectory.npz, "
-                                                    "params.toml, summary.json and climb.png here.")
+                                                    "params.toml, summary.json and climb.png here."),
+                 stream: bool = typer.Option(False, "--stream", help="Summary only, for long runs: "
+                                             "stream the leaps on the compiled fast path in "
+                                             "constant memory (no events or samples kept)."),
+                 transient: int = typer.Option(0, "--transient", min=0, help="With --stream: "
+                                               "leaps left out of the statistics.")
                  ) -> None:
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
     from .hybrid import simulate
     from .metrics import summarize
     from .report import comparison_rows
 
+    if stream:
+        if out is not None:
+            _fail("--stream keeps no trajectory to write; drop --out, or --stream")
+        _stream(preset, config, set_, as_json, leaps, t_end, transient)
+        return
     try:
         p = _load(preset, config, set_)
         traj = simulate(p, leaps=leaps, t_end=t_end)
@@ -136,6 +146,39 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     console.print(table)
     if out is not None:
         console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json, climb.png")
+
+
+def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
+    """``simulate --stream``: running per-leap statistics from ``fast.stream``."""
+    from . import fast
+
+    try:
+        p = _load(preset, config, set_)
+        s = fast.stream(p, leaps, t_end=t_end, transient=transient)
+    except ParameterError as exc:
+        _fail(f"--stream needs the fast path's model: {exc}")
+    except fast.FastPathUnsupported as exc:
+        _fail(f"--stream: {exc}; the fast path cannot stream this run, simulate it without --stream")
+    rows = {name: dataclasses.asdict(getattr(s, name))
+            for name in ("dy", "leap_time", "theta_trans", "flight_rise")}
+    wall = s.stats.get("wall_time", math.nan)
+    if as_json:
+        typer.echo(json.dumps(_clean({"preset": p.name, "status": s.status, "message": s.message,
+                                      "leaps": s.leaps, "events": s.events, "t": s.t,
+                                      "transient": transient, **rows, "wall_time": wall,
+                                      "leaps_per_second": s.leaps / wall if wall else None})))
+        return
+    units = {"dy": "m", "leap_time": "s", "theta_trans": "rad", "flight_rise": "m"}
+    table = Table(title=f"{p.name}: {s.leaps} leaps streamed ({s.status}), statistics over the "
+                        f"leaps after the first {transient}")
+    for col in ("per leap", "count", "mean", "std", "min", "max"):
+        table.add_column(col)
+    for name, r in rows.items():
+        table.add_row(f"{name} ({units[name]})", str(r["count"]),
+                      *(_fmt(r[k], digits=6) for k in ("mean", "std", "min", "max")))
+    console.print(table)
+    console.print(f"{s.message}; {s.events} events; {wall:.2f} s, "
+                  f"{s.leaps / wall:,.0f} leaps/s, nothing kept per leap")
 
 
 def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:

@@ -156,3 +156,33 @@ def test_the_command_line_sweeps_resumes_and_refuses_bad_input(tmp_path):
                        (["--grid", "A=0.4", "--plot", "nope"], "--plot")):
         proc = run(*bad, "--out", str(tmp_path / "bad.zarr"))
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_sweep_on_an_external_scheduler_gives_the_same_store(reference, tmp_path):
+    """`dask scheduler` and `dask worker` processes, as on a real cluster (docs)."""
+    import socket
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    dask = str(Path(sys.executable).with_name("dask"))
+    address = f"tcp://127.0.0.1:{port}"
+    procs = [subprocess.Popen([dask, "scheduler", "--port", str(port), "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        time.sleep(3)
+        procs.append(subprocess.Popen([dask, "worker", address, "--nworkers", "2", "--nthreads",
+                                       "1", "--no-dashboard"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        summary = sweep.run_sweep(BASE, SPACE, tmp_path / "ext.zarr", settings=FAST, chunk=2,
+                                  scheduler=address)
+    finally:
+        for p in procs[::-1]:
+            p.terminate()
+            p.wait(timeout=30)
+    assert summary.scheduler == address and summary.computed == SPACE.size
+    same(sweep.load(tmp_path / "ext.zarr", unstack=False), sweep.load(reference[0], unstack=False))

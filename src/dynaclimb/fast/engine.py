@@ -33,6 +33,7 @@ from .kin import com_y, corner_ab, drive, energies, wall_sign
 from .layout import (ASCALE, CHATTER_N, CHATTER_WIN, D, FALL, FSCALE, G, HEIGHT, IFSCALE, IVSCALE,
                      PENETRATION, REL_TOL, SAMPLE_DT, ZENO)
 from .stance import FALL_G, LIFTOFF, TOP_G, run_stance, stance_eval
+from .lcp import _decide
 from .lcp import decide as lcp_decide
 from .twopoint import (LIFT_FIRST, LIFT_SECOND, pinned_normal_accel, run_twopoint, tp_code,
                        tp_forces, tp_impulse, tp_weights)
@@ -69,17 +70,6 @@ six numbers each: count, mean, M2 (sum of squared deviations), min, max, last.""
 
 _TOUCH = 2e-9   # m: another corner this close to a wall at an impact -> unsupported (the general
                 # path's TOUCH_GAP is 1e-9; the two paths' positions agree to ~1e-11 m)
-
-
-@njit(cache=True)
-def _decide(value, tol):
-    """1 when value >= -tol holds robustly, 0 when it fails robustly, -1 within the band
-    [-1.5 tol, -0.5 tol] where the general path's own test could go either way."""
-    if value >= -0.5 * tol:
-        return 1
-    if value < -1.5 * tol:
-        return 0
-    return -1
 
 
 @njit(cache=True)

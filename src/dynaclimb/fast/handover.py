@@ -206,9 +206,8 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
         fall = params.tolerances.fall_distance + (y_land - y0)
         events_left = params.tolerances.max_events - len(joined.events)
         current = _start_at(params, land, fall, events_left)
+        # the cut lies before the general window's last leap, so leaps are still left
         left = None if leaps is None else leaps - joined.leaps
-        if left is not None and left <= 0:  # cannot happen: cut is before the last leap
-            return joined.build(g, wall_clock)
         try:
             f = api.simulate(current, leaps=left, t_end=sim_t_end, record=record, fallback=False)
         except api.FastPathUnsupported as exc:

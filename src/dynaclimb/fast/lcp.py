@@ -34,6 +34,9 @@ __all__ = ["solve_combo", "decide"]
 
 @njit(cache=True)
 def _decide(value, tol):
+    """1 when value >= -tol holds robustly, 0 when it fails robustly, -1 within the band
+    [-1.5 tol, -0.5 tol] where the general path's own test could go either way.  The one
+    sign test of the fast path's contact decisions (the engine imports it)."""
     if value >= -0.5 * tol:
         return 1
     if value < -1.5 * tol:

@@ -350,6 +350,7 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                              help="Figure file (png, svg or pdf).")) -> None:
     """Bifurcation diagram in one parameter: steady landings and continued branches."""
     from . import bifurcation as bf
+    from .limitcycle import has_section
     from .plot_bifurcation import plot_bifurcation
     from .plots import save_figure
 
@@ -358,7 +359,7 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         name, values = _axis(param, "--param")
         for value in values:
             P.with_overrides(p, [f"{name}={value!r}"])
-        if continuation and (p.contact.e != 0 or math.isfinite(p.contact.mu)):
+        if continuation and not has_section(p):
             raise ParameterError("bifurcation: continuation needs contact.e = 0 and contact.mu = "
                                  "inf (a sticking landing); use --no-continuation")
     except ParameterError as exc:

@@ -39,7 +39,7 @@ from .params import ClimberParams, ParameterError, Start
 __all__ = ["Landing", "MapError", "BorderError", "Leap", "leap", "section_start", "return_map",
            "is_sticking_landing", "landing_from_trajectory",
            "FixedPoint", "find_fixed_point", "jacobian_fd", "jacobian_saltation", "floquet",
-           "LimitCycle", "cycle_quantities",
+           "LimitCycle", "cycle_quantities", "has_section", "last_landing", "cycle_of_run",
            "limit_cycle"]
 
 
@@ -344,13 +344,29 @@ def cycle_quantities(params: ClimberParams, z: np.ndarray, corner: int) -> tuple
     return theta_trans, float(events[-1].t - section_start(params, z, corner).start.t0)
 
 
-def guess_from_simulation(params: ClimberParams, leaps: int = 40) -> tuple[np.ndarray, int]:
-    """A section point and landing corner from the simulator's state after ``leaps`` leaps."""
-    traj = simulate(params, leaps=leaps, record=False)
+def has_section(params: ClimberParams) -> bool:
+    """Does the 3-D landing section exist: e = 0 and mu = inf, so a landing corner sticks?"""
+    return params.contact.e == 0 and math.isinf(params.contact.mu)
+
+
+def last_landing(params: ClimberParams, traj) -> Landing:
+    """The section point of a run's last sticking landing (MapError if it has none)."""
     landings = [e for e in traj.events if is_sticking_landing(e)]
     if not landings:
         raise MapError(f"no sticking landing to start from: {traj.status.value}: {traj.message}")
-    land = landing_from_trajectory(params, landings[-1])
+    return landing_from_trajectory(params, landings[-1])
+
+
+def cycle_of_run(params: ClimberParams, traj, period: int) -> LimitCycle:
+    """The period-``period`` limit cycle near a simulated run: Newton from its last sticking
+    landing (:func:`limit_cycle`)."""
+    land = last_landing(params, traj)
+    return limit_cycle(params, z0=land.z, corner=land.corner, period=period)
+
+
+def guess_from_simulation(params: ClimberParams, leaps: int = 40) -> tuple[np.ndarray, int]:
+    """A section point and landing corner from the simulator's state after ``leaps`` leaps."""
+    land = last_landing(params, simulate(params, leaps=leaps, record=False))
     return land.z, land.corner
 
 
@@ -377,7 +393,7 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     Jacobian is also computed from the variational equations, and ``details`` holds it,
     its multipliers and the largest difference between the two Jacobians over the norm.
     """
-    if params.contact.e != 0 or math.isfinite(params.contact.mu):
+    if not has_section(params):
         raise ParameterError("limit-cycle: the 3-D landing section needs contact.e = 0 and "
                              "contact.mu = inf (a landing corner that sticks)")
     if z0 is None or corner is None:

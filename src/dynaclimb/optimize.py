@@ -20,9 +20,8 @@ from __future__ import annotations
 import logging
 import math
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator
+from typing import Any, Callable
 
 import numpy as np
 
@@ -137,14 +136,6 @@ def getattr_flat(params: ClimberParams, name: str) -> float:
     return getattr(getattr(params, field_names()[name]), name)
 
 
-@contextmanager
-def _client(workers: int, scheduler: str | None, client=None) -> Iterator[Any]:
-    from .sweep.run import _client as sweep_client
-
-    with sweep_client(workers, scheduler, client) as c:
-        yield c
-
-
 def optimize(problem: Problem, *, generations: int = 12, popsize: int = 8, seed: int = 0,
              workers: int = 2, scheduler: str | None = None, client=None,
              progress: Callable[[int, int, float], None] | None = None) -> OptimizeResult:
@@ -164,6 +155,8 @@ def optimize(problem: Problem, *, generations: int = 12, popsize: int = 8, seed:
     per_gen: list[float] = []
     t0 = time.perf_counter()
     logging.getLogger("distributed").setLevel(logging.ERROR)
+    from .sweep.run import _client  # the sweep's execution: local cluster or scheduler
+
     with _client(workers, scheduler, client) as cl:
         def mapper(func, population):
             pop = [np.asarray(x, float) for x in population]

@@ -58,17 +58,14 @@ def evaluate_design(params: ClimberParams, *, warmup_leaps: int = 40) -> dict[st
         return {**out, "gait": "error", "message": f"{type(exc).__name__}: {exc}"}
     out.update(gait=s.gait, message=s.message, dy_leap=s.dy_leap, climb_rate=s.climb_rate,
                theta_trans=s.theta_trans, leap_time=s.leap_time, period=float(s.period))
-    if s.period >= 1 and s.gait.endswith("climbing") and params.contact.e == 0 \
-            and math.isinf(params.contact.mu):
+    if s.period >= 1 and s.gait.endswith("climbing") and lc.has_section(params):
         try:
-            landings = [e for e in traj.events if lc.is_sticking_landing(e)]
-            land = lc.landing_from_trajectory(params, landings[-1])
-            cyc = lc.limit_cycle(params, z0=land.z, corner=land.corner, period=s.period)
+            cyc = lc.cycle_of_run(params, traj, s.period)
             out["max_abs_multiplier"] = cyc.max_abs_multiplier
             out["residual"] = cyc.fixed_point.residual
             if not cyc.fixed_point.converged:
                 out["message"] = f"Newton: {cyc.fixed_point.message}"
-        except (lc.MapError, IndexError, np.linalg.LinAlgError) as exc:
+        except (lc.MapError, np.linalg.LinAlgError) as exc:
             out["message"] = f"no fixed point: {exc}"
     return out
 
@@ -79,11 +76,12 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
     Where ``dynaclimb.fast`` applies, one compiled call simulates the transient, solves
     for the symmetric period-1 fixed point and differences the map
     (``fast.steady_and_floquet``); a transient with a state the compiled loop does not
-    model is simulated with the handover to the general path first.  A *stable* period-1 fixed point is the gait: its rise
-    per leap is dy_leap, exactly the steady value, and theta_trans and the leap time come
-    from one leap on the cycle.  Every other design (no stable period-1 cycle: period-n,
-    falling, irregular, ..., or a state the fast path does not model) is evaluated in
-    full by :func:`evaluate_design`, so its gait label is the simulator's.
+    model is simulated with the handover to the general path first.  A *stable* period-1
+    fixed point is the gait: its rise per leap is dy_leap, exactly the steady value, and
+    theta_trans and the leap time come from one leap on the cycle.  Every other design
+    (no stable period-1 cycle: period-n, falling, irregular, ..., or a state the fast path
+    does not model) is evaluated in full by :func:`evaluate_design`, so its gait label is
+    the simulator's.
     """
     from . import fast
 
@@ -96,9 +94,8 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
             # the handover (the general path only where needed), then settle the cycle
             # from its last sticking landing
             traj = simulate(params, leaps=warmup_leaps, record=False)
-            lands = [e for e in traj.events if lc.is_sticking_landing(e)]
-            if traj.status.value == "completed" and lands:
-                land = lc.landing_from_trajectory(params, lands[-1])
+            if traj.status.value == "completed":
+                land = lc.last_landing(params, traj)
                 res = fast.steady_and_floquet(lc.section_start(params, land.z, land.corner),
                                               transient_leaps=2)
     except Exception:  # the fast attempt failed: the full evaluation decides

@@ -16,7 +16,6 @@ from ..params import ClimberParams
 from .family import (
     ParameterPath,
     _label,
-    _sticking,
     _xarray,
     apply,
     parameter_unit,
@@ -105,7 +104,7 @@ class BruteForceResult:
 
 def _landing_of(params: ClimberParams, e) -> lc.Landing:
     """The mirror-normalised section point of any impact event (sticking or not)."""
-    if _sticking(e):
+    if lc.is_sticking_landing(e):
         return lc.landing_from_trajectory(params, e)
     c = model.CORNERS.index(e.corner)
     varphi = params.drive.omega * e.t + params.drive.phase
@@ -135,7 +134,7 @@ def landings(params: ClimberParams, traj) -> list[lc.Landing]:
             wall, pending = pending.wall, None
         if e.wall == wall:
             continue
-        if _sticking(e):
+        if lc.is_sticking_landing(e):
             out.append(lc.landing_from_trajectory(params, e))
             wall, pending = e.wall, None
         elif pending is None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 from .. import limitcycle as lc
@@ -69,7 +68,7 @@ def parameter_unit(name: str | ParameterPath) -> str:
 
 
 def _check_section(params: ClimberParams) -> None:
-    if params.contact.e != 0 or math.isfinite(params.contact.mu):
+    if not lc.has_section(params):
         raise ParameterError("continuation: the 3-D landing section needs contact.e = 0 and "
                              "contact.mu = inf (a landing corner that sticks)")
 
@@ -84,5 +83,4 @@ def _xarray():
     return xr
 
 
-_sticking = lc.is_sticking_landing
 BorderError = lc.BorderError

@@ -10,9 +10,6 @@ from .. import limitcycle as lc
 from .. import model
 from ..hybrid import simulate
 from ..params import ClimberParams
-from .family import (
-    _sticking,
-)
 
 # -- the gait on an orbit ---------------------------------------------------------------
 
@@ -41,7 +38,7 @@ def orbit_events(params: ClimberParams, z: np.ndarray, corner: int, leaps: int) 
         if kind in ("impact", "touchdown") and e.mode_after == "flight":
             kind += "*"
         out[-1].append(f"{kind} {model.CORNERS[c]}@{wall}")
-        if e.wall != wall_from and _sticking(e):
+        if e.wall != wall_from and lc.is_sticking_landing(e):
             wall_from = e.wall
             if len(out) >= leaps:
                 break

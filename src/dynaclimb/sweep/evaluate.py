@@ -116,16 +116,13 @@ def evaluate_design(params: ClimberParams, settings: Settings = Settings()) -> d
         why = "event cap reached (the per-design limit)" if s.status == "max_events" else s.status
         out["reason"] = f"{why}: {s.message}"
         return out
-    if (settings.floquet and s.period >= 1 and s.gait.endswith("climbing")
-            and params.contact.e == 0 and math.isinf(params.contact.mu)):
+    if settings.floquet and s.period >= 1 and s.gait.endswith("climbing") and lc.has_section(params):
         try:
-            land = [e for e in traj.events if lc.is_sticking_landing(e)][-1]
-            z = lc.landing_from_trajectory(params, land)
-            cyc = lc.limit_cycle(params, z0=z.z, corner=z.corner, period=s.period)
+            cyc = lc.cycle_of_run(params, traj, s.period)
             out["residual"] = cyc.fixed_point.residual
             if cyc.fixed_point.converged:
                 out["max_abs_multiplier"] = cyc.max_abs_multiplier
-        except (lc.MapError, IndexError, np.linalg.LinAlgError):
+        except (lc.MapError, np.linalg.LinAlgError):
             pass  # no fixed point near the simulated gait: the multiplier stays NaN
     return out
 

@@ -1,12 +1,14 @@
-"""Helpers shared by the physics-law tests: segments of a trajectory and the stance law."""
+"""Helpers shared by the physics-law tests: segments of a trajectory, the stance, flight and
+energy laws, and the comparison of a fast-path run with the general path's."""
 
 from __future__ import annotations
 
 import re
 
 import numpy as np
+import pytest
 
-from dynaclimb import model
+from dynaclimb import metrics, model
 from dynaclimb.params import ClimberParams
 
 _CONTACT = re.compile(r"([a-z]+-[a-z]+)@(left|right):(stick|slip\+|slip-)")
@@ -57,3 +59,54 @@ def check_stance(tr) -> int:
                         f"drift {P - P0} m at t={tr.t[i]:.6f} s (stance began t={tr.t[a]:.6f})")
                 n += 1
     return n
+
+
+def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
+    """Same statuses, leap counts and event sequence; event times within dt, dy within ddy."""
+    assert a.stats["engine"] == "fast", a.stats
+    assert a.status == b.status, (a.status, b.status, a.message, b.message)
+    assert a.stats["leaps"] == b.stats["leaps"]
+    assert len(a.events) == len(b.events), (len(a.events), len(b.events))
+    for x, y in zip(a.events, b.events):
+        assert (x.kind, x.corner, x.wall, x.mode_after) == (y.kind, y.corner, y.wall, y.mode_after), (x, y)
+        assert abs(x.t - y.t) < dt, f"{x.kind} at t={x.t:.12f} vs {y.t:.12f}: {x.t - y.t:.3g} s"
+    la, lb = metrics.leap_table(a), metrics.leap_table(b)
+    assert len(la) == len(lb)
+    for r, s in zip(la, lb):
+        assert abs(r["dy"] - s["dy"]) < ddy, (r["dy"], s["dy"])
+        assert abs(r["leap_time"] - s["leap_time"]) < 2 * dt
+    return la
+
+
+def check_flight_laws(tr) -> int:
+    p, r = tr.params, tr.params.robot
+    g = p.gravity.g_eff
+    n = 0
+    for a, b, label in segments(tr):
+        if label != "flight":
+            continue
+        c0, v0 = model.com(tr.q[a], r), model.com_velocity(tr.q[a], tr.qd[a], r)
+        L0 = model.angular_momentum_com(tr.q[a], tr.qd[a], r)
+        L_scale = r.m_total * r.l_p**2 * p.drive.A * p.drive.omega
+        for i in range(a, b):
+            dt = tr.t[i] - tr.t[a]
+            np.testing.assert_allclose(model.com(tr.q[i], r), c0 + v0 * dt + [0.0, -0.5 * g * dt * dt],
+                                       rtol=0, atol=1e-12)
+            assert abs(model.angular_momentum_com(tr.q[i], tr.qd[i], r) - L0) < 1e-12 * L_scale
+            assert abs(tr.tau[i]) == 0.0
+            n += 1
+    return n
+
+
+def check_energy_law(tr) -> None:
+    E = tr.kinetic + tr.potential
+    residual = (E - E[0]) - (tr.motor_work + tr.friction_work - tr.impact_loss)
+    scale = max(np.max(np.abs(tr.motor_work)), np.max(tr.kinetic), 1e-6)
+    assert np.max(np.abs(residual)) < 1e-8 * scale, np.max(np.abs(residual))
+    assert np.all(np.diff(tr.impact_loss) >= 0.0)
+    r = tr.params.robot
+    for ev in tr.impacts():
+        dT = (model.kinetic_energy(np.array(ev.q_after), np.array(ev.qd_after), r)
+              - model.kinetic_energy(np.array(ev.q_before), np.array(ev.qd_before), r))
+        assert dT == pytest.approx(ev.motor_impulse * ev.qd_before[3] - ev.energy_loss, abs=1e-12)
+        assert ev.energy_loss > 0

@@ -22,7 +22,8 @@ from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 from dynaclimb import fast, hybrid, limitcycle, metrics, model
 from dynaclimb.params import PRESETS, ParameterError, preset, with_overrides
 from dynaclimb.trajectory import Status
-from lawhelpers import check_stance, contacts_of, segments, vary
+from lawhelpers import (assert_same_run, check_energy_law, check_flight_laws, check_stance,
+                        contacts_of, segments, vary)
 
 PROPERTY = dict(deadline=None, derandomize=True, database=None,
                 phases=[Phase.explicit, Phase.generate],
@@ -37,23 +38,6 @@ def raised_hinge(p, h=0.01):
 
 def tightened(p, rtol=1e-12):
     return dataclasses.replace(p, tolerances=dataclasses.replace(p.tolerances, rtol=rtol, atol=rtol / 100))
-
-
-def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
-    """Same statuses, leap counts and event sequence; event times within dt, dy within ddy."""
-    assert a.stats["engine"] == "fast", a.stats
-    assert a.status == b.status, (a.status, b.status, a.message, b.message)
-    assert a.stats["leaps"] == b.stats["leaps"]
-    assert len(a.events) == len(b.events), (len(a.events), len(b.events))
-    for x, y in zip(a.events, b.events):
-        assert (x.kind, x.corner, x.wall, x.mode_after) == (y.kind, y.corner, y.wall, y.mode_after), (x, y)
-        assert abs(x.t - y.t) < dt, f"{x.kind} at t={x.t:.12f} vs {y.t:.12f}: {x.t - y.t:.3g} s"
-    la, lb = metrics.leap_table(a), metrics.leap_table(b)
-    assert len(la) == len(lb)
-    for r, s in zip(la, lb):
-        assert abs(r["dy"] - s["dy"]) < ddy, (r["dy"], s["dy"])
-        assert abs(r["leap_time"] - s["leap_time"]) < 2 * dt
-    return la
 
 
 def wide():
@@ -109,19 +93,35 @@ def test_engine_switch():
         hybrid.simulate(p, leaps=1, engine="turbo")
 
 
-def test_runtime_fallback_on_a_painleve_impact():
-    # sticking at this impact needs the wall to pull: not the fast path's model
+def test_a_painleve_impact_runs_on_the_fast_path():
+    # sticking at this impact needs the wall to pull: both paths take the large-mu sliding
+    # impact (contact.MU_LIMIT), after which the corner separates at once
     p = vary(preset("paper-sim"), drive={"A": 0.5105263157894737, "omega": 50.0})
+    a, b = fast.simulate(p, leaps=3, fallback=False), general(p, leaps=3, record=False)
+    assert_same_run(a, b)
+    assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] == 1
+    hit = [e for e in a.events if e.kind == "impact" and e.corner == "bottom-right"]
+    assert len(hit) == 1 and hit[0].mode_after == "flight"
+    ref = [e for e in b.events if e.t == pytest.approx(hit[0].t, abs=1e-10)][0]
+    # the sliding impulse: a normal part and a friction part mu = 1e4 times as large
+    assert hit[0].impulse == pytest.approx(ref.impulse, rel=1e-7)
+    assert abs(hit[0].impulse[1]) == pytest.approx(1e4 * abs(hit[0].impulse[0]), rel=1e-9)
+    assert hit[0].energy_loss == pytest.approx(ref.energy_loss, rel=1e-7)
+
+
+def test_runtime_fallback_on_a_flat_landing():
+    # a second corner within touch distance of the wall at an impact: not the fast path's model
+    p = grid_design(16, 17)
     assert fast.applicable(p)[0]
-    tr = hybrid.simulate(p, leaps=3, record=False)
+    tr = hybrid.simulate(p, leaps=6, record=False)
     # the general path runs the run, or (fast.handover) the leaps the fast path does not model
     assert tr.stats["engine"] in ("general", "fast+general")
-    assert "Painleve" in tr.stats["fallback_reason"]
-    with pytest.raises(fast.FastPathUnsupported, match="Painleve"):
-        fast.simulate(p, leaps=3, fallback=False)
+    assert "touch distance" in tr.stats["fallback_reason"]
+    with pytest.raises(fast.FastPathUnsupported, match="touch distance"):
+        fast.simulate(p, leaps=6, fallback=False)
     with pytest.raises(fast.FastPathUnsupported):
-        hybrid.simulate(p, leaps=3, engine="fast")
-    assert tr.status == general(p, leaps=3, record=False).status
+        hybrid.simulate(p, leaps=6, engine="fast")
+    assert tr.status == general(p, leaps=6, record=False).status
 
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
@@ -202,40 +202,6 @@ def test_recorded_samples_match_general():
 # --------------------------------------------------------------------------------------------
 # laws on the fast path's own samples
 # --------------------------------------------------------------------------------------------
-
-
-def check_flight_laws(tr) -> int:
-    p, r = tr.params, tr.params.robot
-    g = p.gravity.g_eff
-    n = 0
-    for a, b, label in segments(tr):
-        if label != "flight":
-            continue
-        c0, v0 = model.com(tr.q[a], r), model.com_velocity(tr.q[a], tr.qd[a], r)
-        L0 = model.angular_momentum_com(tr.q[a], tr.qd[a], r)
-        L_scale = r.m_total * r.l_p**2 * p.drive.A * p.drive.omega
-        for i in range(a, b):
-            dt = tr.t[i] - tr.t[a]
-            np.testing.assert_allclose(model.com(tr.q[i], r), c0 + v0 * dt + [0.0, -0.5 * g * dt * dt],
-                                       rtol=0, atol=1e-12)
-            assert abs(model.angular_momentum_com(tr.q[i], tr.qd[i], r) - L0) < 1e-12 * L_scale
-            assert abs(tr.tau[i]) == 0.0
-            n += 1
-    return n
-
-
-def check_energy_law(tr) -> None:
-    E = tr.kinetic + tr.potential
-    residual = (E - E[0]) - (tr.motor_work + tr.friction_work - tr.impact_loss)
-    scale = max(np.max(np.abs(tr.motor_work)), np.max(tr.kinetic), 1e-6)
-    assert np.max(np.abs(residual)) < 1e-8 * scale, np.max(np.abs(residual))
-    assert np.all(np.diff(tr.impact_loss) >= 0.0)
-    r = tr.params.robot
-    for ev in tr.impacts():
-        dT = (model.kinetic_energy(np.array(ev.q_after), np.array(ev.qd_after), r)
-              - model.kinetic_energy(np.array(ev.q_before), np.array(ev.qd_before), r))
-        assert dT == pytest.approx(ev.motor_impulse * ev.qd_before[3] - ev.energy_loss, abs=1e-12)
-        assert ev.energy_loss > 0
 
 
 @pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
@@ -398,12 +364,12 @@ def test_floquet_map_fallbacks_over_the_grid():
     out = fast.floquet_map(preset("paper-sim"), GRID_A, GRID_OMEGA)
     unsupported = out["code"] == 3
     # measured: 148 of 400 designs (37 %) needed the general path before the two-point stance,
-    # 120 of them at a two-point contact; 124 (31 %) now, every one at a Painleve-type state
-    # (the general path itself resolves it with its large-mu limit) but one near-flat landing
-    assert unsupported.mean() < 0.33, unsupported.mean()
+    # 120 of them at a two-point contact; 124 (31 %) after it, all but one at a Painleve-type
+    # state; 4 (1 %) now that the large-mu slide is compiled, all at a near-flat landing
+    assert unsupported.mean() < 0.02, unsupported.mean()
     reasons = [fast.steady_and_floquet(grid_design(i, j)).message for i, j in np.argwhere(unsupported)]
-    assert not [m for m in reasons if "second corner" in m or "two-corner" in m or "two-point" in m]
-    assert sum("Painleve" in m for m in reasons) >= len(reasons) - 2
+    assert reasons and all("touch distance" in m for m in reasons), reasons
+    assert (out["ok"] | (out["code"] == 5)).mean() > 0.9
 
 
 # --------------------------------------------------------------------------------------------

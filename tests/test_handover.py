@@ -9,8 +9,14 @@ from dynaclimb import metrics, params
 from dynaclimb.hybrid import simulate
 
 SIM = params.preset("paper-sim")
-# each meets one Painleve-type impact in the transient from rest (t < 1.2 periods)
-PAINLEVE = [["A=0.511", "omega=50.0"], ["A=0.553", "omega=50.0"], ["A=0.532", "omega=60.5"]]
+# each lands once in its transient with a second corner within touch distance of the wall
+# (a near-flat landing, which the fast path leaves to the general path), at t = 0.11, 0.15
+# and 0.18 s, then settles into a regular gait; grid points of the 100 x 100 (A, omega) map
+# on the edge where that happens, so the digits matter.  (The Painleve-type designs these
+# tests used before now run on the fast path: tests/test_slide.py.)
+FLAT = [["A=0.6676767676767676", "omega=56.464646464646464"],
+        ["A=0.6757575757575758", "omega=61.313131313131315"],
+        ["A=0.6717171717171717", "omega=51.61616161616162"]]
 
 
 def _pair(sets, **kw):
@@ -28,11 +34,11 @@ def _same_run(g, a, t_tol=1e-10):
         np.testing.assert_allclose(y.qd_after, x.qd_after, atol=1e-7)
 
 
-@pytest.mark.parametrize("sets", PAINLEVE)
+@pytest.mark.parametrize("sets", FLAT)
 def test_a_handed_over_run_is_the_general_run(sets):
     g, a = _pair(sets, leaps=40, record=True)
     assert a.stats["engine"] == "fast+general" and a.stats["handovers"] >= 1
-    assert "Painleve" in a.stats["fallback_reason"]
+    assert "touch distance" in a.stats["fallback_reason"]
     _same_run(g, a)
     sg, sa = metrics.summarize(g), metrics.summarize(a)
     assert sa.gait == sg.gait and abs(sa.dy_leap - sg.dy_leap) < 1e-9
@@ -49,22 +55,22 @@ def test_a_handed_over_run_is_the_general_run(sets):
 
 def test_leaps_and_events_are_counted_over_the_whole_run():
     for leaps in (3, 17):
-        g, a = _pair(PAINLEVE[0], leaps=leaps, record=False)
+        g, a = _pair(FLAT[0], leaps=leaps, record=False)
         _same_run(g, a)
         assert a.stats["leaps"] == leaps
 
 
 def test_the_fall_is_measured_from_the_original_start():
-    # this design descends slowly: with a 30 mm fall distance it falls in leap 49, long
-    # after the handover, on the fast path, whose own start is a landing 1.5 periods in
-    g, a = _pair(PAINLEVE[0] + ["fall_distance=0.03"], leaps=400, record=False)
-    assert g.status.value == "fell" and g.stats["leaps"] == 49
+    # this design descends 1.9 mm per leap: with a 30 mm fall distance it falls in leap 17,
+    # long after the handover, on the fast path, whose own start is a landing 1.5 periods in
+    g, a = _pair(FLAT[0] + ["fall_distance=0.03"], leaps=400, record=False)
+    assert g.status.value == "fell" and g.stats["leaps"] == 17
     assert a.stats["handovers"] == 1
     _same_run(g, a)
 
 
 def test_the_event_cap_covers_the_whole_run():
-    g, a = _pair(PAINLEVE[1] + ["max_events=30"], leaps=40, record=False)
+    g, a = _pair(FLAT[1] + ["max_events=30"], leaps=40, record=False)
     assert g.status.value == "max_events"
     _same_run(g, a)
     assert len(a.events) == len(g.events)

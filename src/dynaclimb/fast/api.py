@@ -37,12 +37,17 @@ class FastPathUnsupported(RuntimeError):
 
 def mode_label(code: int) -> str:
     """The general path's label of a fast-path mode code: -1 flight, 2 corner + wall a
-    stance, 8 + 2 (4 c1 + c2) + wall the two-point contact of corners c1, c2 (in the
-    general path's contact order) on one wall."""
+    sticking stance, 8 + 2 (4 c1 + c2) + wall the two-point contact of corners c1, c2 (in
+    the general path's contact order) on one wall, 40 + 4 corner + 2 wall + (0 up, 1 down)
+    a corner sliding on a wall at the large-mu limit (engine.slide_code)."""
     if code < 0:
         return "flight"
     if code < 8:
         return f"stance[{model.CORNERS[code // 2]}@{model.WALLS[code % 2]}:stick]"
+    if code >= 40:
+        k, down = divmod(code - 40, 2)
+        c, w = divmod(k, 2)
+        return f"stance[{model.CORNERS[c]}@{model.WALLS[w]}:{'slip-' if down else 'slip+'}]"
     k, w = divmod(code - 8, 2)
     c1, c2 = divmod(k, 4)
     wall = model.WALLS[w]
@@ -95,7 +100,7 @@ def _events(EV, n_ev) -> list[Event]:
     The cyclic garbage collector is paused meanwhile: building many small containers
     triggers full collections that cost more than the whole compiled run.
     """
-    labels = {c: mode_label(c) for c in range(-1, 40)}
+    labels = {c: mode_label(c) for c in range(-1, 56)}
     was_enabled = gc.isenabled()
     gc.disable()
     try:
@@ -157,7 +162,8 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     message = _message(params, status, reason, aux, t, n_leaps, leaps, len(events), last_code)
     qt, qdt = tuple(q.tolist()), tuple(qd.tolist())
     events.append(Event(t, "end", None, None, qt, qdt, qt, qdt, mode_after=_STATUS[status].value))
-    stats = {"nfev": int(nfev), "leaps": int(n_leaps), "events": len(events), "painleve_fallbacks": 0,
+    stats = {"nfev": int(nfev), "leaps": int(n_leaps), "events": len(events),
+             "painleve_fallbacks": int(aux[4]),
              "wall_time": _time.perf_counter() - wall_clock, "engine": "fast"}
     if record and n_sm:
         S = SM[:n_sm]

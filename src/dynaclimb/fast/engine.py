@@ -32,13 +32,14 @@ from .impact import free_normal_accel, impact_map
 from .kin import com_y, corner_ab, drive, energies, wall_sign
 from .layout import (ASCALE, CHATTER_N, CHATTER_WIN, D, FALL, FSCALE, G, HEIGHT, IFSCALE, IVSCALE,
                      PENETRATION, REL_TOL, SAMPLE_DT, ZENO)
-from .stance import FALL_G, LIFTOFF, TOP_G, run_stance, stance_eval
+from .slide import SLIP_TOL, slide_eval, slip_impulse
+from .stance import FALL_G, LIFTOFF, SLIP_STOP, TOP_G, run_stance, stance_eval
 from .lcp import _decide
 from .lcp import decide as lcp_decide
 from .twopoint import (LIFT_FIRST, LIFT_SECOND, pinned_normal_accel, run_twopoint, tp_code,
                        tp_forces, tp_impulse, tp_weights)
 
-__all__ = ["run", "STATUS", "REASONS", "SUMMARY_SIZE"]
+__all__ = ["run", "STATUS", "REASONS", "SUMMARY_SIZE", "slide_code"]
 
 OK, FELL, LEFT_CHANNEL, CHATTERING, MAX_EVENTS, UNSUPPORTED, BAD_START = 0, 1, 2, 3, 4, 5, 6
 STATUS = ("completed", "fell", "left_channel", "chattering", "max_events", "unsupported", "bad_start")
@@ -62,14 +63,125 @@ REASONS = (
     "at a two-point lift-off the remaining corner cannot hold the body alone",
     "a two-point lift-off guard grazes zero or starts at it",
     "a two-corner impact or contact has no consistent no-slip state (Painleve-type)",
+    "a sliding corner's slip stops or reverses (slip stop)",
+    "at a sliding corner's lift-off separating is inconsistent",
+    "a corner slides at nearly the general path's 'not sliding' speed (ambiguous)",
+    "no sliding state is consistent at the large-mu limit (Painleve-type)",
 )
 
 SUMMARY_SIZE = 25
 """S[0]: leaps tabulated; then for dy, leap_time, theta_trans, flight_rise (in that order)
 six numbers each: count, mean, M2 (sum of squared deviations), min, max, last."""
 
+_SLIP_STOP_EV = 13  # the slip-stop guard in the loop (stance's 11 is the two-point's LIFT_FIRST)
 _TOUCH = 2e-9   # m: another corner this close to a wall at an impact -> unsupported (the general
                 # path's TOUCH_GAP is 1e-9; the two paths' positions agree to ~1e-11 m)
+
+
+@njit(cache=True)
+def slide_code(corner, wall, sigma):
+    """Mode code of a corner sliding on a wall: 40 + 4 corner + 2 wall + (1 when sliding down)."""
+    return 40 + 4 * corner + 2 * wall + (1 if sigma < 0 else 0)
+
+
+@njit(cache=True)
+def _slip_speed(vt):
+    """1 when the corner robustly slides (|v_t| above the general path's slip_tol), 0 when
+    robustly not, -1 within 1e-3 slip_tol of it."""
+    band = 1e-3 * SLIP_TOL
+    if abs(vt) > SLIP_TOL + band:
+        return 1
+    if abs(vt) < SLIP_TOL - band:
+        return 0
+    return -1
+
+
+@njit(cache=True)
+def _slip_start(P, c, w, px, t, th, thd, ftol, atol):
+    """The general path's large-mu answer for a corner at rest on its wall whose no-slip
+    stance and separation are both inconsistent (a Painleve state): (1, sigma) when it
+    starts sliding up (+1) or down (-1) -- up first, as the general path enumerates --
+    (0, 0) when neither is consistent, (-1, 0) when a sign test is within its band."""
+    for k in range(2):
+        sig = 1.0 if k == 0 else -1.0
+        r = slide_eval(P, c, w, sig, px, t, th, thd, 0.0)
+        d = _both(_decide(r[7], ftol), _decide(sig * r[5], atol))
+        if d == -1:
+            return -1, 0.0
+        if d == 1:
+            return 1, sig
+    return 0, 0.0
+
+
+@njit(cache=True)
+def _slip_hit(P, c, w, th, phi, xd, yd, thd, ftol_i, atol_i):
+    """The general path's large-mu impact of a corner whose no-slip impact would need a
+    pulling impulse: (1, sigma) for the first consistent sliding impact (up, then down),
+    (0, 0) when none is, (-1, 0) when a sign test is within its band."""
+    for k in range(2):
+        sig = 1.0 if k == 0 else -1.0
+        r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+        d = _both(_decide(r[3], ftol_i), _decide(sig * r[7], atol_i))
+        if d == -1:
+            return -1, 0.0
+        if d == 1:
+            return 1, sig
+    return 0, 0.0
+
+
+@njit(cache=True)
+def _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol):
+    """The general path's force problem for corner c, at rest on wall w after an impact
+    with no other corner closed: stick if that is consistent, else separate, else (a
+    Painleve state) the large-mu slide and the projection onto it.
+
+    Returns (code, sigma, px, py, dx_dot, dy_dot, dtheta_dot, I_tau, loss, v_t): code 0 a
+    stance on c (sigma 0 sticking, +1 / -1 sliding, with the projection's velocity jump,
+    impulsive torque and loss), 1 flight, > 1 the reason the fast path stops."""
+    px, py = _corner_pos(P, c, x, y, th)
+    dec = _decide(stance_eval(P, c, w, px, py, t, th, thd)[6], ftol)
+    if dec == 1:
+        return 0, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if dec == 0:
+        dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
+        if dec == 1:
+            return 1, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        if dec == 0:
+            st, sig = _slip_start(P, c, w, px, t, th, thd, ftol, atol)
+            if st == 1:
+                r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+                return 0, sig, px, py, r[0], r[1], r[2], r[5], r[6], r[7]
+            return (6 if st == -1 else 21), 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return 6, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+@njit(cache=True)
+def _sliding_on(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, vt, ftol, atol):
+    """After a sliding impact of corner c (tangential velocity vt): the general path's force
+    problem, in which a sliding corner slides on while its normal force is >= 0 and
+    separates otherwise.  Returns what :func:`_alone` returns."""
+    px, py = _corner_pos(P, c, x, y, th)
+    ss = _slip_speed(vt)
+    if ss == -1:
+        return 20, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if ss == 0:
+        # at rest after all: stick or separate as usual; a new slide would be chosen in
+        # another order (the previous state is a slip), which the fast path leaves out
+        one = _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
+        if one[0] == 0 and one[1] != 0.0:
+            return 20, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return one
+    sig = 1.0 if vt > 0.0 else -1.0
+    dec = _decide(slide_eval(P, c, w, sig, px, t, th, thd, vt)[7], ftol)
+    if dec == 1:
+        r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+        return 0, sig, px, py, r[0], r[1], r[2], r[5], r[6], r[7]
+    if dec == 0:
+        dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
+        if dec == 1:
+            return 1, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return (6 if dec == -1 else 21), 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    return 6, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
 
 @njit(cache=True)
@@ -108,25 +220,26 @@ def _corner_vn(P, corner, wall, th, xd, thd):
 
 
 @njit(cache=True)
-def _impulse2(P, ca, cb, w, th, phi, xd, yd, thd, ftol_i, atol_i):
+def _impulse2(P, ca, cb, w, th, phi, xd, yd, thd, ftol_i, atol_i, ca_slides):
     """The general path's impact problem on the pairs [ca, cb] (same wall, mu = inf, e = 0):
     the first consistent combination in its order of preference -- 0 both stick, 1 only ca,
-    2 only cb, 3 neither -- or -1 when a sign test is within the tolerance band, -2 none."""
+    2 only cb, 3 neither -- or -1 when a sign test is within the tolerance band, -2 none.
+    When ca was sliding, sticking it is a change of state too, so the general path (which
+    prefers the fewest changes) tries "only cb" before "only ca"."""
     r = tp_impulse(P, ca, cb, w, th, phi, xd, yd, thd)
     d = _both(_decide(r[3], ftol_i), _decide(r[5], ftol_i))
     if d != 0:
         return 0 if d == 1 else -1
     sw = wall_sign(w)
-    ra = impact_map(P, ca, w, th, phi, xd, yd, thd)
-    d = _both(_decide(sw * ra[3], ftol_i),
-              _decide(_corner_vn(P, cb, w, th, xd + ra[0], thd + ra[2]), atol_i))
-    if d != 0:
-        return 1 if d == 1 else -1
-    rb = impact_map(P, cb, w, th, phi, xd, yd, thd)
-    d = _both(_decide(sw * rb[3], ftol_i),
-              _decide(_corner_vn(P, ca, w, th, xd + rb[0], thd + rb[2]), atol_i))
-    if d != 0:
-        return 2 if d == 1 else -1
+    for k in range(2):
+        only_a = (k == 0) != ca_slides
+        cs = ca if only_a else cb
+        co = cb if only_a else ca
+        rs = impact_map(P, cs, w, th, phi, xd, yd, thd)
+        d = _both(_decide(sw * rs[3], ftol_i),
+                  _decide(_corner_vn(P, co, w, th, xd + rs[0], thd + rs[2]), atol_i))
+        if d != 0:
+            return (1 if only_a else 2) if d == 1 else -1
     d = _both(_decide(r[9], atol_i), _decide(r[10], atol_i))
     if d != 0:
         return 3 if d == 1 else -1
@@ -222,8 +335,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     n_ev = 0
     n_sm = 0
     S = np.zeros(SUMMARY_SIZE)
-    aux = np.zeros(4)
-    modes = np.full(41, -9)
+    aux = np.zeros(5)
+    modes = np.full(64, -9)
     n_modes = 0
     q = np.empty(4)
     qd = np.empty(4)
@@ -254,9 +367,13 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     nfev = 0
     last_wall = -1
     w_motor = 0.0
+    w_fric = 0.0
     loss = 0.0
+    n_painleve = 0
     stance = False
     sc, sw_ = -1, -1
+    ssig = 0.0           # the stance corner sticks (0) or slides up (+1) / down (-1)
+    vt = 0.0             # its velocity along the wall (m/s); (px, py) its position
     tp = False           # two-point: corners tc1, tc2 pinned on wall tw, the body fixed
     tc1, tc2, tw = -1, -1, -1
     true_impact = False
@@ -325,7 +442,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         if tp:
             code = tp_code(tc1, tc2, tw)
         elif stance:
-            code = 2 * sc + sw_
+            code = 2 * sc + sw_ if ssig == 0.0 else slide_code(sc, sw_, ssig)
         else:
             code = -1
         seen = False
@@ -336,6 +453,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
             modes[n_modes] = code
             n_modes += 1
         t_seg = t
+        n_sm0 = n_sm
+        fseg = 0.0       # friction work of the segment (a sliding stance)
         ev = -1          # guard index that ended the segment, -1: t_end
         if tp:
             tcode, t_ev, kg, wseg, SM, n_sm = run_twopoint(
@@ -371,18 +490,29 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         else:
             for k in range(8):
                 closed[k] = k == 2 * sc + sw_
-            scode, t_ev, kg, th, thd, wseg, nf, SM, n_sm = run_stance(
-                P, sc, sw_, px, py, t, th, thd, t_end, off, closed, y_thr, want_samples, SM, n_sm,
-                w_motor, loss, float(code))
+            scode, t_ev, kg, th, thd, wseg, nf, SM, n_sm, py, vt, fseg = run_stance(
+                P, sc, sw_, ssig, px, py, vt, t, th, thd, t_end, off, closed, y_thr, want_samples,
+                SM, n_sm, w_motor, loss, float(code))
             nfev += nf
             if scode == -1:
                 status, reason = UNSUPPORTED, 12
                 break
             w_motor += wseg
             ev = kg if scode == 1 else -1
-            r = stance_eval(P, sc, sw_, px, py, t_ev, th, thd)
-            x, y, xd, yd, phi, phid = r[0], r[1], r[2], r[3], r[8], r[9]
+            if ev == SLIP_STOP:
+                ev = _SLIP_STOP_EV
+            if ssig == 0.0:
+                r = stance_eval(P, sc, sw_, px, py, t_ev, th, thd)
+                x, y, xd, yd, phi, phid = r[0], r[1], r[2], r[3], r[8], r[9]
+            else:
+                r = slide_eval(P, sc, sw_, ssig, px, t_ev, th, thd, vt)
+                x, y, xd, yd, phi, phid = px + r[0], py - r[1], r[2], r[3], r[9], r[10]
             phidd = drive(P, t_ev)[2]
+        if want_samples:
+            # segments record their own friction work; the run's so far is added here
+            for i in range(n_sm0, n_sm):
+                SM[i, 22] += w_fric
+        w_fric += fseg
         t = t_ev
         for k in range(8):
             off[k] = 0.0
@@ -408,6 +538,9 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         qd[0], qd[1], qd[2], qd[3] = xd, yd, thd, phid
         if ev < 8:
             c, w = ev // 2, ev % 2
+            alone = False       # the impact left corner c alone on its wall: decided below
+            new_slip = False
+            one = (0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for i in range(4):
                 qb[i] = q[i]
                 qdb[i] = qd[i]
@@ -424,12 +557,14 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 if status != OK:
                     break
                 ca = sc
+                ca_slides = ssig != 0.0
+                ssig = 0.0
                 vn = _corner_vn(P, c, w, th, xd, thd)
                 if abs(vn + P[ZENO]) <= 1e-3 * P[ZENO]:
                     status, reason = UNSUPPORTED, 13
                     break
                 true_impact = vn < -P[ZENO]
-                combo = _impulse2(P, ca, c, w, th, phi, xd, yd, thd, ftol_i, atol_i)
+                combo = _impulse2(P, ca, c, w, th, phi, xd, yd, thd, ftol_i, atol_i, ca_slides)
                 if combo < 0:
                     status, reason = UNSUPPORTED, (6 if combo == -1 else 17)
                     break
@@ -507,23 +642,9 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 elif keep_b == 1:
                     # only the struck corner stays: the body turns about it, the old corner leaves
                     off[ka] = max(0.0, -gaps[ka]) + 1e-12
-                    px0, py0 = _corner_pos(P, c, x, y, th)
-                    ln = stance_eval(P, c, w, px0, py0, t, th, thd)[6]
-                    dec2 = _decide(ln, ftol)
-                    if dec2 == 1:
-                        stance, sc, sw_, px, py = True, c, w, px0, py0
-                        after = 2 * c + w
-                    elif dec2 == 0:
-                        dec3 = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
-                        if dec3 != 1:
-                            status, reason = UNSUPPORTED, (7 if dec3 == 0 else 6)
-                            break
-                        stance = False
-                        after = -1
-                        off[ev] = max(0.0, -gaps[ev]) + 1e-12
-                    else:
-                        status, reason = UNSUPPORTED, 6
-                        break
+                    one = _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
+                    alone = True
+                    new_slip = True
                 else:
                     status, reason = UNSUPPORTED, 14
                     break
@@ -539,33 +660,62 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     break
                 true_impact = True
                 dec = _decide(sw * r[3], ftol_i)
-                if dec != 1:
-                    status, reason = UNSUPPORTED, (5 if dec == 0 else 6)
+                if dec == -1:
+                    status, reason = UNSUPPORTED, 6
                     break
-                xd += r[0]
-                yd += r[1]
-                thd += r[2]
-                ix, iy, i_tau, i_loss = r[3], r[4], r[5], r[6]
-                w_motor += i_tau * phid
-                loss += i_loss
-                px0, py0 = _corner_pos(P, c, x, y, th)
-                ln = stance_eval(P, c, w, px0, py0, t, th, thd)[6]
-                dec2 = _decide(ln, ftol)
-                if dec2 == 1:
-                    stance, sc, sw_, px, py = True, c, w, px0, py0
-                    after = 2 * c + w
-                elif dec2 == 0:
-                    dec3 = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
-                    if dec3 != 1:
-                        status, reason = UNSUPPORTED, (7 if dec3 == 0 else 6)
+                if dec == 1:
+                    xd += r[0]
+                    yd += r[1]
+                    thd += r[2]
+                    ix, iy, i_tau, i_loss = r[3], r[4], r[5], r[6]
+                    w_motor += i_tau * phid
+                    loss += i_loss
+                    one = _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
+                else:
+                    # sticking needs a pulling impulse: the large-mu sliding impact
+                    st, sig = _slip_hit(P, c, w, th, phi, xd, yd, thd, ftol_i, atol_i)
+                    if st != 1:
+                        status, reason = UNSUPPORTED, (6 if st == -1 else 21)
                         break
-                    stance = False
+                    r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+                    xd += r[0]
+                    yd += r[1]
+                    thd += r[2]
+                    ix, iy, i_tau, i_loss = sw * r[3], r[4], r[5], r[6]
+                    w_motor += i_tau * phid
+                    loss += i_loss
+                    n_painleve += 1
+                    one = _sliding_on(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, r[7],
+                                      ftol, atol)
+                alone = True
+                new_slip = dec == 1
+            if alone:
+                # one corner left on its wall: a stance on it (sticking or sliding) or flight
+                ssig = 0.0
+                if one[0] > 1:
+                    status, reason = UNSUPPORTED, one[0]
+                    break
+                stance = one[0] == 0
+                if stance:
+                    sc, sw_, ssig, px, py = c, w, one[1], one[2], one[3]
+                    after = 2 * c + w
+                    if ssig != 0.0:
+                        # the projection onto the sliding mode (hybrid._enter_mode)
+                        xd += one[4]
+                        yd += one[5]
+                        thd += one[6]
+                        vt = one[9]
+                        i_tau += one[7]
+                        i_loss += one[8]
+                        w_motor += one[7] * phid
+                        loss += one[8]
+                        if new_slip:
+                            n_painleve += 1  # the force problem needed the large-mu limit
+                        after = slide_code(c, w, ssig)
+                else:
                     after = -1
                     # as the general path: the corner left open at once gets a release margin
                     off[ev] = max(0.0, -gaps[ev]) + 1e-12
-                else:
-                    status, reason = UNSUPPORTED, 6
-                    break
             qd[0], qd[1], qd[2] = xd, yd, thd
             if want_events:
                 EV, n_ev = push_event(EV, n_ev, t, 0.0 if true_impact else 1.0, c, w, qb, qdb, q, qd,
@@ -600,12 +750,20 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 lift_ok = True
                 lift_th = (1.0 if w == 1 else -1.0) * th
                 lift_y = com_y(P, y, th, phi)
+        elif ev == _SLIP_STOP_EV:
+            status, reason = UNSUPPORTED, 18
+            break
         elif ev == LIFTOFF:
             c, w = sc, sw_
+            if ssig != 0.0 and _slip_speed(vt) != 1:
+                # a sliding corner nearly at rest: the general path's options change there
+                status, reason = UNSUPPORTED, 20
+                break
             dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
             if dec != 1:
-                status, reason = UNSUPPORTED, (8 if dec == 0 else 6)
+                status, reason = UNSUPPORTED, ((8 if ssig == 0.0 else 19) if dec == 0 else 6)
                 break
+            ssig = 0.0
             if want_events:
                 EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0, -1.0)
             n_events += 1
@@ -653,4 +811,5 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     q[0], q[1], q[2], q[3] = x, y, th, phi
     qd[0], qd[1], qd[2], qd[3] = xd, yd, thd, phid
     aux[3] = n_window
+    aux[4] = n_painleve
     return (status, reason, aux, t, q, qd, n_leaps, n_events, nfev, EV, n_ev, SM, n_sm, modes, S)

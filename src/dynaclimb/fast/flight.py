@@ -33,6 +33,7 @@ from numba import njit
 
 from .kin import beta, corner_ab, drive, drive_jerk, wall_sign
 from .layout import D, G
+from .roots import MAX_NEWTON, newton_step
 
 __all__ = ["flight_init", "flight_eval", "gap_terms", "next_gap_event", "ballistic_root"]
 
@@ -137,22 +138,11 @@ def _one_gap(P, F, t, k, off):
 def _refine(P, F, k, off, lo, hi):
     """Root of gap guard k in [lo, hi] (value > 0 at lo, <= 0 at hi): safeguarded Newton."""
     x = hi
-    for _ in range(200):
+    for _ in range(MAX_NEWTON):
         f, fd = _one_gap(P, F, x, k, off)
-        if f == 0.0:
-            return x
-        if f > 0.0:
-            lo = x
-        else:
-            hi = x
-        if hi - lo <= 4e-16 * max(1.0, abs(hi)):
-            return hi if f <= 0.0 else x
-        xn = x - f / fd if fd != 0.0 else 0.5 * (lo + hi)
-        if not (lo < xn < hi):
-            xn = 0.5 * (lo + hi)
-        if abs(xn - x) <= 2e-16 * max(1.0, abs(x)):
-            return xn
-        x = xn
+        done, x, lo, hi = newton_step(x, f, fd, lo, hi)
+        if done:
+            break
     return x
 
 

@@ -42,6 +42,7 @@ from numba import njit
 from .buffers import push_sample
 from .kin import beta, corner_ab, drive, drive_jerk, energies, wall_sign
 from .layout import FSCALE, G, HEIGHT, LP, MB, MP, OMEGA, SAMPLE_DT
+from .roots import MAX_NEWTON, newton_step
 
 __all__ = ["tp_weights", "tp_forces", "tp_impulse", "pinned_normal_accel", "run_twopoint",
            "LIFT_FIRST", "LIFT_SECOND", "tp_code"]
@@ -233,22 +234,11 @@ def _one(P, th, y, y_thr, t, Wt, k, vals, ders):
 def _refine(P, th, y, y_thr, Wt, k, lo, hi, vals, ders):
     """Root of guard k in [lo, hi] (> 0 at lo, <= 0 at hi): safeguarded Newton."""
     x = hi
-    for _ in range(200):
+    for _ in range(MAX_NEWTON):
         f, fd = _one(P, th, y, y_thr, x, Wt, k, vals, ders)
-        if f == 0.0:
-            return x
-        if f > 0.0:
-            lo = x
-        else:
-            hi = x
-        if hi - lo <= 4e-16 * max(1.0, abs(hi)):
-            return hi if f <= 0.0 else x
-        xn = x - f / fd if fd != 0.0 else 0.5 * (lo + hi)
-        if not (lo < xn < hi):
-            xn = 0.5 * (lo + hi)
-        if abs(xn - x) <= 2e-16 * max(1.0, abs(x)):
-            return xn
-        x = xn
+        done, x, lo, hi = newton_step(x, f, fd, lo, hi)
+        if done:
+            break
     return x
 
 

@@ -109,16 +109,29 @@ def test_a_painleve_impact_runs_on_the_fast_path():
     assert hit[0].energy_loss == pytest.approx(ref.energy_loss, rel=1e-7)
 
 
-def test_runtime_fallback_on_a_flat_landing():
-    # a second corner within touch distance of the wall at an impact: not the fast path's model
+def test_a_near_flat_landing_runs_on_the_fast_path():
+    # the bottom corner slides, lifts off and the top corner lands 66 us later, while the
+    # bottom one is still 1e-10 m off the wall: both take part in the impact problem, in
+    # the general path's order (the struck corner first, then the touching one)
     p = grid_design(16, 17)
+    a, b = fast.simulate(p, leaps=40, fallback=False), general(p, leaps=40, record=False)
+    assert_same_run(a, b)
+    check_energy_law(fast.simulate(p, leaps=8, record=True, fallback=False))
+
+
+def test_runtime_fallback_on_a_two_corner_painleve_state():
+    # a second corner strikes the stance wall and no no-slip state is consistent: the general
+    # path takes its large-mu two-contact solution, which the fast path does not model
+    p = with_overrides(preset("paper-sim"), ["A=0.405", "omega=61.07", "W=0.0743"])
     assert fast.applicable(p)[0]
     tr = hybrid.simulate(p, leaps=6, record=False)
-    # the general path runs the run, or (fast.handover) the leaps the fast path does not model
-    assert tr.stats["engine"] in ("general", "fast+general")
-    assert "touch distance" in tr.stats["fallback_reason"]
-    with pytest.raises(fast.FastPathUnsupported, match="touch distance"):
+    # the general path runs the leaps the fast path does not model (fast.handover)
+    assert tr.stats["engine"] == "fast+general"
+    assert "two-corner" in tr.stats["fallback_reason"]
+    with pytest.raises(fast.FastPathUnsupported, match="two-corner") as info:
         fast.simulate(p, leaps=6, fallback=False)
+    # the exception carries the time of the state and the run up to it
+    assert 0.02 < info.value.t < 0.04 and info.value.partial.events[-1].t == info.value.t
     with pytest.raises(fast.FastPathUnsupported):
         hybrid.simulate(p, leaps=6, engine="fast")
     assert tr.status == general(p, leaps=6, record=False).status
@@ -365,11 +378,10 @@ def test_floquet_map_fallbacks_over_the_grid():
     unsupported = out["code"] == 3
     # measured: 148 of 400 designs (37 %) needed the general path before the two-point stance,
     # 120 of them at a two-point contact; 124 (31 %) after it, all but one at a Painleve-type
-    # state; 4 (1 %) now that the large-mu slide is compiled, all at a near-flat landing
-    assert unsupported.mean() < 0.02, unsupported.mean()
-    reasons = [fast.steady_and_floquet(grid_design(i, j)).message for i, j in np.argwhere(unsupported)]
-    assert reasons and all("touch distance" in m for m in reasons), reasons
-    assert (out["ok"] | (out["code"] == 5)).mean() > 0.9
+    # state; none now that the large-mu slide and near-flat landings are compiled: 360 ok,
+    # 40 with no sticking landing after the transient (they fall)
+    assert not unsupported.any(), np.argwhere(unsupported)
+    assert out["ok"].sum() >= 355 and (out["ok"] | (out["code"] == 5)).all()
 
 
 # --------------------------------------------------------------------------------------------

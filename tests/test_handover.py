@@ -9,14 +9,12 @@ from dynaclimb import metrics, params
 from dynaclimb.hybrid import simulate
 
 SIM = params.preset("paper-sim")
-# each lands once in its transient with a second corner within touch distance of the wall
-# (a near-flat landing, which the fast path leaves to the general path), at t = 0.11, 0.15
-# and 0.18 s, then settles into a regular gait; grid points of the 100 x 100 (A, omega) map
-# on the edge where that happens, so the digits matter.  (The Painleve-type designs these
-# tests used before now run on the fast path: tests/test_slide.py.)
-FLAT = [["A=0.6676767676767676", "omega=56.464646464646464"],
-        ["A=0.6757575757575758", "omega=61.313131313131315"],
-        ["A=0.6717171717171717", "omega=51.61616161616162"]]
+# each meets, in the transient's first leap (t = 0.027-0.033 s), an impact of a second corner
+# on the stance wall with no consistent no-slip state (a two-corner Painleve-type state,
+# which the fast path leaves to the general path), then settles into a period-1 gait
+HANDED = [["A=0.405", "omega=61.07", "W=0.0743"], ["A=0.445", "omega=84.23", "W=0.0653"],
+          ["A=0.357", "omega=88.7", "W=0.0735"]]
+DESCENDING = ["A=0.341", "omega=66.18", "W=0.0737"]
 
 
 def _pair(sets, **kw):
@@ -34,11 +32,11 @@ def _same_run(g, a, t_tol=1e-10):
         np.testing.assert_allclose(y.qd_after, x.qd_after, atol=1e-7)
 
 
-@pytest.mark.parametrize("sets", FLAT)
+@pytest.mark.parametrize("sets", HANDED)
 def test_a_handed_over_run_is_the_general_run(sets):
     g, a = _pair(sets, leaps=40, record=True)
     assert a.stats["engine"] == "fast+general" and a.stats["handovers"] >= 1
-    assert "touch distance" in a.stats["fallback_reason"]
+    assert "two-corner" in a.stats["fallback_reason"]
     _same_run(g, a)
     sg, sa = metrics.summarize(g), metrics.summarize(a)
     assert sa.gait == sg.gait and abs(sa.dy_leap - sg.dy_leap) < 1e-9
@@ -55,22 +53,22 @@ def test_a_handed_over_run_is_the_general_run(sets):
 
 def test_leaps_and_events_are_counted_over_the_whole_run():
     for leaps in (3, 17):
-        g, a = _pair(FLAT[0], leaps=leaps, record=False)
+        g, a = _pair(HANDED[0], leaps=leaps, record=False)
         _same_run(g, a)
         assert a.stats["leaps"] == leaps
 
 
 def test_the_fall_is_measured_from_the_original_start():
-    # this design descends 1.9 mm per leap: with a 30 mm fall distance it falls in leap 17,
-    # long after the handover, on the fast path, whose own start is a landing 1.5 periods in
-    g, a = _pair(FLAT[0] + ["fall_distance=0.03"], leaps=400, record=False)
-    assert g.status.value == "fell" and g.stats["leaps"] == 17
+    # this design descends: with a 30 mm fall distance it falls in leap 18, long after the
+    # handover, on the fast path, whose own start is a landing 0.5 periods in
+    g, a = _pair(DESCENDING + ["fall_distance=0.03"], leaps=400, record=False)
+    assert g.status.value == "fell" and g.stats["leaps"] == 18
     assert a.stats["handovers"] == 1
     _same_run(g, a)
 
 
 def test_the_event_cap_covers_the_whole_run():
-    g, a = _pair(FLAT[1] + ["max_events=30"], leaps=40, record=False)
+    g, a = _pair(HANDED[1] + ["max_events=30"], leaps=40, record=False)
     assert g.status.value == "max_events"
     _same_run(g, a)
     assert len(a.events) == len(g.events)
@@ -87,3 +85,15 @@ def test_the_default_engine_gives_the_general_paths_run_for_any_design(A, omega,
     sets = [f"A={A!r}", f"omega={omega!r}", f"W={W!r}", f"l_p={l_p!r}", f"hinge_height={hinge!r}"]
     g, a = _pair(sets, leaps=20, record=False)
     _same_run(g, a, t_tol=1e-9)
+
+
+def test_the_general_path_runs_about_one_leap_per_handover():
+    # the fast attempt is kept up to its last clean landing before the unsupported state and
+    # the general window is cut at the first clean landing after it (measured: 0.31 to 0.35
+    # forcing periods for these designs; the whole run is 40 leaps, 20 periods)
+    for sets in HANDED:
+        g, a = _pair(sets, leaps=40, record=False)
+        period = 2 * np.pi / a.params.drive.omega
+        assert a.stats["handovers"] == 1
+        assert 0 < a.stats["general_span"] < 1.0 * period, a.stats["general_span"] / period
+        _same_run(g, a)

@@ -32,7 +32,16 @@ _STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": S
 
 
 class FastPathUnsupported(RuntimeError):
-    """The fast path met a state it does not model exactly (the general path must run)."""
+    """The fast path met a state it does not model exactly (the general path must run).
+
+    ``t`` is the time of that state (s) and ``partial`` the run up to it (a Trajectory
+    whose events and samples are the general path's, to its tolerance), where known.
+    """
+
+    def __init__(self, message: str, *, t: float = math.nan, partial: Trajectory | None = None):
+        super().__init__(message)
+        self.t = t
+        self.partial = partial
 
 
 def mode_label(code: int) -> str:
@@ -153,8 +162,17 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if status == "unsupported":
         why = f"fast path unsupported at t={t:.6g} s: {_engine.REASONS[reason]}"
         if not fallback:
-            raise FastPathUnsupported(why)
+            partial = _trajectory(params, "completed", reason, aux, t, q, qd, n_leaps, leaps, nfev,
+                                  EV, n_ev, SM, n_sm, modes_c, record, wall_clock)
+            raise FastPathUnsupported(why, t=float(t), partial=partial)
         return _general(params, leaps, t_end, record, why)
+    return _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV, n_ev, SM, n_sm,
+                       modes_c, record, wall_clock)
+
+
+def _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV, n_ev, SM, n_sm,
+                modes_c, record, wall_clock) -> Trajectory:
+    """The Trajectory of one compiled run (for an unsupported stop: the run up to it)."""
     codes = [int(c) for c in modes_c if c != -9]
     modes = [mode_label(c) for c in codes]
     events = _events(EV, n_ev)

@@ -74,8 +74,10 @@ SUMMARY_SIZE = 25
 six numbers each: count, mean, M2 (sum of squared deviations), min, max, last."""
 
 _SLIP_STOP_EV = 13  # the slip-stop guard in the loop (stance's 11 is the two-point's LIFT_FIRST)
-_TOUCH = 2e-9   # m: another corner this close to a wall at an impact -> unsupported (the general
-                # path's TOUCH_GAP is 1e-9; the two paths' positions agree to ~1e-11 m)
+# m: at an impact another corner this close to a wall (<= LO) takes part in the impact, as
+# in the general path (modes.TOUCH_GAP = 1e-9); between LO and HI the two paths' positions
+# (which agree to ~1e-11 m) could decide differently, and the fast path stops
+_TOUCH_LO, _TOUCH_HI = 0.9e-9, 1.1e-9
 
 
 @njit(cache=True)
@@ -538,88 +540,103 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         qd[0], qd[1], qd[2], qd[3] = xd, yd, thd, phid
         if ev < 8:
             c, w = ev // 2, ev % 2
-            alone = False       # the impact left corner c alone on its wall: decided below
+            alone = False       # the impact left corner ac alone on its wall: decided below
+            ac = c
             new_slip = False
             one = (0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for i in range(4):
                 qb[i] = q[i]
                 qdb[i] = qd[i]
             sw = wall_sign(w)
-            if stance:
-                # a second corner reaches a wall while the body turns about the stance corner
-                if w != sw_:
-                    status, reason = UNSUPPORTED, 9
+            # the general path's impact problem takes the struck corner and every corner
+            # touching a wall (modes.TOUCH_GAP); the fast path, at most one other, on wall w
+            other = sc if stance else -1
+            if stance and w != sw_:
+                status, reason = UNSUPPORTED, 9
+                break
+            for k in range(8):
+                if k == ev or (stance and k == 2 * sc + sw_) or gaps[k] > _TOUCH_HI:
+                    continue
+                if gaps[k] > _TOUCH_LO or other >= 0 or k % 2 != w:
+                    # within the band of the general path's threshold, a third corner, or
+                    # one on the other wall
+                    status, reason = UNSUPPORTED, 3
                     break
-                ka = 2 * sc + sw_
-                for k in range(8):
-                    if k != ev and k != ka and gaps[k] <= _TOUCH:
-                        status, reason = UNSUPPORTED, 3
-                if status != OK:
-                    break
-                ca = sc
-                ca_slides = ssig != 0.0
+                other = k // 2
+            if status != OK:
+                break
+            if other >= 0:
+                # two corners on wall w, in the general path's order: the stance corner first
+                # (its contacts come first), else the struck corner and then the touching one
+                ca, cb = (other, c) if stance else (c, other)
+                ca_slides = stance and ssig != 0.0
                 ssig = 0.0
+                ka, kb = 2 * ca + w, 2 * cb + w
                 vn = _corner_vn(P, c, w, th, xd, thd)
                 if abs(vn + P[ZENO]) <= 1e-3 * P[ZENO]:
                     status, reason = UNSUPPORTED, 13
                     break
                 true_impact = vn < -P[ZENO]
-                combo = _impulse2(P, ca, c, w, th, phi, xd, yd, thd, ftol_i, atol_i, ca_slides)
+                combo = _impulse2(P, ca, cb, w, th, phi, xd, yd, thd, ftol_i, atol_i, ca_slides)
                 if combo < 0:
                     status, reason = UNSUPPORTED, (6 if combo == -1 else 17)
                     break
                 ix = iy = i_tau = i_loss = 0.0
                 if combo == 0:
-                    ri = tp_impulse(P, ca, c, w, th, phi, xd, yd, thd)
+                    ri = tp_impulse(P, ca, cb, w, th, phi, xd, yd, thd)
                     xd, yd, thd = 0.0, 0.0, 0.0
-                    ix, iy, i_tau, i_loss = sw * ri[5], ri[6], ri[7], ri[8]
+                    if c == ca:
+                        ix, iy = sw * ri[3], ri[4]
+                    else:
+                        ix, iy = sw * ri[5], ri[6]
+                    i_tau, i_loss = ri[7], ri[8]
                 elif combo == 1 or combo == 2:
-                    cs = ca if combo == 1 else c
+                    cs = ca if combo == 1 else cb
                     r = impact_map(P, cs, w, th, phi, xd, yd, thd)
                     xd += r[0]
                     yd += r[1]
                     thd += r[2]
-                    if combo == 2:
+                    if cs == c:
                         ix, iy = r[3], r[4]
                     i_tau, i_loss = r[5], r[6]
                 w_motor += i_tau * phid
                 loss += i_loss
                 # corners that rebound faster than zeno_velocity separate, the rest stay closed
                 keep_a = _keep(_corner_vn(P, ca, w, th, xd, thd), P[ZENO])
-                keep_b = _keep(_corner_vn(P, c, w, th, xd, thd), P[ZENO])
+                keep_b = _keep(_corner_vn(P, cb, w, th, xd, thd), P[ZENO])
                 if keep_a == -1 or keep_b == -1:
                     status, reason = UNSUPPORTED, 6
                     break
                 if keep_a == 1 and keep_b == 1:
                     if combo == 0:
-                        fc = _force2(P, ca, c, w, x, y, th, t, ftol, atol)
+                        fc = _force2(P, ca, cb, w, x, y, th, t, ftol, atol)
                     else:
                         # the body still moves (a corner separating slower than zeno_velocity):
                         # the general path's slightly inconsistent two-contact force problem
                         a_, b_ = corner_ab(P, ca)
                         vt_a = yd + (-a_ * math.sin(th) - b_ * math.cos(th)) * thd
-                        a_, b_ = corner_ab(P, c)
+                        a_, b_ = corner_ab(P, cb)
                         vt_b = yd + (-a_ * math.sin(th) - b_ * math.cos(th)) * thd
                         if max(abs(vt_a), abs(vt_b)) > 5e-9:
                             status, reason = UNSUPPORTED, 14
                             break
                         vv[0], vv[1], vv[2], vv[3] = xd, yd, thd, phid
-                        fc = lcp_decide(P, ca, c, w, th, phi, vv, phidd, False)[0]
+                        fc = lcp_decide(P, ca, cb, w, th, phi, vv, phidd, False)[0]
                     if fc < 0:
                         status, reason = UNSUPPORTED, (6 if fc == -1 else 17)
                         break
                     # enter the mode: the impulse that makes the velocities consistent with it
                     rest_tau = rest_loss = 0.0
                     if fc == 0:
-                        ri = tp_impulse(P, ca, c, w, th, phi, xd, yd, thd)
+                        ri = tp_impulse(P, ca, cb, w, th, phi, xd, yd, thd)
                         xd, yd, thd = 0.0, 0.0, 0.0
                         rest_tau, rest_loss = ri[7], ri[8]
                         tp, stance = True, False
-                        tc1, tc2, tw = ca, c, w
-                        after = tp_code(ca, c, w)
+                        tc1, tc2, tw = ca, cb, w
+                        after = tp_code(ca, cb, w)
                     elif fc == 1 or fc == 2:
-                        cs = ca if fc == 1 else c
-                        co = c if fc == 1 else ca
+                        cs = ca if fc == 1 else cb
+                        co = cb if fc == 1 else ca
                         r = impact_map(P, cs, w, th, phi, xd, yd, thd)
                         xd += r[0]
                         yd += r[1]
@@ -633,27 +650,29 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     else:
                         stance = False
                         after = -1
-                        off[ev] = max(0.0, -gaps[ev]) + 1e-12
+                        off[kb] = max(0.0, -gaps[kb]) + 1e-12
                         off[ka] = max(0.0, -gaps[ka]) + 1e-12
                     i_tau += rest_tau
                     i_loss += rest_loss
                     w_motor += rest_tau * phid
                     loss += rest_loss
-                elif keep_b == 1:
-                    # only the struck corner stays: the body turns about it, the old corner leaves
-                    off[ka] = max(0.0, -gaps[ka]) + 1e-12
-                    one = _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
+                elif keep_a + keep_b == 1:
+                    # one corner stays, the other leaves: a stance on the kept one if it stuck
+                    # in the impact (it is at rest); a kept corner that moves may slip, which
+                    # the fast path leaves to the general path
+                    ac = ca if keep_a == 1 else cb
+                    if not (combo == 0 or combo == (1 if ac == ca else 2)):
+                        status, reason = UNSUPPORTED, 14
+                        break
+                    ko = kb if ac == ca else ka
+                    off[ko] = max(0.0, -gaps[ko]) + 1e-12
+                    one = _alone(P, ac, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
                     alone = True
                     new_slip = True
                 else:
                     status, reason = UNSUPPORTED, 14
                     break
             else:
-                for k in range(8):
-                    if k != ev and gaps[k] <= _TOUCH:
-                        status, reason = UNSUPPORTED, 3
-                if status != OK:
-                    break
                 r = impact_map(P, c, w, th, phi, xd, yd, thd)
                 if r[7] >= -2.0 * P[ZENO]:
                     status, reason = UNSUPPORTED, 4
@@ -687,7 +706,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     n_painleve += 1
                     one = _sliding_on(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, r[7],
                                       ftol, atol)
-                alone = True
+                alone, ac = True, c
                 new_slip = dec == 1
             if alone:
                 # one corner left on its wall: a stance on it (sticking or sliding) or flight
@@ -697,8 +716,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     break
                 stance = one[0] == 0
                 if stance:
-                    sc, sw_, ssig, px, py = c, w, one[1], one[2], one[3]
-                    after = 2 * c + w
+                    sc, sw_, ssig, px, py = ac, w, one[1], one[2], one[3]
+                    after = 2 * ac + w
                     if ssig != 0.0:
                         # the projection onto the sliding mode (hybrid._enter_mode)
                         xd += one[4]
@@ -711,11 +730,11 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                         loss += one[8]
                         if new_slip:
                             n_painleve += 1  # the force problem needed the large-mu limit
-                        after = slide_code(c, w, ssig)
+                        after = slide_code(ac, w, ssig)
                 else:
                     after = -1
                     # as the general path: the corner left open at once gets a release margin
-                    off[ev] = max(0.0, -gaps[ev]) + 1e-12
+                    off[2 * ac + w] = max(0.0, -gaps[2 * ac + w]) + 1e-12
             qd[0], qd[1], qd[2] = xd, yd, thd
             if want_events:
                 EV, n_ev = push_event(EV, n_ev, t, 0.0 if true_impact else 1.0, c, w, qb, qdb, q, qd,

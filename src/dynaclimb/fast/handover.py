@@ -6,12 +6,15 @@ from the start on the general path, 100-1000 times slower, although every later 
 would have been on the fast path.  :func:`simulate` instead
 
 1. runs the fast path from the current start until it stops at an unsupported state at
-   time t_u (nothing of that attempt is kept);
-2. runs the general path from the same start over a window up to t_u + ``WINDOW``
-   forcing periods, and cuts it at its last *clean landing* in the window: an impact
+   time t_u, and keeps that attempt up to its last *clean landing* before t_u: an impact
    after which one corner sticks alone (the state there is complete: the landing corner
    at rest on its wall, the rest of the state in (q, q_dot, t));
+2. runs the general path from that landing (or the current start, if there was none) and
+   cuts it at its first clean landing after t_u, looked for within t_u + ``WINDOWS``
+   forcing periods;
 3. starts the fast path again from that landing, and so on.
+
+So the general path runs about one leap per unsupported state.
 
 The pieces are joined into one :class:`~dynaclimb.trajectory.Trajectory` with the
 semantics of a single run: absolute times and heights, the fall distance measured from
@@ -20,8 +23,8 @@ loss accumulators continued across the cut.  Restarting an integration at a land
 what the general path itself does at every event, so the joined run agrees with the
 general path's own to its integration tolerance (tests/test_fastpath.py).  If the
 general window has no clean landing, the rest of the run stays on the general path.
-``traj.stats["engine"]`` is ``"fast+general"`` and ``stats["handovers"]`` counts the
-general windows.
+``traj.stats["engine"]`` is ``"fast+general"``, ``stats["handovers"]`` counts the
+general windows and ``stats["general_span"]`` is the simulated time (s) they cover.
 """
 
 from __future__ import annotations
@@ -37,10 +40,11 @@ from .. import model
 from ..params import ClimberParams
 from ..trajectory import Event, Status, Trajectory
 
-__all__ = ["simulate", "WINDOW", "MAX_HANDOVERS"]
+__all__ = ["simulate", "WINDOWS", "MAX_HANDOVERS"]
 
-WINDOW = 2.0
-"""Forcing periods of general path after the unsupported state before the cut."""
+WINDOWS = (0.5, 2.0)
+"""Forcing periods of general path after the unsupported state in which a clean landing is
+looked for: a short window first, the longer one only when the short one had none."""
 
 MAX_HANDOVERS = 50
 """After this many general windows the rest of the run stays on the general path."""
@@ -80,11 +84,15 @@ class _Joined:
         self.nfev = 0
         self.painleve = 0
         self.handovers = 0
+        self.general_span = 0.0  # simulated time (s) kept from the general path
         self.reasons: list[str] = []
 
-    def add(self, traj: Trajectory, upto: int | None) -> None:
-        """Append ``traj`` (its events up to index ``upto`` inclusive, or all of them)."""
+    def add(self, traj: Trajectory, upto: int | None, general: bool = False) -> None:
+        """Append ``traj`` (its events up to index ``upto`` inclusive, or all of them);
+        ``general``: it ran on the general path."""
         events = [e for e in traj.events if e.kind != "end"] if upto is None else traj.events[:upto + 1]
+        if general and traj.events:
+            self.general_span += traj.events[-1 if upto is None else upto].t - traj.params.start.t0
         self.events.extend(events)
         self.nfev += int(traj.stats.get("nfev", 0))
         self.painleve += int(traj.stats.get("painleve_fallbacks", 0))
@@ -147,6 +155,7 @@ class _Joined:
         stats = {"nfev": self.nfev, "leaps": self.leaps, "events": len(events),
                  "painleve_fallbacks": self.painleve, "wall_time": _time.perf_counter() - wall_clock,
                  "engine": "fast+general", "handovers": self.handovers,
+                 "general_span": self.general_span,
                  "fallback_reason": "; ".join(self.reasons)}
         return Trajectory(params=self.params, modes=self.modes, events=events, status=last.status,
                           message=last.message, stats=stats, **cat)
@@ -166,11 +175,13 @@ def _leaps_upto(traj: Trajectory, upto: int) -> int:
 
 
 def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, record: bool,
-             general, first_error: str) -> Trajectory:
+             general, first_error: str, first_t: float = math.nan,
+             first_partial: Trajectory | None = None) -> Trajectory:
     """Run ``params`` on the fast path wherever it applies, the general path in between.
 
-    ``general(params, leaps=, t_end=, record=)`` runs the general body; ``first_error`` is
-    the fast path's message for its first unsupported state (from the start)."""
+    ``general(params, leaps=, t_end=, record=)`` runs the general body; ``first_error``,
+    ``first_t`` and ``first_partial`` are the fast path's message, time and run up to its
+    first unsupported state (:class:`~dynaclimb.fast.api.FastPathUnsupported`)."""
     from . import api
 
     wall_clock = _time.perf_counter()
@@ -179,39 +190,56 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
     y0 = float(model.com(np.array([params.start.x, params.start.y, params.start.theta,
                                    params.drive.phi(params.start.t0)[0]]), params.robot)[1])
     joined = _Joined(params, record)
-    current, error = params, first_error
-    while True:
-        joined.reasons.append(error)
-        left = None if leaps is None else leaps - joined.leaps
-        match = _T_U.search(error)
-        t_u = float(match.group(1)) if match else sim_t_end
-        window_end = min(sim_t_end, t_u + WINDOW * period)
-        joined.handovers += 1
-        final = joined.handovers >= MAX_HANDOVERS or window_end >= sim_t_end
-        g = general(current, leaps=left, t_end=sim_t_end if final else window_end, record=record)
-        cut = None
-        more = left is None or g.stats.get("leaps", 0) < left
-        if not final and g.status is Status.COMPLETED and more:
-            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e)]
-            cut = cuts[-1] if cuts else None
-        if cut is None:
-            if not final and g.status is Status.COMPLETED and more:
-                # no clean landing in the window: the rest of the run on the general path
-                g = general(current, leaps=left, t_end=sim_t_end, record=record)
-            joined.add(g, None)
-            return joined.build(g, wall_clock)
-        joined.add(g, cut)
-        land = g.events[cut]
+
+    def restart(land: Event) -> ClimberParams:
+        # a start at the landing, with the fall and event budgets of the whole run
         y_land = float(model.com(np.array(land.q_after), params.robot)[1])
         fall = params.tolerances.fall_distance + (y_land - y0)
-        events_left = params.tolerances.max_events - len(joined.events)
-        current = _start_at(params, land, fall, events_left)
+        return _start_at(params, land, fall, params.tolerances.max_events - len(joined.events))
+
+    current, error, t_u, partial = params, first_error, first_t, first_partial
+    while True:
+        joined.reasons.append(error)
+        if not math.isfinite(t_u):
+            match = _T_U.search(error)
+            t_u = float(match.group(1)) if match else sim_t_end
+        if partial is not None:
+            # the fast attempt is the general path's run up to its stop: keep it to its last
+            # clean landing, where the general path takes over
+            cuts = [k for k, e in enumerate(partial.events)
+                    if e.kind != "end" and e.t < t_u and _clean_landing(e)]
+            if cuts:
+                joined.add(partial, cuts[-1])
+                current = restart(partial.events[cuts[-1]])
+        left = None if leaps is None else leaps - joined.leaps
+        joined.handovers += 1
+        final = joined.handovers >= MAX_HANDOVERS
+        cut = None
+        for span in WINDOWS:
+            window_end = min(sim_t_end, t_u + span * period)
+            last_try = final or window_end >= sim_t_end
+            g = general(current, leaps=left, t_end=sim_t_end if last_try else window_end, record=record)
+            more = left is None or g.stats.get("leaps", 0) < left
+            if last_try or g.status is not Status.COMPLETED or not more:
+                break  # the run ends in this window
+            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e)]
+            if cuts:
+                cut = cuts[0]
+                break
+        if cut is None:
+            if not last_try and g.status is Status.COMPLETED and more:
+                # no clean landing in the longest window: the rest of the run on the general path
+                g = general(current, leaps=left, t_end=sim_t_end, record=record)
+            joined.add(g, None, general=True)
+            return joined.build(g, wall_clock)
+        joined.add(g, cut, general=True)
+        current = restart(g.events[cut])
         # the cut lies before the general window's last leap, so leaps are still left
         left = None if leaps is None else leaps - joined.leaps
         try:
             f = api.simulate(current, leaps=left, t_end=sim_t_end, record=record, fallback=False)
         except api.FastPathUnsupported as exc:
-            error = str(exc)
+            error, t_u, partial = str(exc), exc.t, exc.partial
             continue
         joined.add(f, None)
         return joined.build(f, wall_clock)

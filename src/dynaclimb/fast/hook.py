@@ -62,4 +62,5 @@ def dispatch(simulate, params, *, leaps, t_end, record, engine):
 
         # the general path only over the leaps the fast path does not model
         return handover.simulate(params, leaps=leaps, t_end=t_end, record=record,
-                                 general=general, first_error=reason)
+                                 general=general, first_error=reason, first_t=exc.t,
+                                 first_partial=exc.partial)

@@ -173,3 +173,22 @@ def test_steady_and_floquet_through_slides_matches_the_limit_cycle(monkeypatch):
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
     assert abs(r.dy_leap - lc.dy_leap) < 1e-9
     np.testing.assert_allclose(np.abs(r.multipliers[:2]), np.abs(lc.multipliers[:2]), rtol=0, atol=1e-6)
+
+
+def test_a_lift_off_that_cannot_separate_slides():
+    # the sticking corner's normal force reaches zero but separating would drive it into the
+    # wall: both paths forbid sticking, take the large-mu slide (down here) and record a
+    # "slip" event; 45-96 us later the sliding corner lifts off
+    p = design(["A=0.6757639670112099", "omega=86.66173239361068", "W=0.0572437341282142",
+                "l_p=0.08038628067206247", "hinge_height=0.002871455245646074"])
+    a = fast.simulate(p, leaps=None, t_end=0.033, record=True, fallback=False)
+    b = general(p, leaps=None, t_end=0.033, record=True)
+    assert_same_run(a, b)
+    slips = [e for e in a.events if e.kind == "slip"]
+    assert len(slips) == 2 and all(e.mode_after.endswith(":slip-]") for e in slips)
+    for e in slips:
+        nxt = a.events[a.events.index(e) + 1]
+        assert nxt.kind == "liftoff" and nxt.corner == e.corner and 0 < nxt.t - e.t < 1e-4
+    assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] == 2
+    check_energy_law(a)
+    np.testing.assert_allclose(a.friction_work, b.friction_work, rtol=0, atol=1e-10)

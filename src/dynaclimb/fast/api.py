@@ -26,7 +26,7 @@ from .layout import applicable, pack
 __all__ = ["simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported", "mode_label",
            "start_vector", "default_t_end"]
 
-_KINDS = ("impact", "touchdown", "liftoff")
+_KINDS = ("impact", "touchdown", "liftoff", "slip")
 _STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": Status.LEFT_CHANNEL,
            "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS}
 

@@ -6,11 +6,12 @@ rebind ``buf, n = push_...(buf, n, ...)``.
 
 Sample row (``SAMPLE_COLS`` = 24): t, q (x, y, theta, phi), q_dot (4), mode code,
 wall forces (Fx, Fy) of the four corners (8), tau, kinetic, potential, motor_work,
-friction_work (always 0 here), impact_loss.  Mode code -1 is flight, 2 corner + wall
-a sticking stance on that corner, 8 + 2 (4 c1 + c2) + wall the two-point contact of
-corners c1 and c2 on one wall (:func:`dynaclimb.fast.api.mode_label`).
+friction_work (the segment's; the engine adds the run's), impact_loss.  Mode code -1 is
+flight, 2 corner + wall a sticking stance on that corner, 8 + 2 (4 c1 + c2) + wall the
+two-point contact of corners c1 and c2 on one wall, 40 + 4 corner + 2 wall + (0 up, 1 down)
+a sliding stance (:func:`dynaclimb.fast.api.mode_label`).
 
-Event row (``EVENT_COLS`` = 25): t, kind (0 impact, 1 touchdown, 2 liftoff), corner, wall,
+Event row (``EVENT_COLS`` = 25): t, kind (0 impact, 1 touchdown, 2 liftoff, 3 slip), corner, wall,
 q_before (4), qd_before (4), q_after (4), qd_after (4), impulse (Fx, Fy) (N s),
 motor_impulse (N m s), energy_loss (J), mode_after code.
 """

@@ -53,7 +53,7 @@ REASONS = (
     "sticking at the impact needs the wall to pull (Painleve-type impact)",
     "a contact sign test is within the general path's tolerance band (ambiguous state)",
     "after the impact neither sticking nor separating is consistent (Painleve-type)",
-    "at lift-off separating is inconsistent (the corner would slip: Painleve-type)",
+    "at lift-off separating is inconsistent and no slide is (Painleve-type)",
     "a second corner reached the other wall during stance (wedged contact)",
     "a gap guard grazes a wall (the root finder did not converge)",
     "a flight gap guard starts inside a wall",
@@ -779,21 +779,47 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 status, reason = UNSUPPORTED, 20
                 break
             dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
-            if dec != 1:
-                status, reason = UNSUPPORTED, ((8 if ssig == 0.0 else 19) if dec == 0 else 6)
+            if dec == -1 or (dec == 0 and ssig != 0.0):
+                status, reason = UNSUPPORTED, (6 if dec == -1 else 19)
                 break
-            ssig = 0.0
-            if want_events:
-                EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0, -1.0)
-            n_events += 1
-            ring[n_ring % n_window] = t
-            n_ring += 1
-            k = 2 * c + w
-            off[k] = max(0.0, -gaps[k]) + 1e-12
-            stance = False
-            lift_ok = True
-            lift_th = (1.0 if w == 1 else -1.0) * th
-            lift_y = com_y(P, y, th, phi)
+            if dec == 0:
+                # the sticking corner's normal force reaches zero but separating is
+                # inconsistent: as the general path (stick forbidden, then its large-mu
+                # limit), the corner starts to slide, up first
+                st, sig = _slip_start(P, c, w, px, t, th, thd, ftol, atol)
+                if st != 1:
+                    status, reason = UNSUPPORTED, (6 if st == -1 else 8)
+                    break
+                r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)  # the projection (~0)
+                xd += r[0]
+                yd += r[1]
+                thd += r[2]
+                vt = r[7]
+                w_motor += r[5] * phid
+                loss += r[6]
+                ssig = sig
+                n_painleve += 1
+                qd[0], qd[1], qd[2] = xd, yd, thd
+                if want_events:
+                    EV, n_ev = push_event(EV, n_ev, t, 3.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
+                                          float(slide_code(c, w, sig)))
+                n_events += 1
+                ring[n_ring % n_window] = t
+                n_ring += 1
+            else:
+                ssig = 0.0
+                if want_events:
+                    EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
+                                          -1.0)
+                n_events += 1
+                ring[n_ring % n_window] = t
+                n_ring += 1
+                k = 2 * c + w
+                off[k] = max(0.0, -gaps[k]) + 1e-12
+                stance = False
+                lift_ok = True
+                lift_th = (1.0 if w == 1 else -1.0) * th
+                lift_y = com_y(P, y, th, phi)
         elif ev == LIFT_FIRST or ev == LIFT_SECOND:
             # one corner of the two-point contact lifts off: stance on the other one
             c = tc1 if ev == LIFT_FIRST else tc2

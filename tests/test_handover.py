@@ -97,3 +97,16 @@ def test_the_general_path_runs_about_one_leap_per_handover():
         assert a.stats["handovers"] == 1
         assert 0 < a.stats["general_span"] < 1.0 * period, a.stats["general_span"] / period
         _same_run(g, a)
+
+
+def test_no_restart_where_another_corner_still_touches():
+    # this design wedges between the walls again and again; at some sticking landings the
+    # other end of the body is still within penetration of the other wall.  A restart there
+    # would make that corner a contact at the start, which the running simulation does not:
+    # such landings are no cut points (measured: with them, the joined run left the general
+    # path's from 0.033 s on)
+    sets = ["A=0.4284355457599203", "omega=78.20137172822496", "W=0.07154868118776295",
+            "l_p=0.07512632930903823", "hinge_height=0.0014072049742181391"]
+    g, a = _pair(sets, leaps=20, record=False)
+    assert a.stats["engine"] == "fast+general" and a.stats["handovers"] >= 3
+    _same_run(g, a)

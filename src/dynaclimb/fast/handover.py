@@ -7,8 +7,9 @@ would have been on the fast path.  :func:`simulate` instead
 
 1. runs the fast path from the current start until it stops at an unsupported state at
    time t_u, and keeps that attempt up to its last *clean landing* before t_u: an impact
-   after which one corner sticks alone (the state there is complete: the landing corner
-   at rest on its wall, the rest of the state in (q, q_dot, t));
+   after which one corner sticks alone and every other corner is clear of the walls (the
+   state there is complete: the landing corner at rest on its wall, the rest of the state
+   in (q, q_dot, t));
 2. runs the general path from that landing (or the current start, if there was none) and
    cuts it at its first clean landing after t_u, looked for within t_u + ``WINDOWS``
    forcing periods;
@@ -36,7 +37,7 @@ import time as _time
 
 import numpy as np
 
-from .. import model
+from .. import contact, model
 from ..params import ClimberParams
 from ..trajectory import Event, Status, Trajectory
 
@@ -52,9 +53,19 @@ MAX_HANDOVERS = 50
 _T_U = re.compile(r"at t=([-+0-9.eE]+) s")
 
 
-def _clean_landing(e: Event) -> bool:
-    return (e.kind == "impact" and e.mode_after.startswith("stance[")
-            and e.mode_after.endswith(":stick]"))
+def _clean_landing(e: Event, params: ClimberParams) -> bool:
+    """An impact after which one corner sticks alone, every other corner clear of both walls.
+
+    A restart there is the run's own continuation: the start's contact set (corners within
+    tolerances.penetration of a wall) is the stance corner alone.  Where another corner
+    is still that close (a near-flat or wedged moment) a restart would treat it as a
+    contact at the start, which the running simulation does not.
+    """
+    if not (e.kind == "impact" and e.mode_after.startswith("stance[")
+            and e.mode_after.endswith(":stick]")):
+        return False
+    gaps = contact.gap(np.array(e.q_after), params.robot, params.channel.d)
+    return int(np.count_nonzero(gaps <= 2.0 * params.tolerances.penetration)) == 1
 
 
 def _start_at(params: ClimberParams, e: Event, fall_distance: float, max_events: float
@@ -207,7 +218,7 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
             # the fast attempt is the general path's run up to its stop: keep it to its last
             # clean landing, where the general path takes over
             cuts = [k for k, e in enumerate(partial.events)
-                    if e.kind != "end" and e.t < t_u and _clean_landing(e)]
+                    if e.kind != "end" and e.t < t_u and _clean_landing(e, params)]
             if cuts:
                 joined.add(partial, cuts[-1])
                 current = restart(partial.events[cuts[-1]])
@@ -222,7 +233,7 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
             more = left is None or g.stats.get("leaps", 0) < left
             if last_try or g.status is not Status.COMPLETED or not more:
                 break  # the run ends in this window
-            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e)]
+            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e, params)]
             if cuts:
                 cut = cuts[0]
                 break

@@ -30,6 +30,10 @@ from .params import ClimberParams, ParameterError, describe_fields, with_overrid
 __all__ = ["evaluate_design", "evaluate_design_fast", "stability_map", "GAIT_CODES", "save_map",
            "load_map"]
 
+STEADY_TOL = 1e-4
+"""Scaled |P(z) - z| at the warm-up's last landing below which the run counts as settled
+(metrics.summarize's default steady_tol)."""
+
 GAIT_CODES = {"period-1 climbing": 1, "period-n climbing": 2, "descending": 3, "falling": 4,
               "jammed": 5, "chattering": 6, "irregular": 7, "other": 8, "error": 9}
 """Integer code of each gait class in the map's ``gait_code`` variable."""
@@ -77,7 +81,9 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
     for the symmetric period-1 fixed point and differences the map
     (``fast.steady_and_floquet``); a transient with a state the compiled loop does not
     model is simulated with the handover to the general path first.  A *stable* period-1
-    fixed point is the gait: its rise per leap is dy_leap, exactly the steady value, and
+    fixed point that the warm-up run has reached (the run completed, and its last leap
+    repeats to ``STEADY_TOL`` in the section's scaled units, as metrics.summarize's steady
+    test asks) is the gait: its rise per leap is dy_leap, exactly the steady value, and
     theta_trans and the leap time come from one leap on the cycle.  Every other design
     (no stable period-1 cycle: period-n, falling, irregular, ..., or a state the fast path
     does not model) is evaluated in full by :func:`evaluate_design`, so its gait label is
@@ -100,7 +106,10 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40) -> di
                                               transient_leaps=2)
     except Exception:  # the fast attempt failed: the full evaluation decides
         return evaluate_design(params, warmup_leaps=warmup_leaps)
-    if not (res.stable and math.isfinite(res.dy_leap)):
+    settled = res.transient == "completed" and res.transient_residual < STEADY_TOL
+    if not (res.stable and math.isfinite(res.dy_leap) and settled):
+        # a run that falls from the start, or has not settled in its warm-up, gets the
+        # simulation's label, whatever cycle Newton finds from its last landing
         return evaluate_design(params, warmup_leaps=warmup_leaps)
     theta_trans, leap_time = lc.cycle_quantities(params, res.z, res.corner)
     dy = float(res.dy_leap)

@@ -17,7 +17,7 @@ import numpy as np
 from ..params import ClimberParams, ParameterError
 from . import returnmap as _rm
 from .api import FastPathUnsupported, start_vector
-from .engine import REASONS
+from .engine import REASONS, STATUS
 from .layout import applicable, pack
 
 __all__ = ["return_map", "steady_and_floquet", "FloquetResult", "floquet_map"]
@@ -65,6 +65,11 @@ class FloquetResult:
     DP (3 x 3), ``multipliers`` its eigenvalues, largest modulus first; ``dy_leap`` (m) is
     the fixed point's rise per leap.  ``ok`` is False (and ``message`` says why) where the
     map or the fast path failed; ``converged`` whether Newton reached ``tol``.
+    ``transient`` is how the simulation from params.start ended ("completed", "fell", ...,
+    engine.STATUS): a design that falls before its steady state can still have a fixed
+    point, found from the run's last sticking landing as limitcycle.limit_cycle does.
+    ``transient_residual`` is the scaled |P(z) - z| at that landing (how far the run was
+    from repeating itself; NaN without a landing).
     """
 
     ok: bool
@@ -77,6 +82,8 @@ class FloquetResult:
     iterations: int
     dy_leap: float
     message: str = ""
+    transient: str = "completed"
+    transient_residual: float = math.nan
 
     @property
     def max_abs_multiplier(self) -> float:
@@ -97,7 +104,11 @@ def _result(z, J, info) -> FloquetResult:
         msg += f": {REASONS[int(info[6])]}"
     return FloquetResult(ok, bool(info[2] == 1.0), z.copy(), int(info[1]) if math.isfinite(info[1]) else -1,
                          J.copy(), mult, float(info[3]), int(info[4]) if math.isfinite(info[4]) else 0,
-                         float(info[5]), msg)
+                         float(info[5]), msg, _transient(info[7]), float(info[8]))
+
+
+def _transient(code) -> str:
+    return STATUS[int(code)] if math.isfinite(code) else "unsupported"
 
 
 def steady_and_floquet(params: ClimberParams, *, transient_leaps: int = 40, tol: float = 1e-10,
@@ -106,7 +117,7 @@ def steady_and_floquet(params: ClimberParams, *, transient_leaps: int = 40, tol:
     find the symmetric fixed point of P by damped Newton and its Floquet multipliers from a
     central finite-difference Jacobian -- limitcycle.limit_cycle's recipe, one compiled call."""
     _check(params)
-    z, J, info = np.zeros(3), np.zeros((3, 3)), np.zeros(7)
+    z, J, info = np.zeros(3), np.zeros((3, 3)), np.zeros(9)
     _rm.steady_floquet_c(pack(params), start_vector(params), int(transient_leaps), float(tol),
                          int(max_iter), float(rel_step), z, J, info)
     return _result(z, J, info)
@@ -118,7 +129,8 @@ def floquet_map(params: ClimberParams, A, omega, *, transient_leaps: int = 40, t
 
     Returns arrays of shape (len(A), len(omega)): "max_abs_multiplier", "converged", "ok",
     "dy_leap", "theta" (fixed point theta), "code" (0 ok, else an index into
-    returnmap.MAP_CODES) and "multipliers" (..., 3).
+    returnmap.MAP_CODES), "transient_completed" (the simulation from the start reached its
+    transient_leaps without falling or another early end) and "multipliers" (..., 3).
     """
     _check(params)
     A, omega = np.atleast_1d(np.asarray(A, float)), np.atleast_1d(np.asarray(omega, float))
@@ -127,7 +139,7 @@ def floquet_map(params: ClimberParams, A, omega, *, transient_leaps: int = 40, t
     Ps = np.stack([pack(p) for p in designs])
     starts = np.stack([start_vector(p) for p in designs])
     n = len(designs)
-    Z, Js, infos = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 7))
+    Z, Js, infos = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 9))
     _rm.steady_floquet_many(Ps, starts, int(transient_leaps), float(tol), int(max_iter),
                             float(rel_step), Z, Js, infos)
     code = np.where(np.isfinite(infos[:, 0]), infos[:, 0], _rm.MAP_NO_START).astype(int)
@@ -141,7 +153,8 @@ def floquet_map(params: ClimberParams, A, omega, *, transient_leaps: int = 40, t
     return {"max_abs_multiplier": np.abs(mult[:, 0]).reshape(shape),
             "converged": (infos[:, 2] == 1).reshape(shape),
             "ok": ok.reshape(shape), "dy_leap": infos[:, 5].reshape(shape), "theta": Z[:, 0].reshape(shape),
-            "code": code.reshape(shape), "multipliers": mult.reshape(shape + (3,))}
+            "code": code.reshape(shape), "transient_completed": (infos[:, 7] == 0).reshape(shape),
+            "multipliers": mult.reshape(shape + (3,))}
 
 
 _ = FastPathUnsupported

@@ -133,13 +133,18 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
     """Steady state, symmetric fixed point and DP of one design.
 
     Fills z_out (3,) with the fixed point (varphi in [0, 2 pi)), J_out (3, 3) with DP there,
-    and info = (code, corner, converged, residual, iterations, dy_per_leap, reason).
+    and info = (code, corner, converged, residual, iterations, dy_per_leap, reason,
+    transient status, transient residual): the transient run's engine.STATUS index (0
+    completed, 1 fell, ...) and the scaled residual |P(z) - z| at its last landing, so that
+    a caller can tell a design whose simulation from the start ends early (it falls before
+    its steady state) or has not settled from one that has.
     """
     info[:] = math.nan
     out = run(P, start, transient, start[6] + (transient + 10) * 2.0 * math.pi / P[OMEGA],
               True, False, 0, math.inf, False)
     status, reason, EV, n_ev = out[0], out[1], out[9], out[10]
     info[6] = reason
+    info[7] = status
     if status == 5:
         info[0] = MAP_UNSUPPORTED
         return
@@ -167,6 +172,7 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
         info[0], info[6] = code, reason
         return
     norm = _scaled_norm(P, F)
+    info[8] = norm
     it = 0
     while norm > tol and it < max_iter:
         it += 1

@@ -11,6 +11,9 @@ Prints one table with
 * a ``fast.floquet_map`` over the (A, omega) box [0.3, 0.7] x [50, 90] of paper-sim
   (``--sweep`` N x N): wall time and how many designs end with each code, the fallbacks
   ("the fast path does not model this leap") among them;
+* the complete stability map over that box (``--map`` N x N, ``stability.stability_map``
+  on ``--workers`` processes, what ``dynaclimb stability-map`` runs): wall time, designs
+  settled on the compiled path, and the gait counts;
 * peak memory of ``fast.stream`` over 1e6 leaps against 1e4 (tracemalloc for Python
   objects, and the process's peak RSS from a fresh subprocess for everything, compiled
   allocations included);
@@ -19,7 +22,8 @@ Prints one table with
   process start to the first 40-leap run finished.
 
 Usage:  .venv/bin/python benchmarks/bench_fast.py [--leaps 2000] [--general-leaps 40]
-        [--stream-leaps 1000000] [--grid 10] [--sweep 20] [--skip-cold]
+        [--stream-leaps 1000000] [--grid 10] [--sweep 20] [--map 0] [--workers 2]
+        [--skip-cold]
 """
 
 from __future__ import annotations
@@ -38,10 +42,19 @@ import numpy as np
 from dynaclimb import fast, hybrid, metrics
 from dynaclimb.fast import returnmap
 from dynaclimb.params import PRESETS as _KNOWN
-from dynaclimb.params import preset
+from dynaclimb.params import preset, with_overrides
 
 # paper-two-point (W = 0.075 m) climbs through two-point stances on each wall
 PRESETS = tuple(n for n in ("paper-sim", "paper-experiment", "paper-two-point") if n in _KNOWN)
+ROCKING = "paper-sim, A=0.68, omega=62.6"
+"""A design that slides every leap: the bottom corner strikes the stance wall, sticking would
+need the wall to pull, and it slides (the large-mu limit) until the top corner lands again."""
+
+
+def design(name: str):
+    if name == ROCKING:
+        return with_overrides(preset("paper-sim"), ["A=0.68", "omega=62.6"])
+    return preset(name)
 
 
 def best_of(fn, repeat=3):
@@ -64,8 +77,8 @@ def agreement(a, b):
 
 def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
     rows = []
-    for name in PRESETS:
-        p = preset(name)
+    for name in PRESETS + (ROCKING,):
+        p = design(name)
         fast.simulate(p, leaps=2, record=False)           # load the compiled code
         n = general_leaps
         tg, g = best_of(lambda p=p, n=n: hybrid.simulate(p, leaps=n, record=False, engine="general"), 2)
@@ -117,6 +130,25 @@ def sweep_rows(n: int) -> list[list[str]]:
     codes, counts = np.unique(out["code"], return_counts=True)
     rows = [[f"{n}x{n}", f"{tm:.2f}", f"{n * n / tm:,.0f}", str(int(c)), returnmap.MAP_CODES[c],
              f"{k} ({k / (n * n):.1%})"] for c, k in zip(codes, counts)]
+    return rows
+
+
+def map_rows(n: int, workers: int) -> list[list[str]]:
+    """The complete ``dynaclimb stability-map`` over the same box: every design labelled and
+    its multipliers found, fast path or not (stability.stability_map, a process pool)."""
+    from dynaclimb import stability
+
+    p = preset("paper-sim")
+    A, w = np.linspace(0.3, 0.7, n), np.linspace(50.0, 90.0, n)
+    t0 = time.perf_counter()
+    ds = stability.stability_map(p, "A", A, "omega", w, workers=workers)
+    tm = time.perf_counter() - t0
+    msgs = ds["message"].values.ravel()
+    on_fast = int(sum(m.startswith("fast path") for m in msgs))
+    gaits, counts = np.unique(ds["gait"].values.ravel(), return_counts=True)
+    rows = [[f"{n}x{n}", str(workers), f"{tm:.1f}", f"{n * n / tm:,.0f}",
+             f"settled by the compiled steady_and_floquet: {on_fast}", ""]]
+    rows += [["", "", "", "", g, str(int(k))] for g, k in zip(gaits, counts)]
     return rows
 
 
@@ -197,6 +229,8 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=10)
     ap.add_argument("--sweep", type=int, default=20)
     ap.add_argument("--skip-cold", action="store_true")
+    ap.add_argument("--map", type=int, default=0, help="also time the complete N x N stability-map")
+    ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
     table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m",
            "same events"], leaps_rows(a.leaps, a.general_leaps),
@@ -206,6 +240,9 @@ def main() -> None:
     if a.sweep:
         table(["grid", "seconds", "designs / s", "code", "meaning", "designs"], sweep_rows(a.sweep),
               "floquet_map of paper-sim over A in [0.3, 0.7] rad, omega in [50, 90] rad/s")
+    if a.map:
+        table(["grid", "workers", "seconds", "designs / s", "what", "designs"], map_rows(a.map, a.workers),
+              "dynaclimb stability-map of paper-sim over the same box, every design settled")
     table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB",
            "peak RSS after MiB"], memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
     if not a.skip_cold:

@@ -28,7 +28,11 @@ def _same_run(g, a, t_tol=1e-10):
     assert max(abs(x.t - y.t) for x, y in zip(g.events, a.events)) < t_tol
     assert a.status is g.status and a.stats["leaps"] == g.stats["leaps"]
     for x, y in zip(g.events, a.events):
-        np.testing.assert_allclose(y.q_after, x.q_after, atol=1e-9)
+        # a run's end (a fall, mid-flight) is a root of the general path's dense output to
+        # its tolerance (6e-11 s off the closed-form flight's in one design at rtol 1e-10,
+        # whose pendulum turns at 30 rad/s): its state differs by that time times the rates
+        slack = abs(y.t - x.t) * np.max(np.abs(x.qd_after)) if x.kind == "end" else 0.0
+        np.testing.assert_allclose(y.q_after, x.q_after, atol=1e-9 + slack)
         np.testing.assert_allclose(y.qd_after, x.qd_after, atol=1e-7)
 
 

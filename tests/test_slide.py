@@ -113,7 +113,7 @@ def test_a_rocking_design_slides_on_the_fast_path_as_on_the_general_path():
     a, b = fast.simulate(p, leaps=40, record=False, fallback=False), general(p, leaps=40, record=False)
     assert_same_run(a, b)
     slides = [e for e in a.events if "slip+" in e.mode_after]
-    assert len(slides) >= 30  # a slide nearly every leap (measured 36 in 40)
+    assert len(slides) >= 30  # a slide nearly every leap (measured: 37 in 40 leaps)
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] == len(slides)
     # the slide ends when the other corner lands and sticks, 0.13-1.3 ms later
     for e in slides:

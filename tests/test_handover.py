@@ -1,11 +1,13 @@
 """Leap-by-leap handover between the fast and the general path gives the general path's run."""
 
+from unittest import mock
+
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from dynaclimb import metrics, params
+from dynaclimb import hybrid, metrics, params
 from dynaclimb.hybrid import simulate
 
 SIM = params.preset("paper-sim")
@@ -31,9 +33,11 @@ def _same_run(g, a, t_tol=1e-10):
         # a run's end (a fall, mid-flight) is a root of the general path's dense output to
         # its tolerance (6e-11 s off the closed-form flight's in one design at rtol 1e-10,
         # whose pendulum turns at 30 rad/s): its state differs by that time times the rates
-        slack = abs(y.t - x.t) * np.max(np.abs(x.qd_after)) if x.kind == "end" else 0.0
-        np.testing.assert_allclose(y.q_after, x.q_after, atol=1e-9 + slack)
-        np.testing.assert_allclose(y.qd_after, x.qd_after, atol=1e-7)
+        dt = abs(y.t - x.t) if x.kind == "end" else 0.0
+        p = g.params
+        acc = p.gravity.g_eff + 2 * p.drive.A * p.drive.omega ** 2  # bounds |q_ddot| in flight
+        np.testing.assert_allclose(y.q_after, x.q_after, atol=1e-9 + dt * np.max(np.abs(x.qd_after)))
+        np.testing.assert_allclose(y.qd_after, x.qd_after, atol=1e-7 + dt * acc)
 
 
 @pytest.mark.parametrize("sets", HANDED)
@@ -82,12 +86,21 @@ def test_the_event_cap_covers_the_whole_run():
 @settings(max_examples=15, deadline=None, derandomize=True)
 @given(A=st.floats(0.3, 0.7), omega=st.floats(50, 90), W=st.floats(0.03, 0.078),
        l_p=st.floats(0.045, 0.09), hinge=st.floats(0.0, 0.01))
+@example(A=0.6740196398542543, omega=50.0, W=0.03, l_p=0.045, hinge=0.0005186622019758948)
+@example(A=0.673828125, omega=50.0, W=0.03, l_p=0.045, hinge=0.00390625)
+@example(A=0.65625, omega=50.0, W=0.03, l_p=0.045, hinge=0.00390625)
 def test_the_default_engine_gives_the_general_paths_run_for_any_design(A, omega, W, l_p, hinge):
-    """Over random designs (a 652-design run of the same property found no mismatch), the
+    """Over random designs (250-design runs of the same property: docs/fast-path.md), the
     default engine -- fast, fast with handovers, or general -- gives the general path's
-    events, statuses and leaps, event times to 1e-9 s."""
+    events, statuses and leaps, event times to 1e-9 s.
+
+    The reference runs with a 10x finer scan for gap dips: at its default (period / 4000)
+    the general path missed a corner re-touching the wall 0.59 nm deep for 11 us (A = 0.674,
+    omega = 50, W = 0.03, l_p = 0.045), which the fast path's safe marching cannot miss.
+    """
     sets = [f"A={A!r}", f"omega={omega!r}", f"W={W!r}", f"l_p={l_p!r}", f"hinge_height={hinge!r}"]
-    g, a = _pair(sets, leaps=20, record=False)
+    with mock.patch.object(hybrid, "_DIP_GRID", 10 * hybrid._DIP_GRID):
+        g, a = _pair(sets, leaps=20, record=False)
     _same_run(g, a, t_tol=1e-9)
 
 

@@ -83,7 +83,7 @@ def test_the_event_cap_covers_the_whole_run():
 
 
 @pytest.mark.slow
-@settings(max_examples=15, deadline=None, derandomize=True)
+@settings(max_examples=15, deadline=None, derandomize=True, database=None)
 @given(A=st.floats(0.3, 0.7), omega=st.floats(50, 90), W=st.floats(0.03, 0.078),
        l_p=st.floats(0.045, 0.09), hinge=st.floats(0.0, 0.01))
 @example(A=0.6740196398542543, omega=50.0, W=0.03, l_p=0.045, hinge=0.0005186622019758948)

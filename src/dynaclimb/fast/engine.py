@@ -99,31 +99,24 @@ def _slip_speed(vt):
 
 
 @njit(cache=True)
-def _slip_start(P, c, w, px, t, th, thd, ftol, atol):
-    """The general path's large-mu answer for a corner at rest on its wall whose no-slip
-    stance and separation are both inconsistent (a Painleve state): (1, sigma) when it
-    starts sliding up (+1) or down (-1) -- up first, as the general path enumerates --
-    (0, 0) when neither is consistent, (-1, 0) when a sign test is within its band."""
+def _slide_choice(P, c, w, px, t, th, thd, phi, xd, yd, tol_f, tol_a, impact):
+    """The general path's large-mu choice for corner c of wall w, up before down as it
+    enumerates: (1, sigma) for the first consistent slide, (0, 0) when neither direction is
+    consistent, (-1, 0) when a sign test is within its band.
+
+    ``impact``: the corner strikes the wall and its no-slip impulse would pull; a sliding
+    impulse is consistent when its normal part is >= 0 and the corner leaves sliding its
+    way (tolerances of the impulse level).  Otherwise the corner is at rest on the wall and
+    neither sticking nor separating is consistent; a slide is when its normal force is >= 0
+    and the corner accelerates its way (force level)."""
     for k in range(2):
         sig = 1.0 if k == 0 else -1.0
-        r = slide_eval(P, c, w, sig, px, t, th, thd, 0.0)
-        d = _both(_decide(r[7], ftol), _decide(sig * r[5], atol))
-        if d == -1:
-            return -1, 0.0
-        if d == 1:
-            return 1, sig
-    return 0, 0.0
-
-
-@njit(cache=True)
-def _slip_hit(P, c, w, th, phi, xd, yd, thd, ftol_i, atol_i):
-    """The general path's large-mu impact of a corner whose no-slip impact would need a
-    pulling impulse: (1, sigma) for the first consistent sliding impact (up, then down),
-    (0, 0) when none is, (-1, 0) when a sign test is within its band."""
-    for k in range(2):
-        sig = 1.0 if k == 0 else -1.0
-        r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
-        d = _both(_decide(r[3], ftol_i), _decide(sig * r[7], atol_i))
+        if impact:
+            r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+            d = _both(_decide(r[3], tol_f), _decide(sig * r[7], tol_a))
+        else:
+            r = slide_eval(P, c, w, sig, px, t, th, thd, 0.0)
+            d = _both(_decide(r[7], tol_f), _decide(sig * r[5], tol_a))
         if d == -1:
             return -1, 0.0
         if d == 1:
@@ -149,7 +142,7 @@ def _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol):
         if dec == 1:
             return 1, 0.0, px, py, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         if dec == 0:
-            st, sig = _slip_start(P, c, w, px, t, th, thd, ftol, atol)
+            st, sig = _slide_choice(P, c, w, px, t, th, thd, phi, xd, yd, ftol, atol, False)
             if st == 1:
                 r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
                 return 0, sig, px, py, r[0], r[1], r[2], r[5], r[6], r[7]
@@ -692,7 +685,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     one = _alone(P, c, w, x, y, th, t, xd, yd, thd, phi, phid, phidd, ftol, atol)
                 else:
                     # sticking needs a pulling impulse: the large-mu sliding impact
-                    st, sig = _slip_hit(P, c, w, th, phi, xd, yd, thd, ftol_i, atol_i)
+                    st, sig = _slide_choice(P, c, w, 0.0, t, th, thd, phi, xd, yd, ftol_i, atol_i,
+                                            True)
                     if st != 1:
                         status, reason = UNSUPPORTED, (6 if st == -1 else 21)
                         break
@@ -786,7 +780,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 # the sticking corner's normal force reaches zero but separating is
                 # inconsistent: as the general path (stick forbidden, then its large-mu
                 # limit), the corner starts to slide, up first
-                st, sig = _slip_start(P, c, w, px, t, th, thd, ftol, atol)
+                st, sig = _slide_choice(P, c, w, px, t, th, thd, phi, xd, yd, ftol, atol, False)
                 if st != 1:
                     status, reason = UNSUPPORTED, (6 if st == -1 else 8)
                     break

@@ -22,34 +22,43 @@ from numba import njit
 from .kin import beta, corner_ab, wall_sign
 from .layout import LP, MB, MP
 
-__all__ = ["impact_map", "free_normal_accel"]
+__all__ = ["impact_map", "free_normal_accel", "m3_inverse", "corner_velocity"]
+
+
+@njit(cache=True)
+def corner_velocity(P, corner, theta, xd, yd, thd):
+    """(J_x, J_y, v_x, v_y): the theta column of the corner's Jacobian (the other columns
+    are the identity) and its world velocity (m/s)."""
+    a, b = corner_ab(P, corner)
+    s, c = math.sin(theta), math.cos(theta)
+    jx = a * c - b * s
+    jy = -a * s - b * c
+    return jx, jy, xd + jx * thd, yd + jy * thd
+
+
+@njit(cache=True)
+def m3_inverse(P, theta, phi):
+    """The inverse of M3 (above) by cofactors: (i00, i01, i02, i11, i12, i22), and
+    (m_p l_p, m_p l_p^2, sin psi, cos psi) that build it."""
+    psi = theta + phi
+    sp, cp = math.sin(psi), math.cos(psi)
+    m = P[MB] + P[MP]
+    mpl = P[MP] * P[LP]
+    ip = mpl * P[LP]
+    # symmetric M3 = [[m, 0, p], [0, m, q], [p, q, ip]]
+    p_ = mpl * cp
+    q_ = -mpl * sp
+    det = m * (m * ip - q_ * q_) - p_ * p_ * m
+    return ((m * ip - q_ * q_) / det, (p_ * q_) / det, (-p_ * m) / det, (m * ip - p_ * p_) / det,
+            (-m * q_) / det, (m * m) / det, mpl, ip, sp, cp)
 
 
 @njit(cache=True)
 def impact_map(P, corner, wall, theta, phi, xd, yd, thd):
     """(dx_dot, dy_dot, dtheta_dot, Lambda_x, Lambda_y, I_tau, energy_loss, v_n) of sticking
     the corner; v_n is its pre-impact normal velocity (m/s, < 0 approaching the wall)."""
-    psi = theta + phi
-    sp, cp = math.sin(psi), math.cos(psi)
-    m = P[MB] + P[MP]
-    mpl = P[MP] * P[LP]
-    ip = mpl * P[LP]
-    # symmetric M3 = [[m, 0, p], [0, m, q], [p, q, ip]] and its inverse by cofactors
-    p_ = mpl * cp
-    q_ = -mpl * sp
-    det = m * (m * ip - q_ * q_) - p_ * p_ * m
-    i00 = (m * ip - q_ * q_) / det
-    i01 = (p_ * q_) / det
-    i02 = (-p_ * m) / det
-    i11 = (m * ip - p_ * p_) / det
-    i12 = (-m * q_) / det
-    i22 = (m * m) / det
-    a, b = corner_ab(P, corner)
-    s, c = math.sin(theta), math.cos(theta)
-    jx = a * c - b * s
-    jy = -a * s - b * c
-    vcx = xd + jx * thd
-    vcy = yd + jy * thd
+    i00, i01, i02, i11, i12, i22, mpl, ip, sp, cp = m3_inverse(P, theta, phi)
+    jx, jy, vcx, vcy = corner_velocity(P, corner, theta, xd, yd, thd)
     # X = M3^-1 J^T (3 x 2)
     x00 = i00 + jx * i02
     x10 = i01 + jx * i12

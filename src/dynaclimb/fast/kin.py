@@ -12,9 +12,10 @@ import math
 
 from numba import njit
 
-from .layout import AMP, HH, LP, MB, MP, OMEGA, PHASE, L, W, G
+from .layout import AMP, D, HEIGHT, HH, LP, MB, MP, OMEGA, PHASE, L, W, G
 
-__all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "beta", "com_y", "energies"]
+__all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "beta", "com_y", "energies",
+           "stance_body_guards"]
 
 
 @njit(cache=True)
@@ -71,3 +72,29 @@ def energies(P, x, y, theta, phi, xd, yd, thd, phid):
     T = 0.5 * P[MB] * (xd * xd + yd * yd) + 0.5 * P[MP] * (bxd * bxd + byd * byd)
     V = P[G] * (P[MB] * y + P[MP] * (y + P[LP] * cp))
     return T, V
+
+
+@njit(cache=True)
+def stance_body_guards(P, x, y, xd, th, thd, phi, off, closed, y_thr, out, ders):
+    """The guards of a stance that depend on the body's pose alone: out[0..7] the gaps of
+    the open (corner, wall) pairs (offset by their release margins ``off``; 1 for the
+    ``closed`` ones), their rates into ``ders``, out[9] the fall and out[10] the channel
+    top (CoM height above y_thr, below the top; 1 without a top)."""
+    s, c = math.sin(th), math.cos(th)
+    half = 0.5 * P[D]
+    for j in range(4):
+        a, b = corner_ab(P, j)
+        xc = x + a * s + b * c
+        xcd = xd + (a * c - b * s) * thd
+        for w in range(2):
+            k = 2 * j + w
+            if closed[k]:
+                out[k] = 1.0
+                ders[k] = 0.0
+            else:
+                sw = wall_sign(w)
+                out[k] = sw * xc + half + off[k]
+                ders[k] = sw * xcd
+    ycom = y + beta(P) * math.cos(th + phi)
+    out[9] = ycom - y_thr
+    out[10] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0

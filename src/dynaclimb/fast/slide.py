@@ -40,8 +40,9 @@ import math
 
 from numba import njit
 
-from .kin import beta, corner_ab, drive, wall_sign
-from .layout import D, FSCALE, G, HEIGHT, LP, MB, MP
+from .impact import corner_velocity, m3_inverse
+from .kin import corner_ab, drive, stance_body_guards, wall_sign
+from .layout import FSCALE, G, LP, MB, MP
 
 __all__ = ["MU_LIMIT", "SLIP_MARGIN", "SLIP_TOL", "SLIP_STOP", "slide_eval", "slide_rhs",
            "slide_guards", "slip_impulse"]
@@ -121,28 +122,8 @@ def slide_guards(P, corner, wall, sigma, px, t, yv, off, closed, y_thr, out, der
     """All guard values of the sliding stance at (t, state) into ``out`` (12,), gap rates into ``ders``."""
     th, thd = yv[0], yv[1]
     r = slide_eval(P, corner, wall, sigma, px, t, th, thd, yv[4])
-    x = px + r[0]
-    y = yv[3] - r[1]
-    xd = r[2]
-    s, c = math.sin(th), math.cos(th)
-    half = 0.5 * P[D]
-    for j in range(4):
-        a, b = corner_ab(P, j)
-        xc = x + a * s + b * c
-        xcd = xd + (a * c - b * s) * thd
-        for w in range(2):
-            kk = 2 * j + w
-            if closed[kk]:
-                out[kk] = 1.0
-                ders[kk] = 0.0
-            else:
-                sw = wall_sign(w)
-                out[kk] = sw * xc + half + off[kk]
-                ders[kk] = sw * xcd
+    stance_body_guards(P, px + r[0], yv[3] - r[1], r[2], th, thd, r[9], off, closed, y_thr, out, ders)
     out[8] = r[7] / P[FSCALE]
-    ycom = y + beta(P) * math.cos(th + r[9])
-    out[9] = ycom - y_thr
-    out[10] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0
     out[SLIP_STOP] = sigma * yv[4] + SLIP_MARGIN
 
 
@@ -154,26 +135,8 @@ def slip_impulse(P, corner, wall, sigma, theta, phi, xd, yd, thd):
     the velocity jump, the wall-frame impulse (N s), the servo's impulsive torque (N m s),
     the energy dissipated -Lambda . v_mid (J) and the corner's tangential velocity after.
     """
-    psi = theta + phi
-    sp, cp = math.sin(psi), math.cos(psi)
-    m = P[MB] + P[MP]
-    mpl = P[MP] * P[LP]
-    ip = mpl * P[LP]
-    p_ = mpl * cp
-    q_ = -mpl * sp
-    det = m * (m * ip - q_ * q_) - p_ * p_ * m
-    i00 = (m * ip - q_ * q_) / det
-    i01 = (p_ * q_) / det
-    i02 = (-p_ * m) / det
-    i11 = (m * ip - p_ * p_) / det
-    i12 = (-m * q_) / det
-    i22 = (m * m) / det
-    a, b = corner_ab(P, corner)
-    s, c = math.sin(theta), math.cos(theta)
-    jx = a * c - b * s
-    jy = -a * s - b * c
-    vcx = xd + jx * thd
-    vcy = yd + jy * thd
+    i00, i01, i02, i11, i12, i22, mpl, ip, sp, cp = m3_inverse(P, theta, phi)
+    jx, jy, vcx, vcy = corner_velocity(P, corner, theta, xd, yd, thd)
     sw = wall_sign(wall)
     fx, fy = sw, -sigma * MU_LIMIT
     # u = M3^-1 J^T f: the velocity change per unit normal impulse

@@ -37,8 +37,8 @@ from numba import njit
 
 from . import rk
 from .buffers import push_sample
-from .kin import beta, corner_ab, drive, energies, wall_sign
-from .layout import ATOL, D, FSCALE, G, HEIGHT, LP, MAX_STEP, MB, MP, RTOL, SAMPLE_DT
+from .kin import corner_ab, drive, energies, stance_body_guards, wall_sign
+from .layout import ATOL, FSCALE, G, LP, MAX_STEP, MB, MP, RTOL, SAMPLE_DT
 from .slide import SLIP_STOP, slide_eval, slide_guards, slide_rhs
 
 __all__ = ["stance_eval", "stance_rhs", "stance_guards", "run_stance", "LIFTOFF", "FALL_G", "TOP_G",
@@ -106,26 +106,8 @@ def stance_rhs(P, corner, wall, px, py, t, yv, out):
 def stance_guards(P, corner, wall, px, py, t, th, thd, off, closed, y_thr, out, ders):
     """All guard values at (t, theta, theta_dot) into ``out`` (12,), gap rates into ``ders``."""
     r = stance_eval(P, corner, wall, px, py, t, th, thd)
-    x, y, xd = r[0], r[1], r[2]
-    s, c = math.sin(th), math.cos(th)
-    half = 0.5 * P[D]
-    for j in range(4):
-        a, b = corner_ab(P, j)
-        xc = x + a * s + b * c
-        xcd = xd + (a * c - b * s) * thd
-        for w in range(2):
-            k = 2 * j + w
-            if closed[k]:
-                out[k] = 1.0
-                ders[k] = 0.0
-            else:
-                sw = wall_sign(w)
-                out[k] = sw * xc + half + off[k]
-                ders[k] = sw * xcd
+    stance_body_guards(P, r[0], r[1], r[2], th, thd, r[8], off, closed, y_thr, out, ders)
     out[LIFTOFF] = r[6] / P[FSCALE]
-    ycom = y + beta(P) * math.cos(th + r[8])
-    out[FALL_G] = ycom - y_thr
-    out[TOP_G] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0
     out[SLIP_STOP] = 1.0
 
 
@@ -158,8 +140,10 @@ def _root(P, corner, wall, sigma, px, py, Fd, y_old, t_old, h, yw, k, off, close
           lo, hi):
     """Zero of guard k on the step's dense output in [lo, hi] (>= 0 at lo, <= 0 at hi):
     the Illinois variant of regula falsi, to ~4 eps in t."""
-    flo = _guard_at(P, corner, wall, sigma, px, py, lo, Fd, y_old, t_old, h, yw, k, off, closed, y_thr, gv, gd)
-    fhi = _guard_at(P, corner, wall, sigma, px, py, hi, Fd, y_old, t_old, h, yw, k, off, closed, y_thr, gv, gd)
+    flo = _guard_at(P, corner, wall, sigma, px, py, lo, Fd, y_old, t_old, h, yw, k, off, closed,
+                    y_thr, gv, gd)
+    fhi = _guard_at(P, corner, wall, sigma, px, py, hi, Fd, y_old, t_old, h, yw, k, off, closed,
+                    y_thr, gv, gd)
     if fhi == 0.0:
         return hi
     side = 0

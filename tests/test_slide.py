@@ -192,3 +192,22 @@ def test_a_lift_off_that_cannot_separate_slides():
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] == 2
     check_energy_law(a)
     np.testing.assert_allclose(a.friction_work, b.friction_work, rtol=0, atol=1e-10)
+
+
+def test_a_slide_that_stops_sticks_again():
+    # the corner slides (a lift-off that cannot separate), its tangential speed reverses, and
+    # at 1e-9 m/s (below the general path's "not sliding" speed) sticking is consistent:
+    # a "stick" event, the velocity projected to rest, and a sticking stance again
+    p = design(["A=0.574", "omega=68.55", "W=0.0562", "l_p=0.0792"])
+    a, b = fast.simulate(p, leaps=20, record=False, fallback=False), general(p, leaps=20, record=False)
+    assert_same_run(a, b)
+    sticks = [e for e in a.events if e.kind == "stick"]
+    assert len(sticks) >= 10 and all(e.mode_after.endswith(":stick]") for e in sticks)
+    for e in sticks:
+        before = a.events[a.events.index(e) - 1]
+        assert before.mode_after == e.mode_after.replace(":stick]", ":slip-]") or \
+            before.mode_after == e.mode_after.replace(":stick]", ":slip+]")
+    assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"]
+    rec = fast.simulate(p, leaps=6, record=True, fallback=False)
+    check_energy_law(rec)
+    check_stance(rec)

@@ -103,6 +103,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     n_leaps = 0
     last_impact_wall: int | None = None
     event_times: list[float] = []
+    painleve_marks: list[int] = []  # large-mu resolutions so far, after each event
     nfev = 0
     status, message = Status.COMPLETED, ""
 
@@ -347,6 +348,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         if new_contacts != contacts:
             muted = set()
         contacts = new_contacts
+        painleve_marks.extend([sim.painleve] * (len(events) - len(painleve_marks)))
 
         # chattering: many events in a vanishing time
         n_window = int(tol.chatter_impacts)
@@ -366,8 +368,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
                    + ("" if leaps is None or n_leaps >= leaps else f" (fewer than the {leaps} requested)"))
     events.append(Event(t, "end", None, None, tuple(q), tuple(qd), tuple(q), tuple(qd),
                         mode_after=status.value))
+    painleve_marks.extend([sim.painleve] * (len(events) - len(painleve_marks)))
     stats = {"nfev": int(nfev), "leaps": n_leaps, "events": len(events),
-             "painleve_fallbacks": sim.painleve,
+             "painleve_fallbacks": sim.painleve, "painleve_after_event": painleve_marks,
              "wall_time": _time.perf_counter() - wall_clock}
     return _build(params, rec, modes, events, status, message, stats)
 

@@ -26,7 +26,7 @@ from .layout import applicable, pack
 __all__ = ["simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported", "mode_label",
            "start_vector", "default_t_end"]
 
-_KINDS = ("impact", "touchdown", "liftoff", "slip")
+_KINDS = ("impact", "touchdown", "liftoff", "slip", "stick")
 _STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": Status.LEFT_CHANNEL,
            "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS}
 
@@ -182,6 +182,7 @@ def _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV,
     events.append(Event(t, "end", None, None, qt, qdt, qt, qdt, mode_after=_STATUS[status].value))
     stats = {"nfev": int(nfev), "leaps": int(n_leaps), "events": len(events),
              "painleve_fallbacks": int(aux[4]),
+             "painleve_after_event": [int(v) for v in EV[:n_ev, 25]] + [int(aux[4])],
              "wall_time": _time.perf_counter() - wall_clock, "engine": "fast"}
     if record and n_sm:
         S = SM[:n_sm]

@@ -11,9 +11,10 @@ flight, 2 corner + wall a sticking stance on that corner, 8 + 2 (4 c1 + c2) + wa
 two-point contact of corners c1 and c2 on one wall, 40 + 4 corner + 2 wall + (0 up, 1 down)
 a sliding stance (:func:`dynaclimb.fast.api.mode_label`).
 
-Event row (``EVENT_COLS`` = 25): t, kind (0 impact, 1 touchdown, 2 liftoff, 3 slip), corner, wall,
+Event row (``EVENT_COLS`` = 26): t, kind (0 impact, 1 touchdown, 2 liftoff, 3 slip, 4 stick), corner, wall,
 q_before (4), qd_before (4), q_after (4), qd_after (4), impulse (Fx, Fy) (N s),
-motor_impulse (N m s), energy_loss (J), mode_after code.
+motor_impulse (N m s), energy_loss (J), mode_after code, and the run's count of
+large-mu (Painleve) resolutions so far.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from numba import njit
 __all__ = ["SAMPLE_COLS", "EVENT_COLS", "grow", "push_sample", "push_event"]
 
 SAMPLE_COLS = 24
-EVENT_COLS = 25
+EVENT_COLS = 26
 
 
 @njit(cache=True)
@@ -58,7 +59,8 @@ def push_sample(SM, n, t, x, y, th, phi, xd, yd, thd, phid, mode, forces, tau, T
 
 
 @njit(cache=True)
-def push_event(EV, n, t, kind, corner, wall, qb, qdb, qa, qda, ix, iy, motor_impulse, loss, mode_after):
+def push_event(EV, n, t, kind, corner, wall, qb, qdb, qa, qda, ix, iy, motor_impulse, loss, mode_after,
+               painleve):
     """Append one event; returns (buffer, new count)."""
     EV = grow(EV, n)
     row = EV[n]
@@ -76,4 +78,5 @@ def push_event(EV, n, t, kind, corner, wall, qb, qdb, qa, qda, ix, iy, motor_imp
     row[22] = motor_impulse
     row[23] = loss
     row[24] = mode_after
+    row[25] = painleve
     return EV, n + 1

@@ -63,7 +63,7 @@ REASONS = (
     "at a two-point lift-off the remaining corner cannot hold the body alone",
     "a two-point lift-off guard grazes zero or starts at it",
     "a two-corner impact or contact has no consistent no-slip state (Painleve-type)",
-    "a sliding corner's slip stops or reverses (slip stop)",
+    "a sliding corner's slip stops and neither sticking nor separating is consistent",
     "at a sliding corner's lift-off separating is inconsistent",
     "a corner slides at nearly the general path's 'not sliding' speed (ambiguous)",
     "no sliding state is consistent at the large-mu limit (Painleve-type)",
@@ -732,7 +732,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
             qd[0], qd[1], qd[2] = xd, yd, thd
             if want_events:
                 EV, n_ev = push_event(EV, n_ev, t, 0.0 if true_impact else 1.0, c, w, qb, qdb, q, qd,
-                                      ix, iy, i_tau, i_loss, after)
+                                      ix, iy, i_tau, i_loss, after, n_painleve)
             n_events += 1
             if true_impact:
                 if last_wall >= 0 and w != last_wall:
@@ -764,8 +764,47 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 lift_th = (1.0 if w == 1 else -1.0) * th
                 lift_y = com_y(P, y, th, phi)
         elif ev == _SLIP_STOP_EV:
-            status, reason = UNSUPPORTED, 18
-            break
+            # the sliding corner's tangential speed has reversed to 1e-9 m/s, below the
+            # general path's "not sliding" speed: it prefers sticking, else separating
+            c, w = sc, sw_
+            if _slip_speed(vt) != 0:
+                status, reason = UNSUPPORTED, 20
+                break
+            dec = _decide(stance_eval(P, c, w, px, py, t, th, thd)[6], ftol)
+            if dec == 1:
+                # stick: the projection stops the corner (hybrid._enter_mode)
+                r = impact_map(P, c, w, th, phi, xd, yd, thd)
+                xd += r[0]
+                yd += r[1]
+                thd += r[2]
+                w_motor += r[5] * phid
+                loss += r[6]
+                ssig = 0.0
+                vt = 0.0
+                qd[0], qd[1], qd[2] = xd, yd, thd
+                if want_events:
+                    EV, n_ev = push_event(EV, n_ev, t, 4.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
+                                          float(2 * c + w), n_painleve)
+                n_events += 1
+                ring[n_ring % n_window] = t
+                n_ring += 1
+            elif dec == 0 and _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol) == 1:
+                ssig = 0.0
+                if want_events:
+                    EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
+                                          -1.0, n_painleve)
+                n_events += 1
+                ring[n_ring % n_window] = t
+                n_ring += 1
+                k = 2 * c + w
+                off[k] = max(0.0, -gaps[k]) + 1e-12
+                stance = False
+                lift_ok = True
+                lift_th = (1.0 if w == 1 else -1.0) * th
+                lift_y = com_y(P, y, th, phi)
+            else:
+                status, reason = UNSUPPORTED, (18 if dec == 0 else 6)
+                break
         elif ev == LIFTOFF:
             c, w = sc, sw_
             if ssig != 0.0 and _slip_speed(vt) != 1:
@@ -796,7 +835,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 qd[0], qd[1], qd[2] = xd, yd, thd
                 if want_events:
                     EV, n_ev = push_event(EV, n_ev, t, 3.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                          float(slide_code(c, w, sig)))
+                                          float(slide_code(c, w, sig)), n_painleve)
                 n_events += 1
                 ring[n_ring % n_window] = t
                 n_ring += 1
@@ -804,7 +843,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 ssig = 0.0
                 if want_events:
                     EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                          -1.0)
+                                          -1.0, n_painleve)
                 n_events += 1
                 ring[n_ring % n_window] = t
                 n_ring += 1
@@ -827,7 +866,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 break
             if want_events:
                 EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                      float(2 * co + w))
+                                      float(2 * co + w), n_painleve)
             n_events += 1
             ring[n_ring % n_window] = t
             n_ring += 1

@@ -106,7 +106,11 @@ class _Joined:
             self.general_span += traj.events[-1 if upto is None else upto].t - traj.params.start.t0
         self.events.extend(events)
         self.nfev += int(traj.stats.get("nfev", 0))
-        self.painleve += int(traj.stats.get("painleve_fallbacks", 0))
+        marks = traj.stats.get("painleve_after_event")
+        if upto is not None and marks:
+            self.painleve += int(marks[upto])  # the resolutions up to the cut, not after it
+        else:
+            self.painleve += int(traj.stats.get("painleve_fallbacks", 0))
         if upto is None:
             self.leaps += int(traj.stats.get("leaps", 0))
         else:

@@ -763,39 +763,46 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 lift_ok = True
                 lift_th = (1.0 if w == 1 else -1.0) * th
                 lift_y = com_y(P, y, th, phi)
-        elif ev == _SLIP_STOP_EV:
-            # the sliding corner's tangential speed has reversed to 1e-9 m/s, below the
-            # general path's "not sliding" speed: it prefers sticking, else separating
+        elif ev == LIFTOFF or ev == _SLIP_STOP_EV:
+            # the stance corner's normal force reaches zero (lift-off), or its slip reverses
+            # to 1e-9 m/s, below the general path's "not sliding" speed (slip stop).  The
+            # general path's answer: separate, stick again, or (a Painleve state) slide
             c, w = sc, sw_
-            if _slip_speed(vt) != 0:
-                status, reason = UNSUPPORTED, 20
-                break
-            dec = _decide(stance_eval(P, c, w, px, py, t, th, thd)[6], ftol)
-            if dec == 1:
-                # stick: the projection stops the corner (hybrid._enter_mode)
-                r = impact_map(P, c, w, th, phi, xd, yd, thd)
-                xd += r[0]
-                yd += r[1]
-                thd += r[2]
-                w_motor += r[5] * phid
-                loss += r[6]
-                ssig = 0.0
-                vt = 0.0
-                qd[0], qd[1], qd[2] = xd, yd, thd
-                if want_events:
-                    EV, n_ev = push_event(EV, n_ev, t, 4.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                          float(2 * c + w), n_painleve)
-                n_events += 1
-                ring[n_ring % n_window] = t
-                n_ring += 1
-            elif dec == 0 and _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol) == 1:
+            nxt, sig = 0, 0.0       # 0 separate, 1 stick, 2 slide with direction sig
+            if ev == _SLIP_STOP_EV:
+                # it prefers sticking, else separating
+                if _slip_speed(vt) != 0:
+                    status, reason = UNSUPPORTED, 20
+                    break
+                dec = _decide(stance_eval(P, c, w, px, py, t, th, thd)[6], ftol)
+                if dec == 1:
+                    nxt = 1
+                elif dec == -1 or _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd),
+                                          atol) != 1:
+                    status, reason = UNSUPPORTED, (18 if dec == 0 else 6)
+                    break
+            else:
+                if ssig != 0.0 and _slip_speed(vt) != 1:
+                    # a sliding corner nearly at rest: the general path's options change there
+                    status, reason = UNSUPPORTED, 20
+                    break
+                dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
+                if dec == -1 or (dec == 0 and ssig != 0.0):
+                    status, reason = UNSUPPORTED, (6 if dec == -1 else 19)
+                    break
+                if dec == 0:
+                    # a sticking corner that cannot separate: as the general path (stick
+                    # forbidden, then its large-mu limit), it starts to slide, up first
+                    st, sig = _slide_choice(P, c, w, px, t, th, thd, phi, xd, yd, ftol, atol, False)
+                    if st != 1:
+                        status, reason = UNSUPPORTED, (6 if st == -1 else 8)
+                        break
+                    nxt = 2
+            if nxt == 0:
                 ssig = 0.0
                 if want_events:
                     EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
                                           -1.0, n_painleve)
-                n_events += 1
-                ring[n_ring % n_window] = t
-                n_ring += 1
                 k = 2 * c + w
                 off[k] = max(0.0, -gaps[k]) + 1e-12
                 stance = False
@@ -803,56 +810,29 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                 lift_th = (1.0 if w == 1 else -1.0) * th
                 lift_y = com_y(P, y, th, phi)
             else:
-                status, reason = UNSUPPORTED, (18 if dec == 0 else 6)
-                break
-        elif ev == LIFTOFF:
-            c, w = sc, sw_
-            if ssig != 0.0 and _slip_speed(vt) != 1:
-                # a sliding corner nearly at rest: the general path's options change there
-                status, reason = UNSUPPORTED, 20
-                break
-            dec = _decide(free_normal_accel(P, c, w, th, phi, thd, phid, phidd), atol)
-            if dec == -1 or (dec == 0 and ssig != 0.0):
-                status, reason = UNSUPPORTED, (6 if dec == -1 else 19)
-                break
-            if dec == 0:
-                # the sticking corner's normal force reaches zero but separating is
-                # inconsistent: as the general path (stick forbidden, then its large-mu
-                # limit), the corner starts to slide, up first
-                st, sig = _slide_choice(P, c, w, px, t, th, thd, phi, xd, yd, ftol, atol, False)
-                if st != 1:
-                    status, reason = UNSUPPORTED, (6 if st == -1 else 8)
-                    break
-                r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)  # the projection (~0)
+                # the projection onto the new mode (hybrid._enter_mode): the corner stopped,
+                # or its normal velocity zeroed for the slide (both ~0 here)
+                if nxt == 1:
+                    r = impact_map(P, c, w, th, phi, xd, yd, thd)
+                else:
+                    r = slip_impulse(P, c, w, sig, th, phi, xd, yd, thd)
+                    n_painleve += 1
                 xd += r[0]
                 yd += r[1]
                 thd += r[2]
-                vt = r[7]
                 w_motor += r[5] * phid
                 loss += r[6]
                 ssig = sig
-                n_painleve += 1
+                vt = r[7] if nxt == 2 else 0.0
                 qd[0], qd[1], qd[2] = xd, yd, thd
                 if want_events:
-                    EV, n_ev = push_event(EV, n_ev, t, 3.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                          float(slide_code(c, w, sig)), n_painleve)
-                n_events += 1
-                ring[n_ring % n_window] = t
-                n_ring += 1
-            else:
-                ssig = 0.0
-                if want_events:
-                    EV, n_ev = push_event(EV, n_ev, t, 2.0, c, w, q, qd, q, qd, 0.0, 0.0, 0.0, 0.0,
-                                          -1.0, n_painleve)
-                n_events += 1
-                ring[n_ring % n_window] = t
-                n_ring += 1
-                k = 2 * c + w
-                off[k] = max(0.0, -gaps[k]) + 1e-12
-                stance = False
-                lift_ok = True
-                lift_th = (1.0 if w == 1 else -1.0) * th
-                lift_y = com_y(P, y, th, phi)
+                    EV, n_ev = push_event(EV, n_ev, t, 4.0 if nxt == 1 else 3.0, c, w, q, qd, q, qd,
+                                          0.0, 0.0, 0.0, 0.0,
+                                          float(2 * c + w if nxt == 1 else slide_code(c, w, sig)),
+                                          n_painleve)
+            n_events += 1
+            ring[n_ring % n_window] = t
+            n_ring += 1
         elif ev == LIFT_FIRST or ev == LIFT_SECOND:
             # one corner of the two-point contact lifts off: stance on the other one
             c = tc1 if ev == LIFT_FIRST else tc2

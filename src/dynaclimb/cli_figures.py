@@ -57,6 +57,15 @@ def _two_point(name: str, leaps: int):
     return simulate(P.preset(name), leaps=min(leaps, 16))  # Fig. 3b shows two cycles
 
 
+def _runs(preset: str, config: Optional[Path], sets: Optional[list[str]], leaps: int,
+          source: Optional[Path], two_point: str):
+    """(run, two-point run or None, seconds spent getting them) for the figure commands."""
+    start = time.perf_counter()
+    traj = _trajectory(preset, config, sets, leaps, source)
+    tp = _two_point(two_point, leaps)
+    return traj, tp, time.perf_counter() - start
+
+
 @app.command("figures")
 def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
@@ -76,10 +85,7 @@ def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         bad = [f for f in fmts if f not in ("png", "svg", "pdf")]
         if bad or not fmts:
             raise ParameterError(f"--formats {formats!r}: allowed: png, svg, pdf (comma-separated)")
-        start = time.perf_counter()
-        traj = _trajectory(preset, config, set_, leaps, source)
-        tp = _two_point(two_point, leaps)
-        sim_s = time.perf_counter() - start
+        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point)
     except ParameterError as exc:
         _fail(str(exc))
     start = time.perf_counter()
@@ -153,10 +159,7 @@ def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     try:
         _positive("--speed", speed)
         _positive("--fps", fps)
-        start = time.perf_counter()
-        traj = _trajectory(preset, config, set_, leaps, source)
-        tp = _two_point(two_point, leaps)
-        sim_s = time.perf_counter() - start
+        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point)
     except ParameterError as exc:
         _fail(str(exc))
     start = time.perf_counter()

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import re
 import time as _time
 
 import numpy as np
@@ -49,8 +48,6 @@ looked for: a short window first, the longer one only when the short one had non
 
 MAX_HANDOVERS = 50
 """After this many general windows the rest of the run stays on the general path."""
-
-_T_U = re.compile(r"at t=([-+0-9.eE]+) s")
 
 
 def _clean_landing(e: Event, params: ClimberParams) -> bool:
@@ -190,8 +187,8 @@ def _leaps_upto(traj: Trajectory, upto: int) -> int:
 
 
 def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, record: bool,
-             general, first_error: str, first_t: float = math.nan,
-             first_partial: Trajectory | None = None) -> Trajectory:
+             general, first_error: str, first_t: float,
+             first_partial: Trajectory | None) -> Trajectory:
     """Run ``params`` on the fast path wherever it applies, the general path in between.
 
     ``general(params, leaps=, t_end=, record=)`` runs the general body; ``first_error``,
@@ -215,9 +212,6 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
     current, error, t_u, partial = params, first_error, first_t, first_partial
     while True:
         joined.reasons.append(error)
-        if not math.isfinite(t_u):
-            match = _T_U.search(error)
-            t_u = float(match.group(1)) if match else sim_t_end
         if partial is not None:
             # the fast attempt is the general path's run up to its stop: keep it to its last
             # clean landing, where the general path takes over

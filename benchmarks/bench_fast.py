@@ -1,16 +1,16 @@
-"""Benchmark (not a test): the compiled fast path (dynaclimb.fast) against the general path.
+"""Benchmark (not a test): the compiled compiled engine (dynaclimb.simulation.compiled) against the reference.
 
 Prints one table with
 
 * leaps per second, fast vs general, on the same run (preset, leaps, record=False), and
-  their ratio; the fast path both as ``fast.simulate`` (a full Trajectory with its event
+  their ratio; the compiled engine both as ``fast.simulate`` (a full Trajectory with its event
   list) and as ``fast.stream`` (summaries only);
 * the agreement of that run: largest event-time and per-leap dy difference;
 * designs per second of ``fast.steady_and_floquet`` (steady state + Newton + Floquet
   multipliers), one at a time and as a numba-parallel ``fast.floquet_map`` grid;
 * a ``fast.floquet_map`` over the (A, omega) box [0.3, 0.7] x [50, 90] of paper-sim
   (``--sweep`` N x N): wall time and how many designs end with each code, the fallbacks
-  ("the fast path does not model this leap") among them;
+  ("the compiled engine does not model this leap") among them;
 * the complete stability map over that box (``--map`` N x N, ``stability.stability_map``
   on ``--workers`` processes, what ``dynaclimb stability-map`` runs): wall time, designs
   settled on the compiled path, and the gait counts;
@@ -39,8 +39,10 @@ import tracemalloc
 
 import numpy as np
 
-from dynaclimb import fast, hybrid, metrics
-from dynaclimb.fast import returnmap
+from dynaclimb.simulation import compiled as fast
+from dynaclimb import simulation
+from dynaclimb.analysis import metrics
+from dynaclimb.simulation.compiled import returnmap
 from dynaclimb.params import PRESETS as _KNOWN
 from dynaclimb.params import preset, with_overrides
 
@@ -81,10 +83,10 @@ def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
         p = design(name)
         fast.simulate(p, leaps=2, record=False)           # load the compiled code
         n = general_leaps
-        tg, g = best_of(lambda p=p, n=n: hybrid.simulate(p, leaps=n, record=False, engine="general"), 2)
-        tf_same, f = best_of(lambda p=p, n=n: fast.simulate(p, leaps=n, record=False, fallback=False), 5)
+        tg, g = best_of(lambda p=p, n=n: simulation.simulate(p, leaps=n, record=False, engine="reference"), 2)
+        tf_same, f = best_of(lambda p=p, n=n: fast.simulate(p, leaps=n, record=False), 5)
         dt, ddy, same = agreement(f, g)
-        tf, f_long = best_of(lambda p=p: fast.simulate(p, leaps=leaps, record=False, fallback=False))
+        tf, f_long = best_of(lambda p=p: fast.simulate(p, leaps=leaps, record=False))
         ts, s = best_of(lambda p=p: fast.stream(p, leaps))
         n_g, n_f, n_s = g.stats["leaps"], f_long.stats["leaps"], s.leaps
         rows.append([name, "general", str(n_g), f"{n_g / tg:,.0f}", "1", "", "", ""])
@@ -135,8 +137,8 @@ def sweep_rows(n: int) -> list[list[str]]:
 
 def map_rows(n: int, workers: int) -> list[list[str]]:
     """The complete ``dynaclimb stability-map`` over the same box: every design labelled and
-    its multipliers found, fast path or not (stability.stability_map, a process pool)."""
-    from dynaclimb import stability
+    its multipliers found, compiled engine or not (stability.stability_map, a process pool)."""
+    from dynaclimb.sweep import stability
 
     p = preset("paper-sim")
     A, w = np.linspace(0.3, 0.7, n), np.linspace(50.0, 90.0, n)
@@ -144,7 +146,7 @@ def map_rows(n: int, workers: int) -> list[list[str]]:
     ds = stability.stability_map(p, "A", A, "omega", w, workers=workers)
     tm = time.perf_counter() - t0
     msgs = ds["message"].values.ravel()
-    on_fast = int(sum(m.startswith("fast path") for m in msgs))
+    on_fast = int(sum(m.startswith("compiled engine") for m in msgs))
     gaits, counts = np.unique(ds["gait"].values.ravel(), return_counts=True)
     rows = [[f"{n}x{n}", str(workers), f"{tm:.1f}", f"{n * n / tm:,.0f}",
              f"settled by the compiled steady_and_floquet: {on_fast}", ""]]
@@ -155,12 +157,12 @@ def map_rows(n: int, workers: int) -> list[list[str]]:
 _CHILD = r"""
 import json, resource, sys, time, tracemalloc
 t0 = time.perf_counter()
-from dynaclimb import fast
+from dynaclimb.simulation import compiled as fast
 from dynaclimb.params import preset
 mode = sys.argv[1]
 p = preset("paper-sim")
 if mode == "start":
-    fast.simulate(p, leaps=40, record=False, fallback=False)
+    fast.simulate(p, leaps=40, record=False)
     t1 = time.perf_counter()
     fast.steady_and_floquet(p)
     print(json.dumps({"first_run": t1 - t0, "with_floquet": time.perf_counter() - t0}))

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from dynaclimb.hybrid import simulate
+from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
 
 PRESETS = ("paper-sim", "paper-experiment")

@@ -2,10 +2,10 @@
 
 In one process and one run it simulates paper-sim (or ``--preset``)
 
-* with dynaclimb: ``hybrid.simulate(p, leaps=N, record=False)`` (and, if ``simulate`` has an
-  ``engine`` argument, with ``engine="general"`` and ``engine="auto"``), dy_leap from
+* with dynaclimb: ``dynaclimb.simulate(p, leaps=N, record=False)`` (and, if ``simulate`` has an
+  ``engine`` argument, with ``engine="reference"`` and ``engine="auto"``), dy_leap from
   ``metrics.summarize``;
-* with MuJoCo: the model of ``dynaclimb.mjcf.to_mjcf``, stepped from Python (``mj_step`` in a
+* with MuJoCo: the model of ``dynaclimb.export.mjcf.to_mjcf``, stepped from Python (``mj_step`` in a
   loop, the servo's ctrl = (phi_d(t), phi_dot_d(t)) set before every step).  A leap ends at
   a contact onset on the wall opposite the previous one (contacts read from
   ``data.contact``), as in ``metrics.leap_table``; dy_leap is the robot's CoM height gain
@@ -39,9 +39,9 @@ except ImportError:  # one line, as promised by benchmarks/README.md
 
 import numpy as np
 
-from dynaclimb import mjcf
-from dynaclimb.hybrid import simulate
-from dynaclimb.metrics import summarize
+from dynaclimb.export import mjcf
+from dynaclimb.simulation import simulate
+from dynaclimb.analysis.metrics import summarize
 from dynaclimb.params import ClimberParams, preset
 
 

@@ -39,7 +39,11 @@ from typing import Any
 
 import numpy as np
 
-from dynaclimb import analytic, contact, hybrid, metrics, model
+from dynaclimb.model import analytic
+from dynaclimb.model import contact
+from dynaclimb import simulation
+from dynaclimb.analysis import metrics
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, preset
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -474,7 +478,7 @@ def run_task(task: Task) -> dict:
         params = ClimberParams.from_dict(task.overrides, base=preset(task.preset))
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            tr = hybrid.simulate(params, leaps=LEAPS)
+            tr = simulation.simulate(params, leaps=LEAPS)
         res["warnings"] = sorted({f"{Path(w.filename).name}:{w.lineno}: {w.message}" for w in caught})
         s = metrics.summarize(tr)
         res.update(status=s.status, message=s.message, gait=s.gait, period=s.period,
@@ -1146,7 +1150,7 @@ def build_report(results: dict, figures: list[str], wall: float) -> str:
     w("")
     w(f"*(about {wall / 60:.0f} min on 2 cores; `--no-doc` only prints). Runs: {LEAPS} leaps each "
       "from the preset's default start; steady state, dy_leap, theta_trans, flight_rise and "
-      "mu_required as defined in `dynaclimb.metrics`; one steady period is dissected. The paper's "
+      "mu_required as defined in `dynaclimb.analysis.metrics`; one steady period is dissected. The paper's "
       "figures appear only as references: nothing is tuned toward them.*")
     w("")
     w("## Summary")
@@ -1219,12 +1223,12 @@ def build_report(results: dict, figures: list[str], wall: float) -> str:
 
     w("## 1. What is compared")
     w("")
-    w("The closed form (paper section IV.C, `dynaclimb.analytic.closed_form`) makes three "
+    w("The closed form (paper section IV.C, `dynaclimb.model.analytic.closed_form`) makes three "
       "assumptions: the body stands still in stance, lift-off happens at phi = 0, and the impact "
       "stops the robot (centre of percussion). On top of them it takes the hinge at the bottom edge "
       "and at mid-channel at lift-off (eq. 10), the CoM velocity at lift-off from the pendulum alone "
       "(eq. 4), and a CoM that flies d - W/(2 cos theta) sideways (eq. 8) on a parabola (eq. 9). "
-      "The full model (`dynaclimb.hybrid.simulate`) is exact rigid-body dynamics: the drive phi(t) = "
+      "The full model (`dynaclimb.simulation.reference.simulate`) is exact rigid-body dynamics: the drive phi(t) = "
       "A sin(omega t) is prescribed, contacts are solved as complementarity problems, events are "
       "located by root finding, friction is unbounded and impacts are plastic by default.")
     w("")

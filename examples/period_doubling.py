@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from dynaclimb import bifurcation as bf
-from dynaclimb import model
+from dynaclimb.analysis import bifurcation as bf
+from dynaclimb.model import kinematics as model
 from dynaclimb import params as P
-from dynaclimb.plot_bifurcation import plot_bifurcation
-from dynaclimb.plots import save_figure
+from dynaclimb.plot.bifurcation import plot_bifurcation
+from dynaclimb.plot.plots import save_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 

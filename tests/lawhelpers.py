@@ -1,5 +1,5 @@
 """Helpers shared by the physics-law tests: segments of a trajectory, the stance, flight and
-energy laws, and the comparison of a fast-path run with the general path's."""
+energy laws, and the comparison of a fast-path run with the reference's."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from dynaclimb import metrics, model
+from dynaclimb.analysis import metrics
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
 _CONTACT = re.compile(r"([a-z]+-[a-z]+)@(left|right):(stick|slip\+|slip-)")
@@ -63,7 +64,7 @@ def check_stance(tr) -> int:
 
 def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
     """Same statuses, leap counts and event sequence; event times within dt, dy within ddy."""
-    assert a.stats["engine"] == "fast", a.stats
+    assert a.stats["engine"] == "compiled", a.stats
     assert a.status == b.status, (a.status, b.status, a.message, b.message)
     assert a.stats["leaps"] == b.stats["leaps"]
     assert len(a.events) == len(b.events), (len(a.events), len(b.events))

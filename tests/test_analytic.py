@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import brentq
 
-from dynaclimb import analytic, params
+from dynaclimb import params
+from dynaclimb.model import analytic
 
 
 def test_paper_sim_numbers():

@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from dynaclimb import animate, figures, model
-from dynaclimb.hybrid import simulate
+from dynaclimb.plot import animate
+from dynaclimb.plot import figures
+from dynaclimb.model import kinematics as model
+from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
-from dynaclimb.plots import RECTANGLE_ORDER
+from dynaclimb.plot.plots import RECTANGLE_ORDER
 
 
 @pytest.fixture(scope="module")
@@ -96,12 +98,15 @@ def test_mp4_is_an_mp4_that_imageio_reads_back(traj, tmp_path):
 
 
 def test_animation_never_simulates(traj, tmp_path, monkeypatch):
-    import dynaclimb.hybrid
+    import dynaclimb.simulation
+    import dynaclimb.simulation.compiled.api
+    import dynaclimb.simulation.reference
 
     def boom(*args, **kwargs):
         raise AssertionError("the animation ran a simulation")
 
-    monkeypatch.setattr(dynaclimb.hybrid, "simulate", boom)
+    for mod in (dynaclimb.simulation, dynaclimb.simulation.reference, dynaclimb.simulation.compiled.api):
+        monkeypatch.setattr(mod, "simulate", boom)
     data, info = animate.gif_bytes(traj, speed=1.0, fps=10, size=(96, 128))
     assert data[:6] == b"GIF89a" and info.frames == len(info.times)
 

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from dynaclimb import bifurcation as bf
-from dynaclimb import limitcycle as lc
+from dynaclimb.analysis import bifurcation as bf
+from dynaclimb.analysis import limitcycle as lc
 from dynaclimb import params
-from dynaclimb.plot_bifurcation import plot_bifurcation
+from dynaclimb.plot.bifurcation import plot_bifurcation
 
 SIM = params.preset("paper-sim")
 PD1_LP = 0.0973090  # l_p of paper-sim's first period doubling (docs/period-doubling.md)
@@ -45,7 +45,7 @@ def test_return_map_goes_on_past_a_bouncing_landing():
     """In the period-4 gait at l_p = 0.13 m one leap's first impact on the other wall
     bounces (bottom corner, the wall would have to pull) and the top corner sticks 1.3 ms
     later: the map must land there, on the other corner, as the simulator does."""
-    from dynaclimb.hybrid import simulate
+    from dynaclimb.simulation import simulate
 
     p = bf.apply(SIM, "l_p", 0.13)
     ev = [e for e in simulate(p, leaps=60, record=False).events if e.kind != "end"]

@@ -138,7 +138,7 @@ def test_simulate_stream_summarises_a_long_run_in_constant_memory():
     assert data["dy"]["count"] == 2960
     # the steady period-1 gait: every leap the same, the limit cycle's dy_leap
     assert data["dy"]["mean"] == pytest.approx(0.0053337, abs=1e-6) and data["dy"]["std"] < 1e-9
-    for args, words in ((["--set", "mu=1"], "--stream needs the fast path"),
+    for args, words in ((["--set", "mu=1"], "--stream needs the compiled engine"),
                         (["--out", "x"], "--stream keeps no trajectory")):
         proc = run("simulate", "--stream", *args, check=False)
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr

@@ -3,11 +3,13 @@
 import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from dynaclimb import hybrid, model, params
+from dynaclimb import params
+from dynaclimb import simulation
+from dynaclimb.model import kinematics as model
 
 
 def _check_run(p, leaps=12):
-    traj = hybrid.simulate(p, leaps=leaps)
+    traj = simulation.simulate(p, leaps=leaps)
     scale = p.robot.m_total * (p.gravity.g_eff + p.robot.l_p * p.drive.A * p.drive.omega**2)
     for k in range(len(traj.t)):
         xc = model.corner_positions(traj.q[k], p.robot)[:, 0]

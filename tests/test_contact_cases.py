@@ -1,7 +1,7 @@
 """Contact cases built on purpose, each checked against its law (DESIGN.md section 1).
 
 A start state with a corner exactly on a wall is a closed contact at the start
-(:func:`dynaclimb.hybrid.simulate`).  The cases:
+(:func:`dynaclimb.simulation.reference.simulate`).  The cases:
 
 * one corner on the left or the right wall (all four corners): a sticking corner stays put;
 * two corners on the same wall (the body flat against it): the "two-point" mode, body still;
@@ -27,7 +27,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, assume, given, settings, strategies as st
 
-from dynaclimb import contact, hybrid, model
+from dynaclimb.model import contact
+from dynaclimb import simulation
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, ParameterError, preset
 from dynaclimb.trajectory import Status
 from lawhelpers import check_stance, contacts_of, segments, vary, wall_x
@@ -102,7 +104,7 @@ def check_no_event_loop(tr) -> None:
 @functools.lru_cache(maxsize=1)
 def steady_impact():
     """The paper-sim steady gait (mu = inf) and a late impact event of it."""
-    tr = hybrid.simulate(preset("paper-sim"), leaps=30)
+    tr = simulation.simulate(preset("paper-sim"), leaps=30)
     return tr, tr.impacts()[-3]
 
 
@@ -123,7 +125,7 @@ def first_stance(mu: float):
     """One stance from the steady post-impact start with friction mu, the flight after it and
     the next impact (half a forcing period is 0.045 s)."""
     p = steady_start(mu=mu)
-    return hybrid.simulate(p, t_end=p.start.t0 + 0.05)
+    return simulation.simulate(p, t_end=p.start.t0 + 0.05)
 
 
 # --------------------------------------------------------------------------------------------
@@ -145,7 +147,7 @@ def test_one_corner_stance_sticks(corner, wall, theta, phase, x_dot):
     p0 = preset("paper-sim")
     p = vary(p0, start=touching_start(p0, corner, wall, theta, x_dot=x_dot),
              drive={"phase": phase})
-    tr = hybrid.simulate(p, t_end=0.05)
+    tr = simulation.simulate(p, t_end=0.05)
     a, b, label = segments(tr)[0]
     assert (corner, wall, "stick") in contacts_of(label), (
         f"a corner touching a wall at the start is a closed contact: expected "
@@ -171,7 +173,7 @@ def test_touching_start_never_raises_and_sticking_corners_stay(corner, tilt, spe
     toward = -1.0 if wall == LEFT else 1.0
     p = vary(p0, start=touching_start(p0, corner, wall, theta, x_dot=toward * speed),
              drive={"phase": phase})
-    tr = hybrid.simulate(p, t_end=0.03)
+    tr = simulation.simulate(p, t_end=0.03)
     assert isinstance(tr.status, Status)
     assert tr.status not in (Status.SOLVER_ERROR, Status.LEFT_CHANNEL), tr.message
     check_stance(tr)
@@ -190,7 +192,7 @@ def test_two_point_contact_flat_on_wall(wall, phase):
     d, W = p0.channel.d, p0.robot.W
     x = -(d - W) / 2 if wall == LEFT else (d - W) / 2
     p = vary(p0, start={"x": x, "theta": 0.0, "theta_dot": 0.0}, drive={"phase": phase})
-    tr = hybrid.simulate(p, t_end=0.03)
+    tr = simulation.simulate(p, t_end=0.03)
     a, b, label = segments(tr)[0]
     assert label.startswith("two-point"), f"flat on the wall must start in two-point; got {label}"
     pair = {(BL, wall, "stick"), (TL, wall, "stick")} if wall == LEFT else \
@@ -207,7 +209,7 @@ def test_two_point_contact_reached_by_impact():
     d, W = p0.channel.d, p0.robot.W
     p = vary(p0, start={"x": -(d - W) / 2, "theta": 0.0, "theta_dot": 0.0},
              drive={"phase": math.pi})
-    tr = hybrid.simulate(p, t_end=0.03)
+    tr = simulation.simulate(p, t_end=0.03)
     two = [s for s in segments(tr) if s[2].startswith("two-point")]
     assert two, f"expected a two-point mode; modes {tr.modes}"
     assert any(e.kind == "impact" and e.mode_after.startswith("two-point") for e in tr.events)
@@ -244,7 +246,7 @@ def test_wedged_start_ends_in_a_reported_outcome(sign, phase, A):
     p = wedged_params(sign, phase, A)
     gaps = contact.gap(np.array([p.start.x, p.start.y, p.start.theta, 0.0]), p.robot, p.channel.d)
     assert np.sum(np.abs(gaps) < 1e-12) == 2, "the start must touch both walls"
-    tr = hybrid.simulate(p, t_end=3 * 2 * math.pi / p.drive.omega)  # never raises
+    tr = simulation.simulate(p, t_end=3 * 2 * math.pi / p.drive.omega)  # never raises
     assert isinstance(tr.status, Status) and tr.message
     assert tr.status not in (Status.SOLVER_ERROR, Status.LEFT_CHANNEL), tr.message
     touching = {(c, w) for c, w in zip(*np.nonzero(np.abs(gaps) < 1e-12))}
@@ -263,7 +265,7 @@ def test_weak_drive_jams_the_wedged_body():
     """With unbounded friction a wedge is self-locking: a squeeze along the line of the two
     corners (no net force or moment) always keeps both normal forces positive."""
     p = wedged_params(1, 0.0, A=0.01)
-    tr = hybrid.simulate(p, t_end=3 * 2 * math.pi / p.drive.omega)
+    tr = simulation.simulate(p, t_end=3 * 2 * math.pi / p.drive.omega)
     assert tr.status is Status.JAMMED, (
         f"a wedge the drive cannot break must be reported as JAMMED; got {tr.status}: {tr.message}")
     assert tr.t[-1] - tr.t[0] == pytest.approx(p.tolerances.jam_time * 2 * math.pi / p.drive.omega)
@@ -389,7 +391,7 @@ def test_friction_below_the_no_slip_need_changes_the_gait(fraction):
 def test_large_mu_tends_to_the_no_slip_gait():
     """Coulomb friction with mu -> inf approaches the no-slip gait (dy per leap converges)."""
     def dy(mu):
-        tr = hybrid.simulate(steady_start(mu=mu), leaps=6)
+        tr = simulation.simulate(steady_start(mu=mu), leaps=6)
         y = [model.com(np.array(e.q_after), tr.params.robot)[1] for e in tr.impacts()]
         return float(np.mean(np.diff(y)[-2:]))
 
@@ -409,7 +411,7 @@ def test_large_mu_tends_to_the_no_slip_gait():
 @given(e=st.floats(0.05, 0.95))
 def test_restitution_reverses_normal_velocity(e):
     p = vary(preset("paper-sim"), contact={"e": e})
-    tr = hybrid.simulate(p, leaps=4, t_end=0.3)
+    tr = simulation.simulate(p, leaps=4, t_end=0.3)
     impacts = tr.impacts()
     assert impacts
     for ev in impacts:
@@ -578,7 +580,7 @@ def test_sliding_impact_does_not_stop_the_run(case):
         p = vary(p0, start=touching_start(p0, BL, LEFT, 0.15, x_dot=-0.05),
                  drive={"phase": math.pi})  # mu=inf; the impact at t=0.0102 s takes the
         # large-mu (painleve) fallback and ends sliding up, decelerating
-    tr = hybrid.simulate(p, leaps=4, t_end=0.2)
+    tr = simulation.simulate(p, leaps=4, t_end=0.2)
     assert tr.status is not Status.INCONSISTENT, (
         f"a consistent slip exists after the sliding impact; got {tr.status}: {tr.message}")
 
@@ -591,7 +593,7 @@ def test_no_zero_time_event_loops(case):
                  drive={"phase": 0.5 * math.pi})  # loop at the top-right lift-off, t=0.02789 s
     else:
         p = wedged_params(1, 0.25 * math.pi)  # loop at t=0.0829 s
-    tr = hybrid.simulate(p, t_end=0.2)
+    tr = simulation.simulate(p, t_end=0.2)
     check_no_event_loop(tr)
 
 
@@ -620,7 +622,7 @@ def test_every_contact_mode_change_is_logged():
 def test_start_outside_channel_is_a_parameter_error(start):
     p = vary(preset("paper-sim"), start=start)
     with pytest.raises(ParameterError) as info:
-        hybrid.simulate(p, leaps=1)
+        simulation.simulate(p, leaps=1)
     text = str(info.value)
     assert "start" in text and "\n" not in text, f"one line naming 'start': {text!r}"
 
@@ -633,7 +635,7 @@ def test_start_inside_iff_accepted(x, theta):
     assume(abs(gaps.min()) > 1e-5)  # clear of the penetration tolerance
     if gaps.min() < 0:
         with pytest.raises(ParameterError, match="start"):
-            hybrid.simulate(p, leaps=1, t_end=1e-3)
+            simulation.simulate(p, leaps=1, t_end=1e-3)
     else:
-        tr = hybrid.simulate(p, leaps=1, t_end=1e-3)
+        tr = simulation.simulate(p, leaps=1, t_end=1e-3)
         assert isinstance(tr.status, Status)

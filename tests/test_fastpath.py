@@ -1,11 +1,11 @@
-"""The compiled fast path (:mod:`dynaclimb.fast`) against the general path and the laws.
+"""The compiled compiled engine (:mod:`dynaclimb.simulation.compiled`) against the reference and the laws.
 
-The fast path is a different solver of the same model (closed-form flight, a one-degree-of-
-freedom stance ODE, a 3 x 3 impact map), so agreement with :func:`dynaclimb.hybrid.simulate`
+The compiled engine is a different solver of the same model (closed-form flight, a one-degree-of-
+freedom stance ODE, a 3 x 3 impact map), so agreement with :func:`dynaclimb.simulation.reference.simulate`
 is a real check of both.  Tolerances: event times 1e-10 s and per-leap dy 1e-9 m, the
-general path's own accuracy at its default rtol = 1e-10 (docs/model.md); where the general
+reference's own accuracy at its default rtol = 1e-10 (docs/model.md); where the general
 path's own error is larger (it is 1.4e-10 s for paper-experiment with a raised hinge, shown
-by tightening its rtol) the comparison runs the general path at rtol = 1e-12.
+by tightening its rtol) the comparison runs the reference at rtol = 1e-12.
 """
 
 from __future__ import annotations
@@ -19,7 +19,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 
-from dynaclimb import fast, hybrid, limitcycle, metrics, model
+from dynaclimb.simulation import compiled as fast
+from dynaclimb import simulation
+from dynaclimb.analysis import limitcycle
+from dynaclimb.analysis import metrics
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import PRESETS, ParameterError, preset, with_overrides
 from dynaclimb.trajectory import Status
 from lawhelpers import (assert_same_run, check_energy_law, check_flight_laws, check_stance,
@@ -29,7 +33,7 @@ PROPERTY = dict(deadline=None, derandomize=True, database=None,
                 phases=[Phase.explicit, Phase.generate],
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
-general = functools.partial(hybrid.simulate, engine="general")
+general = functools.partial(simulation.simulate, engine="reference")
 
 
 def raised_hinge(p, h=0.01):
@@ -48,7 +52,7 @@ def wide():
 GRID_A, GRID_OMEGA = np.linspace(0.3, 0.7, 20), np.linspace(50.0, 90.0, 20)
 TWO_POINT_DESIGNS = [(14, 0), (14, 9), (18, 0), (18, 1), (19, 6), (19, 19)]
 """(i, j) on the 20 x 20 (A, omega) grid around paper-sim whose runs fell back with "a second
-corner reached a wall during stance" before the fast path had the two-point stance: one
+corner reached a wall during stance" before the compiled engine had the two-point stance: one
 falls, the rest climb; every one has impacts of a second corner on the stance wall (rocking
 from one corner to the other, or stopping the body), four of them a two-point phase."""
 
@@ -61,12 +65,12 @@ def grid_design(i, j):
 def pair(name: str, leaps: int = 40, record: bool = False):
     p = {"paper-sim": preset("paper-sim"), "paper-experiment": preset("paper-experiment"),
          "paper-sim-hinge": raised_hinge(preset("paper-sim")), "paper-sim-wide": wide()}[name]
-    return (fast.simulate(p, leaps=leaps, record=record, fallback=False),
+    return (fast.simulate(p, leaps=leaps, record=record),
             general(p, leaps=leaps, record=record))
 
 
 # --------------------------------------------------------------------------------------------
-# where the fast path applies, and the engine switch
+# where the compiled engine applies, and the engine switch
 # --------------------------------------------------------------------------------------------
 
 
@@ -82,22 +86,22 @@ def test_applicable_presets_and_reasons():
 
 def test_engine_switch():
     p = preset("paper-sim")
-    assert hybrid.simulate(p, leaps=2, record=False).stats["engine"] == "fast"
-    assert hybrid.simulate(p, leaps=2, record=False, engine="general").stats["engine"] == "general"
+    assert simulation.simulate(p, leaps=2, record=False).stats["engine"] == "compiled"
+    assert simulation.simulate(p, leaps=2, record=False, engine="reference").stats["engine"] == "reference"
     slip = vary(p, contact={"mu": 1.0})
     with pytest.raises(ParameterError, match="contact.mu"):
-        hybrid.simulate(slip, leaps=1, engine="fast")
-    tr = hybrid.simulate(slip, leaps=1, t_end=0.05, record=False)
-    assert tr.stats["engine"] == "general" and "contact.mu" in tr.stats["fallback_reason"]
+        simulation.simulate(slip, leaps=1, engine="compiled")
+    tr = simulation.simulate(slip, leaps=1, t_end=0.05, record=False)
+    assert tr.stats["engine"] == "reference" and "contact.mu" in tr.stats["fallback_reason"]
     with pytest.raises(ParameterError, match="engine"):
-        hybrid.simulate(p, leaps=1, engine="turbo")
+        simulation.simulate(p, leaps=1, engine="turbo")
 
 
 def test_a_painleve_impact_runs_on_the_fast_path():
     # sticking at this impact needs the wall to pull: both paths take the large-mu sliding
     # impact (contact.MU_LIMIT), after which the corner separates at once
     p = vary(preset("paper-sim"), drive={"A": 0.5105263157894737, "omega": 50.0})
-    a, b = fast.simulate(p, leaps=3, fallback=False), general(p, leaps=3, record=False)
+    a, b = fast.simulate(p, leaps=3), general(p, leaps=3, record=False)
     assert_same_run(a, b)
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] == 1
     hit = [e for e in a.events if e.kind == "impact" and e.corner == "bottom-right"]
@@ -112,36 +116,37 @@ def test_a_painleve_impact_runs_on_the_fast_path():
 def test_a_near_flat_landing_runs_on_the_fast_path():
     # the bottom corner slides, lifts off and the top corner lands 66 us later, while the
     # bottom one is still 1e-10 m off the wall: both take part in the impact problem, in
-    # the general path's order (the struck corner first, then the touching one)
+    # the reference's order (the struck corner first, then the touching one)
     p = grid_design(16, 17)
-    a, b = fast.simulate(p, leaps=40, fallback=False), general(p, leaps=40, record=False)
+    a, b = fast.simulate(p, leaps=40), general(p, leaps=40, record=False)
     assert_same_run(a, b)
-    check_energy_law(fast.simulate(p, leaps=8, record=True, fallback=False))
+    check_energy_law(fast.simulate(p, leaps=8, record=True))
 
 
 def test_runtime_fallback_on_a_two_corner_painleve_state():
     # a second corner strikes the stance wall and no no-slip state is consistent: the general
-    # path takes its large-mu two-contact solution, which the fast path does not model
+    # path takes its large-mu two-contact solution, which the compiled engine does not model
     p = with_overrides(preset("paper-sim"), ["A=0.405", "omega=61.07", "W=0.0743"])
     assert fast.applicable(p)[0]
-    tr = hybrid.simulate(p, leaps=6, record=False)
-    # the general path runs the leaps the fast path does not model (fast.handover)
-    assert tr.stats["engine"] == "fast+general"
+    tr = simulation.simulate(p, leaps=6, record=False)
+    # the reference runs the leaps the compiled engine does not model (fast.handover)
+    assert tr.stats["engine"] == "compiled+reference"
     assert "two-corner" in tr.stats["fallback_reason"]
     with pytest.raises(fast.FastPathUnsupported, match="two-corner") as info:
-        fast.simulate(p, leaps=6, fallback=False)
+        fast.simulate(p, leaps=6)
     # the exception carries the time of the state and the run up to it
     assert 0.02 < info.value.t < 0.04 and info.value.partial.events[-1].t == info.value.t
-    with pytest.raises(fast.FastPathUnsupported):
-        hybrid.simulate(p, leaps=6, engine="fast")
+    # engine="compiled" hands the same leaps over, and counts them
+    strict = simulation.simulate(p, leaps=6, record=False, engine="compiled")
+    assert strict.stats["engine"] == "compiled+reference" and strict.stats["handovers"] >= 1
     assert tr.status == general(p, leaps=6, record=False).status
 
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_every_preset_fast_or_falls_back_with_a_reason(name):
     p = preset(name)
-    a, b = hybrid.simulate(p, leaps=4, record=False), general(p, leaps=4, record=False)
-    if a.stats["engine"] == "fast":
+    a, b = simulation.simulate(p, leaps=4, record=False), general(p, leaps=4, record=False)
+    if a.stats["engine"] == "compiled":
         assert_same_run(a, b)
     else:
         ok, why = fast.applicable(p)
@@ -157,7 +162,7 @@ def test_start_in_a_wall_is_a_parameter_error():
 
 
 # --------------------------------------------------------------------------------------------
-# agreement with the general path
+# agreement with the reference
 # --------------------------------------------------------------------------------------------
 
 
@@ -175,20 +180,20 @@ def test_fast_matches_general(name):
 @pytest.mark.slow
 def test_fast_matches_general_raised_hinge_experiment():
     p = raised_hinge(preset("paper-experiment"))
-    a = fast.simulate(p, leaps=40, record=False, fallback=False)
-    # the general path's own error here is 1.4e-10 s at rtol 1e-10: compare with it converged
+    a = fast.simulate(p, leaps=40, record=False)
+    # the reference's own error here is 1.4e-10 s at rtol 1e-10: compare with it converged
     assert_same_run(a, general(tightened(p), leaps=40, record=False))
     assert_same_run(a, general(p, leaps=40, record=False), dt=3e-10)
 
 
 def test_fell_and_end_time_agree():
     p = with_overrides(preset("paper-sim"), ["omega=40"])
-    a, b = fast.simulate(p, leaps=10, record=False, fallback=False), general(p, leaps=10, record=False)
+    a, b = fast.simulate(p, leaps=10, record=False), general(p, leaps=10, record=False)
     assert a.status is Status.FELL
     assert_same_run(a, b)
     assert a.message == b.message
     # t_end reached mid-flight: the same end
-    a, b = (fast.simulate(preset("paper-sim"), leaps=None, t_end=0.1, record=False, fallback=False),
+    a, b = (fast.simulate(preset("paper-sim"), leaps=None, t_end=0.1, record=False),
             general(preset("paper-sim"), leaps=None, t_end=0.1, record=False))
     assert_same_run(a, b)
     assert a.events[-1].t == b.events[-1].t == 0.1 and a.message == b.message
@@ -213,14 +218,14 @@ def test_recorded_samples_match_general():
 
 
 # --------------------------------------------------------------------------------------------
-# laws on the fast path's own samples
+# laws on the compiled engine's own samples
 # --------------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
 def test_laws_on_fast_samples(name):
     p = preset(name)
-    tr = fast.simulate(p, leaps=10, record=True, fallback=False)
+    tr = fast.simulate(p, leaps=10, record=True)
     assert check_flight_laws(tr) > 100
     assert check_stance(tr) > 50
     check_energy_law(tr)
@@ -241,8 +246,8 @@ def test_property_fast_agrees_and_obeys_laws(A, omega, l_p):
     p = vary(preset("paper-sim"), drive={"A": A, "omega": omega}, robot={"l_p": l_p})
     a = fast.simulate(p, leaps=6, record=True)
     b = general(p, leaps=6, record=False)
-    if a.stats["engine"] == "fast":
-        # a different solver of the same model: the same run to the general path's accuracy
+    if a.stats["engine"] == "compiled":
+        # a different solver of the same model: the same run to the reference's accuracy
         assert_same_run(a, b, dt=1e-9, ddy=1e-9)
         check_flight_laws(a)
         check_stance(a)
@@ -284,7 +289,7 @@ def test_two_point_matches_general():
 
 def test_two_point_samples_and_laws():
     p = wide()
-    a = fast.simulate(p, leaps=12, record=True, fallback=False)
+    a = fast.simulate(p, leaps=12, record=True)
     b = general(p, leaps=12, record=True)
     assert a.modes == b.modes and a.t.shape == b.t.shape and np.array_equal(a.mode, b.mode)
     two = np.array([a.modes[m].startswith("two-point") for m in a.mode])
@@ -335,24 +340,23 @@ def test_two_point_samples_and_laws():
 @pytest.mark.parametrize("ij", TWO_POINT_DESIGNS)
 def test_two_point_grid_designs_match_general(ij):
     p = grid_design(*ij)
-    a, b = fast.simulate(p, leaps=40, record=False, fallback=False), general(p, leaps=40, record=False)
+    a, b = fast.simulate(p, leaps=40, record=False), general(p, leaps=40, record=False)
     assert_same_run(a, b)
     assert a.modes == b.modes
     assert_same_event_data(a, b)
 
 
-def test_two_point_stream_and_return_map(monkeypatch):
+def test_two_point_stream_and_return_map():
     p = wide()
-    tr = fast.simulate(p, leaps=60, record=False, fallback=False)
+    tr = fast.simulate(p, leaps=60, record=False)
     rows = metrics.leap_table(tr)[10:]
     s = fast.stream(p, 60, transient=10)
     assert s.leaps == 60 and s.events == len(tr.events) - 1
     assert s.dy.mean == pytest.approx(np.mean([r["dy"] for r in rows]), rel=1e-12)
     assert s.theta_trans.mean == pytest.approx(np.mean([r["theta_trans"] for r in rows]), rel=1e-12)
-    _general_limitcycle(monkeypatch)
-    z, corner = limitcycle.guess_from_simulation(p, 12)
+    z, corner = limitcycle.guess_from_simulation(p, 12, engine="reference")
     for dz in (np.zeros(3), np.array([0.001, -0.05, 0.002])):
-        land, dy = limitcycle.return_map(p, z + dz, corner)
+        land, dy = limitcycle.return_map(p, z + dz, corner, engine="reference")
         z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
         assert c1 == land.corner
         assert np.max(np.abs((z1 - land.z) / [1.0, p.drive.omega, 1.0])) < 1e-10
@@ -360,10 +364,9 @@ def test_two_point_stream_and_return_map(monkeypatch):
 
 
 @pytest.mark.slow
-def test_two_point_steady_and_floquet_matches_limit_cycle(monkeypatch):
-    _general_limitcycle(monkeypatch)
+def test_two_point_steady_and_floquet_matches_limit_cycle():
     p = wide()
-    lc = limitcycle.limit_cycle(p)
+    lc = limitcycle.limit_cycle(p, engine="reference")
     r = fast.steady_and_floquet(p)
     assert r.ok and r.converged and r.corner == lc.fixed_point.corner
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
@@ -376,7 +379,7 @@ def test_two_point_steady_and_floquet_matches_limit_cycle(monkeypatch):
 def test_floquet_map_fallbacks_over_the_grid():
     out = fast.floquet_map(preset("paper-sim"), GRID_A, GRID_OMEGA)
     unsupported = out["code"] == 3
-    # measured: 148 of 400 designs (37 %) needed the general path before the two-point stance,
+    # measured: 148 of 400 designs (37 %) needed the reference before the two-point stance,
     # 120 of them at a two-point contact; 124 (31 %) after it, all but one at a Painleve-type
     # state; none now that the large-mu slide and near-flat landings are compiled: 360 ok,
     # 40 with no sticking landing after the transient (they fall)
@@ -391,7 +394,7 @@ def test_floquet_map_fallbacks_over_the_grid():
 
 def test_stream_matches_leap_table():
     p = preset("paper-sim")
-    tr = fast.simulate(p, leaps=200, record=False, fallback=False)
+    tr = fast.simulate(p, leaps=200, record=False)
     rows = metrics.leap_table(tr)[20:]
     s = fast.stream(p, 200, transient=20)
     assert s.status == "completed" and s.leaps == 200 and s.events == len(tr.events) - 1
@@ -441,18 +444,13 @@ def test_stream_memory_flat():
 # --------------------------------------------------------------------------------------------
 
 
-def _general_limitcycle(monkeypatch):
-    monkeypatch.setattr(limitcycle, "simulate", general)
-
-
 @pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
-def test_return_map_matches_limitcycle(name, monkeypatch):
-    _general_limitcycle(monkeypatch)
+def test_return_map_matches_limitcycle(name):
     p = preset(name)
-    z, corner = limitcycle.guess_from_simulation(p, 12)
+    z, corner = limitcycle.guess_from_simulation(p, 12, engine="reference")
     scale = np.array([1.0, p.drive.omega, 1.0])
     for dz in (np.zeros(3), np.array([0.01, -0.5, 0.02])):
-        land, dy = limitcycle.return_map(p, z + dz, corner)
+        land, dy = limitcycle.return_map(p, z + dz, corner, engine="reference")
         z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
         assert c1 == land.corner
         assert np.max(np.abs((z1 - land.z) / scale)) < 1e-10
@@ -467,10 +465,9 @@ def test_return_map_error_like_limitcycle():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
-def test_steady_and_floquet_matches_limit_cycle(name, monkeypatch):
-    _general_limitcycle(monkeypatch)
+def test_steady_and_floquet_matches_limit_cycle(name):
     p = preset(name)
-    lc = limitcycle.limit_cycle(p)
+    lc = limitcycle.limit_cycle(p, engine="reference")
     r = fast.steady_and_floquet(p)
     assert r.ok and r.converged and r.corner == lc.fixed_point.corner
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)

@@ -15,10 +15,13 @@ from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 from PIL import Image
 
-from dynaclimb import analytic, figures, metrics, model
-from dynaclimb.hybrid import simulate
+from dynaclimb.model import analytic
+from dynaclimb.plot import figures
+from dynaclimb.analysis import metrics
+from dynaclimb.model import kinematics as model
+from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
-from dynaclimb.plots import RECTANGLE_ORDER
+from dynaclimb.plot.plots import RECTANGLE_ORDER
 
 
 @pytest.fixture(scope="module")
@@ -284,19 +287,25 @@ def test_every_figure_renders_as_png_and_svg(traj, two_point, tmp_path):
             assert path.stat().st_size > 10_000
 
 
-def test_plotting_never_simulates_nor_uses_pyplot(traj, monkeypatch):
-    import dynaclimb.hybrid
+def _forbid_simulation(monkeypatch, why):
+    import dynaclimb.simulation
+    import dynaclimb.simulation.compiled.api
+    import dynaclimb.simulation.reference
 
     def boom(*args, **kwargs):
-        raise AssertionError("a figure ran a simulation")
+        raise AssertionError(why)
 
-    monkeypatch.setattr(dynaclimb.hybrid, "simulate", boom)
+    for mod in (dynaclimb.simulation, dynaclimb.simulation.reference, dynaclimb.simulation.compiled.api):
+        monkeypatch.setattr(mod, "simulate", boom)
+
+
+def test_plotting_never_simulates_nor_uses_pyplot(traj, monkeypatch):
+    _forbid_simulation(monkeypatch, "a figure ran a simulation")
     figures.fig5_phase(traj)
-    for mod in ("figures", "animate", "report"):
+    for mod in ("plot.figures", "plot.animate", "plot.report"):
         source = inspect.getsource(sys.modules.get(f"dynaclimb.{mod}") or
                                    __import__(f"dynaclimb.{mod}", fromlist=["x"]))
-        for banned in ("import pyplot", "matplotlib.pyplot", "from .hybrid", "import hybrid",
-                       "from .cli"):
+        for banned in ("import pyplot", "matplotlib.pyplot", "dynaclimb.simulation", "dynaclimb.cli"):
             assert banned not in source, f"dynaclimb.{mod} must not use {banned}"
 
 

@@ -1,4 +1,4 @@
-"""Physical laws the hybrid simulator (:func:`dynaclimb.hybrid.simulate`) must obey.
+"""Physical laws the hybrid simulator (:func:`dynaclimb.simulation.reference.simulate`) must obey.
 
 Every test states a law of the model (DESIGN.md section 1, paper sections III-IV) and checks
 it on simulated runs; none compares the simulator with itself at the same settings or asserts
@@ -29,7 +29,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, assume, given, settings, strategies as st
 
-from dynaclimb import hybrid, model
+from dynaclimb import simulation
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, preset
 from dynaclimb.trajectory import Status
 from lawhelpers import check_stance, contacts_of, segments, vary
@@ -89,7 +90,7 @@ CASES = {
 def run(case: str):
     sections, leaps = CASES[case]
     p = vary(paper(), **sections) if sections else paper()
-    return hybrid.simulate(p, leaps=leaps)
+    return simulation.simulate(p, leaps=leaps)
 
 
 def robot_params():
@@ -214,7 +215,7 @@ def test_flight_com_parabola_and_angular_momentum(case):
 @given(body=robot_params())
 def test_flight_laws_for_a_body_with_mass(body):
     p = vary(paper(), robot=body)
-    tr = hybrid.simulate(p, leaps=4)
+    tr = simulation.simulate(p, leaps=4)
     assert check_flight(tr) > 20, "flight law: the run must contain flight samples to check"
     flight = np.array([tr.modes[m] == "flight" for m in tr.mode])
     tau_scale = p.robot.m_p * p.robot.l_p**2 * p.drive.A * p.drive.omega**2
@@ -243,7 +244,7 @@ def test_massless_body_flies_with_zero_motor_torque():
        m_b=st.floats(0.02, 0.3), m_p=st.floats(0.02, 0.3))
 def test_massless_body_zero_flight_torque_any_geometry(W, L, l_p, m_b, m_p):
     p = vary(paper(), robot={"W": W, "L": L, "l_p": l_p, "m_b": m_b, "m_p": m_p})
-    tr = hybrid.simulate(p, leaps=3, t_end=0.3)
+    tr = simulation.simulate(p, leaps=3, t_end=0.3)
     flight = np.array([tr.modes[m] == "flight" for m in tr.mode])
     assume(flight.sum() > 10)
     tau_scale = m_p * l_p**2 * p.drive.A * p.drive.omega**2
@@ -298,7 +299,7 @@ def test_energy_bookkeeping_property(body, e, mu):
     if body:
         sections["robot"] = body
     p = vary(paper(), **sections)
-    tr = hybrid.simulate(p, leaps=4, t_end=0.4)
+    tr = simulation.simulate(p, leaps=4, t_end=0.4)
     check_energy(tr, monotone_loss=e == 0.0)
 
 
@@ -326,8 +327,8 @@ def test_mirror_symmetry(x, theta, x_dot, y_dot, theta_dot):
              "theta_dot": theta_dot}
     mirrored = {"x": -x, "y": 0.0, "theta": -theta, "x_dot": -x_dot, "y_dot": y_dot,
                 "theta_dot": -theta_dot}
-    a = hybrid.simulate(vary(base, start=start), leaps=8)
-    b = hybrid.simulate(vary(base, start=mirrored, drive={"phase": base.drive.phase + math.pi}),
+    a = simulation.simulate(vary(base, start=start), leaps=8)
+    b = simulation.simulate(vary(base, start=mirrored, drive={"phase": base.drive.phase + math.pi}),
                         leaps=8)
     assert a.status is b.status, "mirror law: both runs must end the same way"
     assert len(a.t) == len(b.t), "mirror law: the mirrored run must have the same samples"
@@ -367,7 +368,7 @@ def test_leap_height_converged_in_rtol(rtol):
     results = []
     for r in (rtol, rtol / 10):
         p = vary(paper(), tolerances={"rtol": r, "atol": r * 1e-2})
-        tr = hybrid.simulate(p, leaps=30)
+        tr = simulation.simulate(p, leaps=30)
         assert tr.status is Status.COMPLETED
         results.append((impact_heights(tr), [e.t for e in tr.impacts()],
                         [e.wall for e in tr.impacts()]))
@@ -408,7 +409,7 @@ def test_perturbation_of_steady_gait_decays(dth, dxd):
     q, qd = tr.q[i], tr.qd[i]
     start = {"x": q[0], "y": q[1], "theta": q[2], "x_dot": qd[0] + dxd, "y_dot": qd[1],
              "theta_dot": qd[2] + dth, "t0": float(tr.t[i])}
-    pert = hybrid.simulate(vary(p, start=start), leaps=18)
+    pert = simulation.simulate(vary(p, start=start), leaps=18)
     ref = impacts[k + 1:]
     got = pert.impacts()
     assert len(got) >= 18 and len(ref) >= len(got) - 1
@@ -435,7 +436,7 @@ def _steady_dy(tr) -> float:
                          ids=["theta+0.2", "theta-0.2", "y_dot+0.3", "y_dot-0.3,theta0.1"])
 def test_other_starts_reach_the_same_steady_dy(start):
     ref = _steady_dy(run("paper"))
-    tr = hybrid.simulate(vary(paper(), start=start), leaps=40)
+    tr = simulation.simulate(vary(paper(), start=start), leaps=40)
     assert tr.status is Status.COMPLETED
     dy = _steady_dy(tr)
     assert abs(dy - ref) < 1e-6, (

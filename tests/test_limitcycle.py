@@ -5,7 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from dynaclimb import analytic, hybrid, limitcycle as lc, metrics, model, params
+from dynaclimb import params
+from dynaclimb.model import analytic
+from dynaclimb import simulation
+from dynaclimb.analysis import limitcycle as lc
+from dynaclimb.analysis import metrics
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, Start
 
 
@@ -27,7 +32,7 @@ def test_fixed_point_residual_and_cycle_quantities(sim_cycle):
     assert cyc.leap_time == pytest.approx(math.pi / p.drive.omega, rel=1e-9), \
         "the symmetric gait leaps once per half forcing period"
     # the same cycle as the simulator's steady state, found independently by Newton
-    last = metrics.leap_table(hybrid.simulate(p, leaps=80, record=False))[-1]
+    last = metrics.leap_table(simulation.simulate(p, leaps=80, record=False))[-1]
     assert cyc.dy_leap == pytest.approx(last["dy"], abs=1e-10)
     assert cyc.theta_trans == pytest.approx(last["theta_trans"], abs=1e-8)
     assert cyc.stable and cyc.max_abs_multiplier < 1
@@ -63,7 +68,7 @@ def test_map_commutes_with_the_mirror(sim_cycle):
                      theta_dot=-right.theta_dot, t0=right.t0 + math.pi / p.drive.omega)
     q = ClimberParams(robot=p.robot, channel=p.channel, gravity=p.gravity, drive=p.drive,
                       contact=p.contact, start=mirrored, tolerances=p.tolerances)
-    traj = hybrid.simulate(q, leaps=1, record=False)
+    traj = simulation.simulate(q, leaps=1, record=False)
     land = [e for e in traj.events if e.kind == "impact" and e.wall == "right"][0]
     assert land.corner == model.CORNERS[fp.corner]
     # read on the right wall as it is: no mirroring, the time shift carries the phase

@@ -8,8 +8,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from dynaclimb import mjcf, model, params
-from dynaclimb.hybrid import initial_state, simulate
+from dynaclimb import params
+from dynaclimb.export import mjcf
+from dynaclimb.model import kinematics as model
+from dynaclimb.simulation import simulate
+from dynaclimb.simulation.reference import initial_state
 
 PRESETS = ("paper-sim", "paper-experiment")
 

@@ -1,4 +1,4 @@
-"""Independent check of :mod:`dynaclimb.model` against a first-principles derivation.
+"""Independent check of :mod:`dynaclimb.model.kinematics` against a first-principles derivation.
 
 The climber is rebuilt here from its physical description (DESIGN.md section 1) with
 ``sympy.physics.mechanics`` -- reference frames, points, a particle and two rigid bodies --
@@ -42,7 +42,7 @@ from sympy.physics.mechanics import (
     msubs,
 )
 
-from dynaclimb import model
+from dynaclimb.model import kinematics as model
 from dynaclimb.params import Robot
 
 RTOL = 1e-9

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from dynaclimb import params
-from dynaclimb.optimize import PENALTY, Problem, optimize, score
+from dynaclimb.sweep.optimize import PENALTY, Problem, optimize, score
 from dynaclimb.params import ParameterError
 from dynaclimb.sweep import Settings
 

@@ -4,13 +4,15 @@ import math
 
 import pytest
 
-from dynaclimb import hybrid, metrics, params
+from dynaclimb import params
+from dynaclimb import simulation
+from dynaclimb.analysis import metrics
 from dynaclimb.trajectory import Status
 
 
 def run(*sets, leaps=40):
     p = params.with_overrides(params.preset("paper-sim"), list(sets))
-    traj = hybrid.simulate(p, leaps=leaps, record=False)
+    traj = simulation.simulate(p, leaps=leaps, record=False)
     return traj, metrics.summarize(traj)
 
 
@@ -59,10 +61,10 @@ def test_small_restitution_bounces_settle_into_stance():
     # e = 0.1: each corner bounces in a geometric (Zeno) series; below zeno_velocity the
     # series ends in stance.  An earlier margin/threshold mismatch made it chatter forever.
     p = params.with_overrides(params.preset("paper-sim"), ["e=0.1"])
-    traj = hybrid.simulate(p, leaps=30)
+    traj = simulation.simulate(p, leaps=30)
     s = metrics.summarize(traj)
     assert traj.status is Status.COMPLETED and s.gait == "period-1 climbing", traj.message
-    from dynaclimb import model
+    from dynaclimb.model import kinematics as model
     for k in range(len(traj.t)):
         label = traj.modes[traj.mode[k]]
         if label.startswith("stance"):

@@ -8,9 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dynaclimb import model, params
-from dynaclimb import percussion as pc
-from dynaclimb.modes import ModeSystem
+from dynaclimb import params
+from dynaclimb.model import kinematics as model
+from dynaclimb.analysis import percussion as pc
+from dynaclimb.model.modes import ModeSystem
 
 SIM = params.preset("paper-sim")
 TR, BR = model.CORNERS.index("top-right"), model.CORNERS.index("bottom-right")

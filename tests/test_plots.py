@@ -12,10 +12,10 @@ matplotlib = pytest.importorskip("matplotlib")
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.image import imread  # noqa: E402
 
-from dynaclimb import model  # noqa: E402
-from dynaclimb.hybrid import simulate  # noqa: E402
+from dynaclimb.model import kinematics as model  # noqa: E402
+from dynaclimb.simulation import simulate  # noqa: E402
 from dynaclimb.params import preset  # noqa: E402
-from dynaclimb.plots import RECTANGLE_ORDER, plot_climb, save_figure  # noqa: E402
+from dynaclimb.plot.plots import RECTANGLE_ORDER, plot_climb, save_figure  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -145,7 +145,7 @@ def test_plots_is_not_imported_by_the_physics():
     import subprocess
     import sys
 
-    code = ("import sys, dynaclimb.hybrid, dynaclimb.metrics; "
-            "print('dynaclimb.plots' in sys.modules, 'matplotlib' in sys.modules)")
+    code = ("import sys, dynaclimb.simulation.reference, dynaclimb.analysis.metrics; "
+            "print('dynaclimb.plot.plots' in sys.modules, 'matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]

@@ -5,13 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from dynaclimb import analytic, hybrid, metrics, params
+from dynaclimb import params
+from dynaclimb.model import analytic
+from dynaclimb import simulation
+from dynaclimb.analysis import metrics
 
 
 @pytest.fixture(scope="module")
 def sim_run():
     p = params.preset("paper-sim")
-    traj = hybrid.simulate(p, leaps=40)
+    traj = simulation.simulate(p, leaps=40)
     return p, traj, metrics.summarize(traj)
 
 
@@ -42,7 +45,7 @@ def test_paper_sim_summary_beside_closed_form(sim_run):
 def test_paper_experiment_reaches_steady_gait_and_reports_contacts():
     p = params.preset("paper-experiment")
     assert math.hypot(p.robot.L, p.robot.W) > p.channel.d
-    traj = hybrid.simulate(p, leaps=40)
+    traj = simulation.simulate(p, leaps=40)
     s = metrics.summarize(traj)
     assert s.status == "completed", s.message
     assert s.gait.startswith("period-") and s.gait.endswith("climbing"), s.gait

@@ -9,8 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from dynaclimb import analytic, animate, metrics, report
-from dynaclimb.hybrid import simulate
+from dynaclimb.model import analytic
+from dynaclimb.plot import animate
+from dynaclimb.analysis import metrics
+from dynaclimb.plot import report
+from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
 
 CHROMIUM = Path("/usr/bin/chromium")

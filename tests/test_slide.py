@@ -1,24 +1,26 @@
-"""The fast path's large-mu slide (:mod:`dynaclimb.fast.slide`) against the general path.
+"""The compiled engine's large-mu slide (:mod:`dynaclimb.simulation.compiled.slide`) against the reference.
 
 With mu = inf, where sticking a corner needs the wall to pull (a Painleve-type state), both
-paths take the sliding solution of mu = contact.MU_LIMIT.  The general path gets it from
+paths take the sliding solution of mu = contact.MU_LIMIT.  The reference gets it from
 its complementarity solver (a (5 + 2k)-unknown linear system per state combination), the
-fast path from a 2 x 2 elimination: the same laws, solved independently.
+compiled engine from a 2 x 2 elimination: the same laws, solved independently.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from dynaclimb import contact as ct
-from dynaclimb import fast, hybrid, limitcycle, model
-from dynaclimb.fast import slide
-from dynaclimb.fast.layout import pack
+from dynaclimb.model import contact as ct
+from dynaclimb.simulation import compiled as fast
+from dynaclimb import simulation
+from dynaclimb.analysis import limitcycle
+from dynaclimb.model import kinematics as model
+from dynaclimb.simulation.compiled import slide
+from dynaclimb.simulation.compiled.layout import pack
 from dynaclimb.params import preset, with_overrides
 from lawhelpers import assert_same_run, check_energy_law, check_flight_laws, check_stance
 
@@ -36,11 +38,11 @@ def design(sets):
 
 
 def general(p, **kw):
-    return hybrid.simulate(p, engine="general", **kw)
+    return simulation.simulate(p, engine="reference", **kw)
 
 
 def _state(p, corner, wall, sigma, th, thd, t, vt):
-    """A sliding-stance state: the fast path's (x, y, x_dot, y_dot) for the general path."""
+    """A sliding-stance state: the compiled engine's (x, y, x_dot, y_dot) for the reference."""
     r = slide.slide_eval(pack(p), corner, wall, sigma, 0.0, t, th, thd, vt)
     phi, phid, phidd = p.drive.phi(t)
     q = np.array([r[0], 0.3 - r[1], th, phi])
@@ -110,7 +112,7 @@ def test_sliding_impulse_is_the_general_paths(dsg, state, dv):
 
 def test_a_rocking_design_slides_on_the_fast_path_as_on_the_general_path():
     p = design(ROCKING)
-    a, b = fast.simulate(p, leaps=40, record=False, fallback=False), general(p, leaps=40, record=False)
+    a, b = fast.simulate(p, leaps=40, record=False), general(p, leaps=40, record=False)
     assert_same_run(a, b)
     slides = [e for e in a.events if "slip+" in e.mode_after]
     assert len(slides) >= 30  # a slide nearly every leap (measured: 37 in 40 leaps)
@@ -124,7 +126,7 @@ def test_a_rocking_design_slides_on_the_fast_path_as_on_the_general_path():
 
 def test_sliding_samples_obey_the_laws_and_match_the_general_path():
     p = design(ROCKING)
-    a, b = fast.simulate(p, leaps=12, record=True, fallback=False), general(p, leaps=12, record=True)
+    a, b = fast.simulate(p, leaps=12, record=True), general(p, leaps=12, record=True)
     assert len(a.t) == len(b.t)
     np.testing.assert_allclose(a.t, b.t, rtol=0, atol=1e-10)
     assert [a.modes[i] for i in a.mode] == [b.modes[i] for i in b.mode]
@@ -136,7 +138,7 @@ def test_sliding_samples_obey_the_laws_and_match_the_general_path():
     sliding = np.array(["slip" in a.modes[i] for i in a.mode])
     steps = np.diff(a.friction_work)
     assert np.all(steps <= 1e-15) and np.all(steps[~sliding[1:] & ~sliding[:-1]] == 0.0)
-    # motor work = change in energy + impact losses + friction losses, on the fast path's samples
+    # motor work = change in energy + impact losses + friction losses, on the compiled engine's samples
     check_energy_law(a)
     check_stance(a)
     assert check_flight_laws(a) > 100
@@ -144,7 +146,7 @@ def test_sliding_samples_obey_the_laws_and_match_the_general_path():
 
 def test_a_sliding_impact_runs_on_the_fast_path():
     p = design(SLIP_IMPACT)
-    a, b = fast.simulate(p, leaps=10, record=True, fallback=False), general(p, leaps=10, record=True)
+    a, b = fast.simulate(p, leaps=10, record=True), general(p, leaps=10, record=True)
     assert_same_run(a, b)
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] >= 1
     check_energy_law(a)
@@ -155,20 +157,19 @@ def test_mirror_symmetric_slides():
     # (x, theta, phi -> -x, -theta, -phi): the same slides at the same times, on the other walls
     p = design(ROCKING)
     q = with_overrides(p, ["phase=3.141592653589793"])
-    a = fast.simulate(p, leaps=12, record=False, fallback=False)
-    m = fast.simulate(q, leaps=12, record=False, fallback=False)
+    a = fast.simulate(p, leaps=12, record=False)
+    m = fast.simulate(q, leaps=12, record=False)
     ga = [(e.kind, e.mode_after.replace("left", "L").replace("right", "R")) for e in a.events[:-1]]
     gm = [(e.kind, e.mode_after.replace("left", "R").replace("right", "L")) for e in m.events[:-1]]
     assert any("slip" in g[1] for g in ga) and ga == gm
     np.testing.assert_allclose([e.t for e in m.events], [e.t for e in a.events], rtol=0, atol=1e-12)
 
 
-def test_steady_and_floquet_through_slides_matches_the_limit_cycle(monkeypatch):
-    monkeypatch.setattr(limitcycle, "simulate", functools.partial(hybrid.simulate, engine="general"))
+def test_steady_and_floquet_through_slides_matches_the_limit_cycle():
     p = design(ROCKING)
     r = fast.steady_and_floquet(p)
     assert r.ok and r.converged and r.stable
-    lc = limitcycle.limit_cycle(p)
+    lc = limitcycle.limit_cycle(p, engine="reference")
     assert r.corner == lc.fixed_point.corner
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
     assert abs(r.dy_leap - lc.dy_leap) < 1e-9
@@ -181,7 +182,7 @@ def test_a_lift_off_that_cannot_separate_slides():
     # "slip" event; 45-96 us later the sliding corner lifts off
     p = design(["A=0.6757639670112099", "omega=86.66173239361068", "W=0.0572437341282142",
                 "l_p=0.08038628067206247", "hinge_height=0.002871455245646074"])
-    a = fast.simulate(p, leaps=None, t_end=0.033, record=True, fallback=False)
+    a = fast.simulate(p, leaps=None, t_end=0.033, record=True)
     b = general(p, leaps=None, t_end=0.033, record=True)
     assert_same_run(a, b)
     slips = [e for e in a.events if e.kind == "slip"]
@@ -196,10 +197,10 @@ def test_a_lift_off_that_cannot_separate_slides():
 
 def test_a_slide_that_stops_sticks_again():
     # the corner slides (a lift-off that cannot separate), its tangential speed reverses, and
-    # at 1e-9 m/s (below the general path's "not sliding" speed) sticking is consistent:
+    # at 1e-9 m/s (below the reference's "not sliding" speed) sticking is consistent:
     # a "stick" event, the velocity projected to rest, and a sticking stance again
     p = design(["A=0.574", "omega=68.55", "W=0.0562", "l_p=0.0792"])
-    a, b = fast.simulate(p, leaps=20, record=False, fallback=False), general(p, leaps=20, record=False)
+    a, b = fast.simulate(p, leaps=20, record=False), general(p, leaps=20, record=False)
     assert_same_run(a, b)
     sticks = [e for e in a.events if e.kind == "stick"]
     assert len(sticks) >= 10 and all(e.mode_after.endswith(":stick]") for e in sticks)
@@ -208,6 +209,6 @@ def test_a_slide_that_stops_sticks_again():
         assert before.mode_after == e.mode_after.replace(":stick]", ":slip-]") or \
             before.mode_after == e.mode_after.replace(":stick]", ":slip+]")
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"]
-    rec = fast.simulate(p, leaps=6, record=True, fallback=False)
+    rec = fast.simulate(p, leaps=6, record=True)
     check_energy_law(rec)
     check_stance(rec)

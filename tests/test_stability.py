@@ -1,11 +1,13 @@
 """Stability maps: the Dataset holds what single evaluations give; failures are recorded."""
 
-import functools
 
 import numpy as np
 import pytest
 
-from dynaclimb import fast, hybrid, limitcycle, params, plots, stability
+from dynaclimb import params
+from dynaclimb.simulation import compiled as fast
+from dynaclimb.plot import plots
+from dynaclimb.sweep import stability
 from dynaclimb.params import preset, with_overrides
 
 
@@ -72,7 +74,7 @@ def _shared(ds):
 @pytest.mark.parametrize("sets, gait", [
     (["A=0.6393939393939394", "omega=50.80808080808081"], "falling"),
     (["A=0.6232323232323231", "omega=76.26262626262627"], "irregular")])
-def test_fast_map_labels_runs_that_fall_or_do_not_settle_as_the_simulation_does(sets, gait, monkeypatch):
+def test_fast_map_labels_runs_that_fall_or_do_not_settle_as_the_simulation_does(sets, gait):
     # both have a stable period-1 fixed point near their warm-up's last landing (descending
     # at 2-4 mm per leap / climbing), but from the default start the first falls 0.1 m within
     # its 40 leaps and the second has not settled by then: the map reports the simulation
@@ -81,7 +83,4 @@ def test_fast_map_labels_runs_that_fall_or_do_not_settle_as_the_simulation_does(
     assert res.ok and res.stable
     assert res.transient == "fell" if gait == "falling" else res.transient_residual > 1e-4
     out = stability.evaluate_design_fast(p)
-    general = functools.partial(hybrid.simulate, engine="general")
-    monkeypatch.setattr(stability, "simulate", general)
-    monkeypatch.setattr(limitcycle, "simulate", general)
-    assert out["gait"] == stability.evaluate_design(p)["gait"] == gait
+    assert out["gait"] == stability.evaluate_design(p, engine="reference")["gait"] == gait

@@ -1,7 +1,7 @@
 """DP of the leap-to-leap return map from variational equations and saltation matrices.
 
-:func:`dynaclimb.variational.jacobian_saltation` linearises the hybrid flow phase by phase;
-:func:`dynaclimb.limitcycle.jacobian_fd` differences whole simulations.  The two share
+:func:`dynaclimb.analysis.variational.jacobian_saltation` linearises the hybrid flow phase by phase;
+:func:`dynaclimb.analysis.limitcycle.jacobian_fd` differences whole simulations.  The two share
 only the event sequence, so their agreement checks both (and the saltation algebra).
 
 1. at paper-sim's limit cycle the two DPs and their Floquet multipliers agree to 1e-4;
@@ -20,7 +20,8 @@ import functools
 
 import numpy as np
 
-from dynaclimb import limitcycle, variational
+from dynaclimb.analysis import limitcycle
+from dynaclimb.analysis import variational
 from dynaclimb.params import preset
 
 TOL = 1e-4
@@ -139,10 +140,10 @@ def test_start_jacobian_is_the_derivative_of_section_start():
 def test_longer_mode_sequences_paper_experiment():
     """paper-experiment's gait has leaps with several stance/flight segments, and leaps
     with an impact on the wall just left that does not stick (impact into flight)."""
-    from dynaclimb import hybrid
+    from dynaclimb import simulation
 
     p = preset("paper-experiment")
-    traj = hybrid.simulate(p, leaps=20, record=False)
+    traj = simulation.simulate(p, leaps=20, record=False)
     landings = [e for e in traj.events if e.kind == "impact" and ":stick]" in e.mode_after]
     wanted = {
         "two stances": lambda lp: len(lp.segments) >= 4,

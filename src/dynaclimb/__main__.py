@@ -1,3 +1,3 @@
-from .cli import main
+from dynaclimb.cli import main
 
 main()

@@ -15,8 +15,9 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from . import analytic, params as P
-from .params import ClimberParams, ParameterError
+from dynaclimb import params as P
+from dynaclimb.model import analytic
+from dynaclimb.params import ClimberParams, ParameterError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Exact hybrid simulation of the dynamic single-actuator climbing robot, "
@@ -59,7 +60,7 @@ def _clean(obj: Any) -> Any:
 
 
 def _fmt(value: Any, unit: str = "", digits: int = 4) -> str:
-    from .report import format_value  # one number format for the tables and the report
+    from dynaclimb.plot.report import format_value  # one number format for the tables and the report
 
     return format_value(value, unit, digits)
 
@@ -108,15 +109,15 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  out: Optional[Path] = typer.Option(None, "--out", help="Write trajectory.npz, "
                                                     "params.toml, summary.json and climb.png here."),
                  stream: bool = typer.Option(False, "--stream", help="Summary only, for long runs: "
-                                             "stream the leaps on the compiled fast path in "
+                                             "stream the leaps on the compiled compiled engine in "
                                              "constant memory (no events or samples kept)."),
                  transient: int = typer.Option(0, "--transient", min=0, help="With --stream: "
                                                "leaps left out of the statistics.")
                  ) -> None:
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
-    from .hybrid import simulate
-    from .metrics import summarize
-    from .report import comparison_rows
+    from dynaclimb.simulation import simulate
+    from dynaclimb.analysis.metrics import summarize
+    from dynaclimb.plot.report import comparison_rows
 
     if stream:
         if out is not None:
@@ -150,15 +151,15 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 
 def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
     """``simulate --stream``: running per-leap statistics from ``fast.stream``."""
-    from . import fast
+    from dynaclimb.simulation import compiled as fast
 
     try:
         p = _load(preset, config, set_)
         s = fast.stream(p, leaps, t_end=t_end, transient=transient)
     except ParameterError as exc:
-        _fail(f"--stream needs the fast path's model: {exc}")
+        _fail(f"--stream needs the compiled engine's model: {exc}")
     except fast.FastPathUnsupported as exc:
-        _fail(f"--stream: {exc}; the fast path cannot stream this run, simulate it without --stream")
+        _fail(f"--stream: {exc}; the compiled engine cannot stream this run, simulate it without --stream")
     rows = {name: dataclasses.asdict(getattr(s, name))
             for name in ("dy", "leap_time", "theta_trans", "flight_rise")}
     wall = s.stats.get("wall_time", math.nan)
@@ -186,7 +187,7 @@ def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
     traj.save(out / "trajectory.npz")
     P.save_toml(p, out / "params.toml")
     (out / "summary.json").write_text(json.dumps(_clean(summary.to_dict()), indent=2))
-    from .plots import plot_climb, save_figure
+    from dynaclimb.plot.plots import plot_climb, save_figure
 
     save_figure(plot_climb(traj), out / "climb.png")
 
@@ -198,7 +199,7 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                     warmup: int = typer.Option(40, "--warmup", min=1,
                                                help="Leaps simulated for the initial guess.")) -> None:
     """Fixed point of the leap-to-leap return map, Floquet multipliers and stability."""
-    from . import limitcycle as lc
+    from dynaclimb.analysis import limitcycle as lc
 
     try:
         p = _load(preset, config, set_)
@@ -258,7 +259,7 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 
 def _axis(spec: str, flag: str) -> tuple[str, list[float]]:
     """Parse NAME=START:STOP:COUNT or NAME=v1,v2,... into (name, values)."""
-    from .sweep.space import parse_axis
+    from dynaclimb.sweep.space import parse_axis
 
     return parse_axis(spec, flag)
 
@@ -280,8 +281,8 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     """Gait, climb and largest Floquet multiplier over a grid of two parameters."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
-    from . import stability
-    from .plots import plot_stability_map, save_figure
+    from dynaclimb.sweep import stability
+    from dynaclimb.plot.plots import plot_stability_map, save_figure
 
     try:
         p = _load(preset, config, set_)
@@ -349,10 +350,10 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                     out: Path = typer.Option(Path("out/bifurcation.png"), "--out",
                                              help="Figure file (png, svg or pdf).")) -> None:
     """Bifurcation diagram in one parameter: steady landings and continued branches."""
-    from . import bifurcation as bf
-    from .limitcycle import has_section
-    from .plot_bifurcation import plot_bifurcation
-    from .plots import save_figure
+    from dynaclimb.analysis import bifurcation as bf
+    from dynaclimb.analysis.limitcycle import has_section
+    from dynaclimb.plot.bifurcation import plot_bifurcation
+    from dynaclimb.plot.plots import save_figure
 
     try:
         p = _load(preset, config, set_)
@@ -439,8 +440,8 @@ def export_cmd(fmt: str = typer.Argument(..., metavar="FORMAT", help="Export for
                out: Path = typer.Option(Path("robot.xml"), "--out", help="File to write."),
                timestep: Optional[float] = typer.Option(None, "--timestep",
                                                         help="MuJoCo option timestep (s).")) -> None:
-    """Write the robot as another simulator's model: MuJoCo MJCF (see dynaclimb.mjcf)."""
-    from . import mjcf
+    """Write the robot as another simulator's model: MuJoCo MJCF (see dynaclimb.export.mjcf)."""
+    from dynaclimb.export import mjcf
 
     try:
         if fmt != "mjcf":
@@ -483,8 +484,8 @@ def params_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     typer.echo(tomli_w.dumps(p.to_dict()))
 
 
-from . import cli_sweep  # noqa: E402,F401  (registers the sweep and optimize commands)
-from . import cli_figures  # noqa: E402,F401  (registers the figures, animate and report commands)
+from dynaclimb import cli_sweep  # noqa: E402,F401  (registers the sweep and optimize commands)
+from dynaclimb import cli_figures  # noqa: E402,F401  (registers the figures, animate and report commands)
 
 
 def main() -> None:

@@ -2,7 +2,7 @@
 animations and a one-page HTML report from the command line.
 
 Registered on :data:`dynaclimb.cli.app` (imported at the end of ``cli.py``); a thin layer
-over :mod:`dynaclimb.figures`, :mod:`dynaclimb.animate` and :mod:`dynaclimb.report`.  Each
+over :mod:`dynaclimb.plot.figures`, :mod:`dynaclimb.plot.animate` and :mod:`dynaclimb.plot.report`.  Each
 command simulates the run it draws once (or reads it with ``--from FILE.npz``, as written
 by ``dynaclimb simulate --out``); the drawing code itself never simulates.
 """
@@ -16,8 +16,8 @@ from typing import Optional
 
 import typer
 
-from .cli import ConfigOpt, PresetOpt, SetOpt, _fail, _load, app, console
-from .params import ParameterError
+from dynaclimb.cli import ConfigOpt, PresetOpt, SetOpt, _fail, _load, app, console
+from dynaclimb.params import ParameterError
 
 __all__: list[str] = []
 
@@ -34,8 +34,8 @@ def _positive(name: str, value: float) -> None:
 def _trajectory(preset: str, config: Optional[Path], sets: Optional[list[str]], leaps: int,
                 source: Optional[Path]):
     """The run to draw: loaded from ``source``, or simulated (record=True)."""
-    from .hybrid import simulate
-    from .trajectory import Trajectory
+    from dynaclimb.simulation import simulate
+    from dynaclimb.trajectory import Trajectory
 
     if source is not None:
         if not source.exists():
@@ -49,8 +49,8 @@ def _trajectory(preset: str, config: Optional[Path], sets: Optional[list[str]], 
 
 
 def _two_point(name: str, leaps: int):
-    from . import params as P
-    from .hybrid import simulate
+    from dynaclimb import params as P
+    from dynaclimb.simulation import simulate
 
     if name.lower() == "none":
         return None
@@ -78,7 +78,7 @@ def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 out: Path = typer.Option(Path("out/figures"), "--out", help="Directory to write.")
                 ) -> None:
     """The paper's figures (Figs. 3, 5, 6, 7, 9 and a time series) as PNG and SVG files."""
-    from . import figures
+    from dynaclimb.plot import figures
 
     try:
         fmts = [f.strip().lower() for f in formats.split(",") if f.strip()]
@@ -115,7 +115,7 @@ def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 out: Path = typer.Option(Path("climb.gif"), "--out", help="File: .gif or .mp4.")
                 ) -> None:
     """Animate the climb (walls, body, pendulum, CoM trail, time, height) as GIF or MP4."""
-    from . import animate
+    from dynaclimb.plot import animate
 
     try:
         _positive("--speed", speed)
@@ -154,7 +154,9 @@ def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                out: Path = typer.Option(Path("report.html"), "--out", help="HTML file to write.")
                ) -> None:
     """One self-contained HTML page: parameters, summary table, figures and the animation."""
-    from . import animate, metrics, report
+    from dynaclimb.plot import animate
+    from dynaclimb.analysis import metrics
+    from dynaclimb.plot import report
 
     try:
         _positive("--speed", speed)

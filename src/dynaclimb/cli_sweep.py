@@ -1,7 +1,7 @@
 """``dynaclimb sweep`` and ``dynaclimb optimize``: design exploration from the command line.
 
 Registered on :data:`dynaclimb.cli.app` (imported at the end of ``cli.py``); a thin layer
-over :mod:`dynaclimb.sweep` and :mod:`dynaclimb.optimize`.
+over :mod:`dynaclimb.sweep` and :mod:`dynaclimb.sweep.optimize`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Optional
 import typer
 from rich.table import Table
 
-from .cli import ConfigOpt, JsonOpt, PresetOpt, SetOpt, _clean, _fail, _fmt, _load, app, console
-from .params import ParameterError
+from dynaclimb.cli import ConfigOpt, JsonOpt, PresetOpt, SetOpt, _clean, _fail, _fmt, _load, app, console
+from dynaclimb.params import ParameterError
 
 __all__: list[str] = []
 
@@ -59,8 +59,8 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                   "dy_leap", "--plot", help="Metric to draw over the first two grid parameters "
                                             "(PNG beside the store); 'none' for no figure.")) -> None:
     """Evaluate many designs on Dask into a resumable Zarr store."""
-    from . import sweep
-    from .sweep import store
+    from dynaclimb import sweep
+    from dynaclimb.sweep import store
 
     try:
         base = _load(preset, config, set_)
@@ -96,8 +96,8 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         _fail(str(exc))
     figure = None
     if plot not in (None, "none") and space.kind == "grid" and len(space.names) >= 1:
-        from .plots import save_figure
-        from .sweep_plots import plot_sweep
+        from dynaclimb.plot.plots import save_figure
+        from dynaclimb.plot.sweep import plot_sweep
 
         figure = out.with_suffix(f".{plot}.png")
         save_figure(plot_sweep(store.load(out), plot), figure)
@@ -157,8 +157,8 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                           help="Directory for best.toml, history.csv and "
                                                "figures.")) -> None:
     """Find the best stable design within bounds (differential evolution on Dask)."""
-    from . import sweep
-    from .optimize import Problem, optimize
+    from dynaclimb import sweep
+    from dynaclimb.sweep.optimize import Problem, optimize
 
     try:
         base = _load(preset, config, set_)
@@ -209,10 +209,10 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 def _write_optimize_outputs(out: Path, result) -> list[Path]:
     import pandas as pd
 
-    from . import params as P
-    from .hybrid import simulate
-    from .optimize_plots import plot_convergence, plot_search
-    from .plots import plot_climb, save_figure
+    from dynaclimb import params as P
+    from dynaclimb.simulation import simulate
+    from dynaclimb.plot.optimize import plot_convergence, plot_search
+    from dynaclimb.plot.plots import plot_climb, save_figure
 
     out.mkdir(parents=True, exist_ok=True)
     files = []

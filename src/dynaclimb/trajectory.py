@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import ClimberParams
+from dynaclimb.params import ClimberParams
 
 __all__ = ["Status", "Event", "Trajectory"]
 
@@ -120,7 +120,7 @@ class Trajectory:
 
     def com(self) -> np.ndarray:
         """(n, 2) CoM positions at the samples (m)."""
-        from .model import com
+        from dynaclimb.model.kinematics import com
 
         return np.array([com(qi, self.params.robot) for qi in self.q])
 

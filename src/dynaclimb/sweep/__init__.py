@@ -10,10 +10,11 @@
 See :mod:`.space`, :mod:`.evaluate`, :mod:`.store` and :mod:`.run`.
 """
 
-from .evaluate import FLOAT_METRICS, TEXT_FIELDS, UNITS, Settings, evaluate_design, evaluate_overrides
-from .run import SweepSummary, default_chunk, run_sweep, spec_json, summarize_store
-from .space import DesignSpace, grid, parse_axis, parse_bounds, samples
-from .store import load
+from dynaclimb.sweep.evaluate import (
+    FLOAT_METRICS, TEXT_FIELDS, UNITS, Settings, evaluate_design, evaluate_overrides)
+from dynaclimb.sweep.run import SweepSummary, default_chunk, run_sweep, spec_json, summarize_store
+from dynaclimb.sweep.space import DesignSpace, grid, parse_axis, parse_bounds, samples
+from dynaclimb.sweep.store import load
 
 __all__ = ["DesignSpace", "grid", "samples", "parse_axis", "parse_bounds", "Settings",
            "evaluate_design", "evaluate_overrides", "FLOAT_METRICS", "TEXT_FIELDS", "UNITS",

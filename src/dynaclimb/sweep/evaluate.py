@@ -4,11 +4,11 @@
 (NaN where undefined) and :data:`TEXT_FIELDS`:
 
 1. simulate ``warmup_leaps`` leaps from the default start, with dense samples (the motor
-   torque and power peaks are read from them), and summarise (:mod:`dynaclimb.metrics`);
+   torque and power peaks are read from them), and summarise (:mod:`dynaclimb.analysis.metrics`);
 2. for a periodic climbing gait with sticking landings (e = 0, mu = inf), find the
    fixed point of the return map P^n from the last sticking landing and take the largest
-   |Floquet multiplier| (:func:`dynaclimb.limitcycle.limit_cycle`);
-3. add the paper's closed form, eqs. (9) and (10) (:mod:`dynaclimb.analytic`).
+   |Floquet multiplier| (:func:`dynaclimb.analysis.limitcycle.limit_cycle`);
+3. add the paper's closed form, eqs. (9) and (10) (:mod:`dynaclimb.model.analytic`).
 
 A design *fails* when the simulator could not give a physical answer: an exception
 (an invalid parameter combination included), a solver error, an inconsistent contact
@@ -27,10 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from .. import analytic, limitcycle as lc
-from ..hybrid import simulate
-from ..metrics import summarize
-from ..params import ClimberParams, with_overrides
+from dynaclimb.model import analytic
+from dynaclimb.analysis import limitcycle as lc
+from dynaclimb.simulation import check_engine, simulate
+from dynaclimb.analysis.metrics import summarize
+from dynaclimb.params import ClimberParams, with_overrides
 
 __all__ = ["Settings", "FLOAT_METRICS", "TEXT_FIELDS", "UNITS", "evaluate_design",
            "evaluate_overrides"]
@@ -75,11 +76,17 @@ class Settings:
     warmup_leaps : leaps simulated before the steady state is read (>= 4).
     floquet : also find the limit cycle and its multipliers.
     events_per_leap : event cap per leap asked for (the per-design time limit).
+    engine : the engine of every simulation and return map ("auto", "compiled" or
+        "reference"; :func:`dynaclimb.simulation.simulate`).
     """
 
     warmup_leaps: int = 40
     floquet: bool = True
     events_per_leap: float = 50.0
+    engine: str = "auto"
+
+    def __post_init__(self) -> None:
+        check_engine(self.engine)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -103,7 +110,7 @@ def evaluate_design(params: ClimberParams, settings: Settings = Settings()) -> d
         cap = max(10.0, settings.events_per_leap * settings.warmup_leaps)
         p = ClimberParams.from_dict(
             {"tolerances": {"max_events": min(cap, params.tolerances.max_events)}}, base=params)
-        traj = simulate(p, leaps=settings.warmup_leaps, record=True)
+        traj = simulate(p, leaps=settings.warmup_leaps, record=True, engine=settings.engine)
         s = summarize(traj)
     except Exception as exc:  # an invalid design or a failure inside the simulator
         out["reason"] = f"{type(exc).__name__}: {exc}"
@@ -118,7 +125,7 @@ def evaluate_design(params: ClimberParams, settings: Settings = Settings()) -> d
         return out
     if settings.floquet and s.period >= 1 and s.gait.endswith("climbing") and lc.has_section(params):
         try:
-            cyc = lc.cycle_of_run(params, traj, s.period)
+            cyc = lc.cycle_of_run(params, traj, s.period, engine=settings.engine)
             out["residual"] = cyc.fixed_point.residual
             if cyc.fixed_point.converged:
                 out["max_abs_multiplier"] = cyc.max_abs_multiplier

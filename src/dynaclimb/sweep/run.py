@@ -32,10 +32,10 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from ..params import ClimberParams, ParameterError
-from . import store
-from .evaluate import Settings, evaluate_overrides, is_failed
-from .space import DesignSpace
+from dynaclimb.params import ClimberParams, ParameterError
+from dynaclimb.sweep import store
+from dynaclimb.sweep.evaluate import Settings, evaluate_overrides, is_failed
+from dynaclimb.sweep.space import DesignSpace
 
 __all__ = ["SweepSummary", "run_sweep", "spec_json", "summarize_store", "default_chunk"]
 
@@ -120,7 +120,7 @@ def _client(workers: int | None, scheduler: str | None, client=None) -> Iterator
 
 
 def _failed_rows(n: int, why: str) -> tuple[list[dict[str, Any]], list[bool]]:
-    from .evaluate import _empty
+    from dynaclimb.sweep.evaluate import _empty
 
     rows = []
     for _ in range(n):

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import ParameterError, describe_fields, field_names
+from dynaclimb.params import ParameterError, describe_fields, field_names
 
 __all__ = ["DesignSpace", "parse_axis", "parse_bounds", "grid", "samples", "unit_of"]
 

@@ -24,9 +24,9 @@ from typing import Any
 
 import numpy as np
 
-from ..params import ParameterError
-from .evaluate import DESCRIPTIONS, FLOAT_METRICS, TEXT_FIELDS, UNITS
-from .space import DesignSpace
+from dynaclimb.params import ParameterError
+from dynaclimb.sweep.evaluate import DESCRIPTIONS, FLOAT_METRICS, TEXT_FIELDS, UNITS
+from dynaclimb.sweep.space import DesignSpace
 
 __all__ = ["create", "open_existing", "write_chunk", "done_mask", "load", "TEXT_WIDTH"]
 

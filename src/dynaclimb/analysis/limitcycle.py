@@ -1,0 +1,420 @@
+"""Limit cycles of the climber: the leap-to-leap return map, its fixed points, Floquet multipliers.
+
+The Poincaré section is the instant right after a leap ends: a corner has just struck
+the wall opposite the one the robot left, and (e = 0, no slip) sticks there.  On it the
+state is fixed by three numbers, because
+
+* y does not enter the dynamics (the walls are uniform in height), so it is dropped;
+* the landing corner sits on the wall, which fixes x given theta;
+* the landing corner is at rest, which fixes x_dot and y_dot given theta_dot;
+* phi and phi_dot are the drive's, functions of time.
+
+The section coordinates are therefore
+
+    z = (theta, theta_dot, varphi),   varphi = omega t + phase   (rad, rad/s, rad)
+
+taken *mirror-normalised*: a landing on the left wall is mirrored (x, theta, phi and their
+rates change sign; varphi shifts by pi) so that every landing reads as one on the right
+wall.  The return map P sends one landing to the next, so the mirror-symmetric period-1
+gait of the paper is a fixed point of P (varphi advances by exactly pi per leap), and a
+period-n gait is a fixed point of P^n.  The Floquet multipliers are the eigenvalues of
+DP at the fixed point: a perturbation shrinks by |multiplier| per leap.
+
+DP is computed by central finite differences of P (:func:`jacobian_fd`) and, independently,
+from the variational equations and saltation matrices (:func:`jacobian_saltation`,
+:mod:`dynaclimb.analysis.variational`); at paper-sim's cycle the two agree to 2e-9 of the norm.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dynaclimb.model import kinematics as model
+from dynaclimb.simulation import simulate
+from dynaclimb.params import ClimberParams, ParameterError, Start
+
+__all__ = ["Landing", "MapError", "BorderError", "Leap", "leap", "section_start", "return_map",
+           "is_sticking_landing", "landing_from_trajectory",
+           "FixedPoint", "find_fixed_point", "jacobian_fd", "jacobian_saltation", "floquet",
+           "LimitCycle", "cycle_quantities", "has_section", "last_landing", "cycle_of_run",
+           "limit_cycle"]
+
+
+class MapError(RuntimeError):
+    """The return map is undefined here: the run did not land in a sticking stance."""
+
+
+@dataclass(frozen=True)
+class Landing:
+    """A point on the section, mirror-normalised to the right wall.
+
+    Attributes
+    ----------
+    z : ndarray (3,)
+        (theta, theta_dot, varphi) right after the landing impact (rad, rad/s, rad).
+    corner : int
+        The landing corner, as the right-wall corner (index into model.CORNERS).
+    y_com : float
+        CoM height at the landing (m), not a section coordinate.
+    t : float
+        Time of the landing (s).
+    """
+
+    z: np.ndarray
+    corner: int
+    y_com: float
+    t: float
+
+
+def _mirror_corner(corner: int) -> int:
+    """left <-> right corner on the same end of the body (bottom/top)."""
+    return corner ^ 1
+
+
+def section_start(params: ClimberParams, z: np.ndarray, corner: int) -> ClimberParams:
+    """``params`` with its start set to the section point ``z`` on the right wall.
+
+    The landing ``corner`` (a right-wall corner index) is put on the right wall at rest,
+    with the hinge at height 0.
+    """
+    theta, theta_dot, varphi = (float(v) for v in z)
+    a, b = model.corner_offsets(params.robot)[corner]
+    s, c = math.sin(theta), math.cos(theta)
+    x = 0.5 * params.channel.d - (a * s + b * c)
+    x_dot = -(a * c - b * s) * theta_dot
+    y_dot = (a * s + b * c) * theta_dot
+    t0 = (varphi - params.drive.phase) / params.drive.omega
+    start = Start(x=x, y=0.0, theta=theta, x_dot=x_dot, y_dot=y_dot, theta_dot=theta_dot, t0=t0)
+    return ClimberParams(robot=params.robot, channel=params.channel, gravity=params.gravity,
+                         drive=params.drive, contact=params.contact, start=start,
+                         tolerances=params.tolerances, name=params.name)
+
+
+def _normalise(params: ClimberParams, q, qd, t: float, wall: str, corner: str) -> Landing:
+    omega, phase = params.drive.omega, params.drive.phase
+    varphi = omega * t + phase
+    c = model.CORNERS.index(corner)
+    y_com = float(model.com(np.asarray(q), params.robot)[1])
+    if wall == "right":
+        return Landing(np.array([q[2], qd[2], varphi]), c, y_com, t)
+    return Landing(np.array([-q[2], -qd[2], varphi - math.pi]), _mirror_corner(c), y_com, t)
+
+
+def is_sticking_landing(event) -> bool:
+    """An impact after which the struck corner sticks (the section's kind of landing)."""
+    return (event.kind == "impact" and event.mode_after.startswith("stance[")
+            and ":stick]" in event.mode_after)
+
+
+def landing_from_trajectory(params: ClimberParams, event) -> Landing:
+    """The mirror-normalised section point of a landing impact event."""
+    if not is_sticking_landing(event):
+        raise MapError(f"the landing at t={event.t:.6g} s is not a sticking stance "
+                       f"({event.mode_after}); the 3-D section needs e = 0 and no slip at landing")
+    return _normalise(params, event.q_after, event.qd_after, event.t, event.wall, event.corner)
+
+
+@dataclass(frozen=True)
+class Leap:
+    """One application of the return map: the run behind it and where it landed.
+
+    ``index`` is the landing event's position in ``traj.events``; ``signature`` lists
+    the kind, corner, wall and following mode of every event up to it (two leaps with the
+    same signature went through the same smooth piece of the map).
+    """
+
+    landing: Landing
+    dy: float
+    traj: object
+    index: int
+    signature: tuple[str, ...]
+
+
+def leap(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "auto") -> Leap:
+    """Simulate one leap from the section point ``z`` to the next sticking landing on the
+    other wall on ``engine`` (see :func:`dynaclimb.simulation.simulate`); see :func:`return_map`."""
+    p = section_start(params, z, corner)
+    t_end = p.start.t0 + 2 * 2 * math.pi / params.drive.omega
+    y0 = float(model.com(np.array([p.start.x, 0.0, p.start.theta,
+                                   params.drive.phi(p.start.t0)[0]]), params.robot)[1])
+    # leaps=1 ends at the first impact on the left wall; only if that one bounces is the
+    # run repeated with leaps=2, which goes on past it (a bounce is not a new leap)
+    for leaps in (1, 2):
+        traj = simulate(p, leaps=leaps, t_end=t_end, record=False, engine=engine)
+        sig: list[str] = []
+        left = False
+        for k, e in enumerate(traj.events):
+            if e.kind == "end":
+                continue
+            if e.kind == "impact" and e.wall == "right" and left:
+                raise MapError(f"no sticking landing on the other wall from "
+                               f"z={np.round(z, 6).tolist()}: the robot bounced off it and "
+                               f"came back")
+            sig.append(f"{e.kind}:{e.corner}:{e.wall}:{e.mode_after}")
+            if e.wall == "left" and is_sticking_landing(e):
+                land = landing_from_trajectory(params, e)
+                return Leap(land, land.y_com - y0, traj, k, tuple(sig))
+            left = left or (e.kind == "impact" and e.wall == "left")
+        if traj.status.value != "completed" or not left:
+            break
+    raise MapError(f"no sticking landing on the other wall from z={np.round(z, 6).tolist()}: "
+                   f"{traj.status.value}: {traj.message}")
+
+
+def return_map(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "auto"
+               ) -> tuple[Landing, float]:
+    """P(z): the next sticking landing on the other wall after the section point ``z``
+    (and the leap's CoM rise dy, m).
+
+    Usually the first impact on the other wall sticks.  When it bounces (e = 0, but the
+    wall would have to pull, so the corner leaves at once) the leap goes on to the next
+    impact on that wall after which a corner sticks, often at the other end of the body,
+    so the returned landing corner may differ from ``corner``.  Raises :class:`MapError`
+    if there is none within two forcing periods, the robot comes back to the wall it
+    left first, or the run ends with a status other than completed.
+    """
+    lp = leap(params, z, corner, engine=engine)
+    return lp.landing, lp.dy
+
+
+def _scale(params: ClimberParams) -> np.ndarray:
+    """Typical sizes of (theta, theta_dot, varphi) for step sizes and tolerances."""
+    return np.array([1.0, params.drive.omega, 1.0])
+
+
+class BorderError(MapError):
+    """A border of the piecewise-smooth map (a change of contact sequence) lies within
+    the finite-difference step: the map is not differentiable at the working precision."""
+
+
+def jacobian_fd(params: ClimberParams, z: np.ndarray, corner: int, *, n: int = 1,
+                rel_step: float = 1e-6, check_border: bool = False, engine: str = "auto") -> np.ndarray:
+    """DP^n at z by central finite differences (3 x 3).
+
+    With ``check_border`` it raises :class:`BorderError` when the perturbed orbits do not
+    all go through the same contact sequence: a border of the piecewise-smooth map is then
+    within the step, and a difference quotient would mix its two smooth pieces.
+    """
+    h = rel_step * _scale(params)
+    J = np.zeros((3, 3))
+    ref = None
+    for j in range(3):
+        dz = np.zeros(3)
+        dz[j] = h[j]
+        plus, _, sp = _iterate(params, z + dz, corner, n, engine)
+        minus, _, sm = _iterate(params, z - dz, corner, n, engine)
+        ref = sp if ref is None else ref
+        if check_border and (sp != ref or sm != ref):
+            raise BorderError("the contact sequence changes within the finite-difference "
+                              f"step at z={np.round(z, 8).tolist()}")
+        J[:, j] = (plus.z - minus.z) / (2 * h[j])
+    return J
+
+
+def _iterate(params: ClimberParams, z: np.ndarray, corner: int, n: int, engine: str = "auto"
+             ) -> tuple[Landing, float, tuple[str, ...]]:
+    """n applications of P: the last landing, the total rise (m) and the orbit's event
+    signature.  The landing corner may change along the orbit, but must be ``corner``
+    again after n leaps (a fixed point of P^n)."""
+    dy, sig, c = 0.0, [], corner
+    land = None
+    for _ in range(n):
+        lp = leap(params, z, c, engine=engine)
+        land, z, c = lp.landing, lp.landing.z, lp.landing.corner
+        dy += lp.dy
+        sig.extend(lp.signature)
+        sig.append("|")
+    if c != corner:
+        raise MapError(f"after {n} leaps the landing corner is {model.CORNERS[c]}, not "
+                       f"{model.CORNERS[corner]}")
+    return land, dy, tuple(sig)
+
+
+@dataclass(frozen=True)
+class FixedPoint:
+    """A fixed point of P^n found by Newton's method."""
+
+    z: np.ndarray
+    corner: int
+    period: int
+    residual: float
+    iterations: int
+    dy_per_leap: float
+    converged: bool
+    message: str = ""
+
+
+def find_fixed_point(params: ClimberParams, z0: np.ndarray, corner: int, *, period: int = 1,
+                     tol: float = 1e-10, max_iter: int = 20, min_damping: float = 1e-3,
+                     stall_after: int | None = None, check_border: bool = False,
+                     engine: str = "auto") -> FixedPoint:
+    """Solve P^n(z) = z by Newton's method with a backtracking (damped) line search.
+
+    The residual is measured in scaled units (theta in rad, theta_dot / omega, varphi in
+    rad).  The step is halved until the residual drops, down to ``min_damping``.
+    ``stall_after``: give up after that many iterations if the residual is still above
+    1e-6 (no quadratic convergence: a poor guess, or no orbit here), which keeps
+    continuation fast.  ``check_border`` is passed to :func:`jacobian_fd`.
+    """
+    scale = _scale(params)
+    z = np.asarray(z0, dtype=float).copy()
+
+    def residual(zz):
+        land, dy, _ = _iterate(params, zz, corner, period, engine)
+        return (land.z - zz), dy
+
+    F, dy = residual(z)
+    norm = float(np.max(np.abs(F / scale)))
+    it = 0
+    while norm > tol and it < max_iter:
+        it += 1
+        J = jacobian_fd(params, z, corner, n=period, check_border=check_border, engine=engine) - np.eye(3)
+        step = np.linalg.solve(J, -F)
+        lam = 1.0
+        while True:
+            try:
+                F_new, dy_new = residual(z + lam * step)
+                new = float(np.max(np.abs(F_new / scale)))
+            except MapError:
+                new = math.inf
+            if new < norm or lam < min_damping:
+                break
+            lam *= 0.5
+        if not math.isfinite(new):
+            return FixedPoint(z, corner, period, norm, it, dy / period, False,
+                              "the Newton step left the map's domain")
+        z, F, dy, norm = z + lam * step, F_new, dy_new, new
+        if stall_after is not None and it >= stall_after and norm > 1e-6:
+            break
+    return FixedPoint(z, corner, period, norm, it, dy / period, norm <= tol,
+                      "" if norm <= tol else f"residual {norm:.3g} after {it} iterations")
+
+
+def floquet(J: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the return map's Jacobian, largest modulus first."""
+    ev = np.linalg.eigvals(J)
+    return ev[np.argsort(-np.abs(ev))]
+
+
+@dataclass(frozen=True)
+class LimitCycle:
+    """A limit cycle of the climber and its stability (per leap of the return map)."""
+
+    fixed_point: FixedPoint
+    jacobian: np.ndarray
+    multipliers: np.ndarray
+    theta_trans: float
+    dy_leap: float
+    leap_time: float
+    details: dict = field(default_factory=dict)
+
+    @property
+    def max_abs_multiplier(self) -> float:
+        return float(np.max(np.abs(self.multipliers)))
+
+    @property
+    def stable(self) -> bool:
+        return self.fixed_point.converged and self.max_abs_multiplier < 1.0
+
+    @property
+    def leaps_to_decay_tenfold(self) -> float:
+        """Leaps for a perturbation to shrink tenfold: n ln 10 / -ln max|multiplier|.
+
+        The multipliers are those of P^n, one per period of n leaps.
+        """
+        m = self.max_abs_multiplier
+        n = self.fixed_point.period
+        return n * math.log(10.0) / -math.log(m) if 0 < m < 1 else math.inf
+
+
+def cycle_quantities(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "auto"
+                     ) -> tuple[float, float]:
+    """(theta_trans, leap_time) of one leap from the section point ``z`` (rad, s): theta at
+    the last moment the body leaves the start wall (a lift-off, or an impact that rebounds),
+    and the time to the landing.  NaN where the map is undefined."""
+    try:
+        lp = leap(params, z, corner, engine=engine)
+    except MapError:
+        return math.nan, math.nan
+    events = lp.traj.events[:lp.index + 1]
+    lift = [e for e in events if e.kind in ("liftoff", "impact", "touchdown")
+            and e.wall == "right" and e.mode_after == "flight"]
+    theta_trans = float(lift[-1].q_before[2]) if lift else math.nan
+    return theta_trans, float(events[-1].t - section_start(params, z, corner).start.t0)
+
+
+def has_section(params: ClimberParams) -> bool:
+    """Does the 3-D landing section exist: e = 0 and mu = inf, so a landing corner sticks?"""
+    return params.contact.e == 0 and math.isinf(params.contact.mu)
+
+
+def last_landing(params: ClimberParams, traj) -> Landing:
+    """The section point of a run's last sticking landing (MapError if it has none)."""
+    landings = [e for e in traj.events if is_sticking_landing(e)]
+    if not landings:
+        raise MapError(f"no sticking landing to start from: {traj.status.value}: {traj.message}")
+    return landing_from_trajectory(params, landings[-1])
+
+
+def cycle_of_run(params: ClimberParams, traj, period: int, *, engine: str = "auto") -> LimitCycle:
+    """The period-``period`` limit cycle near a simulated run: Newton from its last sticking
+    landing (:func:`limit_cycle`)."""
+    land = last_landing(params, traj)
+    return limit_cycle(params, z0=land.z, corner=land.corner, period=period, engine=engine)
+
+
+def guess_from_simulation(params: ClimberParams, leaps: int = 40, *, engine: str = "auto"
+                          ) -> tuple[np.ndarray, int]:
+    """A section point and landing corner from the simulator's state after ``leaps`` leaps."""
+    land = last_landing(params, simulate(params, leaps=leaps, record=False, engine=engine))
+    return land.z, land.corner
+
+
+def jacobian_saltation(params: ClimberParams, z: np.ndarray, corner: int, n: int = 1, *,
+                       engine: str = "auto") -> np.ndarray:
+    """DP^n at z from the variational equations and saltation matrices (chain rule over
+    the n landings), independent of :func:`jacobian_fd`; see :mod:`dynaclimb.analysis.variational`."""
+    from dynaclimb.analysis.variational import jacobian_saltation as one_leap
+
+    J = np.eye(3)
+    for _ in range(n):
+        J = one_leap(params, z, corner, engine=engine) @ J
+        land, _ = return_map(params, z, corner, engine=engine)
+        z, corner = land.z, land.corner
+    return J
+
+
+def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: int | None = None,
+                period: int = 1, warmup_leaps: int = 40, tol: float = 1e-10,
+                saltation: bool = False, engine: str = "auto") -> LimitCycle:
+    """Find the period-``period`` limit cycle near the simulator's steady state (or ``z0``).
+
+    Returns the fixed point, the finite-difference Jacobian of P^period, its multipliers,
+    and theta_trans, dy_leap and the leap time on the cycle.  With ``saltation`` the
+    Jacobian is also computed from the variational equations, and ``details`` holds it,
+    its multipliers and the largest difference between the two Jacobians over the norm.
+    """
+    if not has_section(params):
+        raise ParameterError("limit-cycle: the 3-D landing section needs contact.e = 0 and "
+                             "contact.mu = inf (a landing corner that sticks)")
+    if z0 is None or corner is None:
+        z0, corner = guess_from_simulation(params, warmup_leaps, engine=engine)
+    fp = find_fixed_point(params, z0, corner, period=period, tol=tol, engine=engine)
+    # report the drive phase in [0, 2 pi): the map is 2 pi-periodic in varphi
+    wrapped = fp.z.copy()
+    wrapped[2] = math.fmod(wrapped[2], 2 * math.pi) + (2 * math.pi if wrapped[2] < 0 else 0.0)
+    fp = FixedPoint(wrapped, fp.corner, fp.period, fp.residual, fp.iterations, fp.dy_per_leap,
+                    fp.converged, fp.message)
+    J = jacobian_fd(params, fp.z, corner, n=period, engine=engine)
+    mult = floquet(J)
+    # quantities on the cycle: one leap from the fixed point, with its lift-off
+    theta_trans, leap_time = cycle_quantities(params, fp.z, corner, engine=engine)
+    details: dict = {"corner": model.CORNERS[corner]}
+    if saltation and fp.converged:
+        Js = jacobian_saltation(params, fp.z, corner, n=period, engine=engine)
+        details.update(jacobian_saltation=Js, multipliers_saltation=floquet(Js),
+                       jacobian_agreement=float(np.max(np.abs(Js - J)) / np.linalg.norm(J)))
+    return LimitCycle(fp, J, mult, theta_trans, fp.dy_per_leap, leap_time, details=details)

@@ -1,0 +1,1 @@
+"""The robot written for other tools (MuJoCo's MJCF)."""

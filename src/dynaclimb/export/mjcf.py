@@ -1,0 +1,327 @@
+"""Export the climber as a MuJoCo MJCF model (XML text; MuJoCo itself is not needed here).
+
+The model is the same robot as :mod:`dynaclimb.model.kinematics`, built from the same validated
+:class:`~dynaclimb.params.ClimberParams`, so that MuJoCo's soft-contact, time-stepping
+simulation can be set beside dynaclimb's exact hybrid one (``benchmarks/bench_mujoco.py``).
+
+Frame.  dynaclimb's plane (x, y) is MuJoCo's x-z plane: dynaclimb x -> MuJoCo x,
+dynaclimb y -> MuJoCo z (MuJoCo's gravity is along -z).  MuJoCo y is the out-of-plane
+axis.  A rotation by +theta about MuJoCo's +y axis turns +z toward +x, which is exactly
+dynaclimb's sign of theta (the body's top toward +x) and of phi, so joint angles map 1:1.
+In the body frame, the body axis e is local +z and the body normal n is local +x, so the
+corner H + a e + b n sits at local (b, 0, a) (``model.corner_offsets`` gives (a, b)).
+
+Bodies, joints and geoms (names are part of the interface; tests read them back):
+
+==================  ===========================================================================
+element             what it is
+==================  ===========================================================================
+geom wall_left      plane at x = -(d/2 + corner_radius), normal +x (into the channel)
+geom wall_right     plane at x = +(d/2 + corner_radius), normal -x
+body body           the main body, frame at the hinge H; joints x (slide along x),
+                    y (slide along z: dynaclimb's y), theta (hinge about +y);
+                    inertial: m_body at body_com on the axis with I_body, or the
+                    placeholder PLACEHOLDER_MASS / PLACEHOLDER_INERTIA when m_body = 0
+geom body_box       W x L box (visual only: contype = conaffinity = 0)
+geom corner_<name>  a sphere of radius corner_radius centred on each corner (names from
+                    ``model.CORNERS``): the only geoms that collide, through explicit
+                    <contact><pair> elements with the two walls (8 pairs)
+body hinge_mass     welded to body at H: the point mass m_b (sphere geom, visual)
+body pendulum       joint phi (hinge about +y at H); inertial m_p at (0, 0, l_p) with I_p
+                    (rod and bob geoms visual only: the pendulum passes out of the plane)
+actuator phi_servo  position servo on phi, force kp (ctrl - phi)
+actuator phi_rate   velocity servo on phi, force kv (ctrl - phi_dot)
+actuator phi_torque torque on phi (feed-forward of the armature's J phi_ddot_d)
+key start           params.start: qpos (x, y, theta, phi(t0)), qvel, time t0
+custom numerics     dynaclimb_A, dynaclimb_omega, dynaclimb_phase, dynaclimb_d,
+                    dynaclimb_corner_radius, dynaclimb_kp, dynaclimb_kv, dynaclimb_armature
+                    (what a driver script needs, so the XML is self-contained)
+==================  ===========================================================================
+
+The drive is the prescribed phi(t) = A sin(omega t + phase).  MuJoCo cannot prescribe a
+joint trajectory, so phi is a degree of freedom made nearly kinematic: it has a large
+armature J (a rotor inertia, ``phi_armature_ratio`` x (m_p l_p^2 + I_p)), a feed-forward
+torque J phi_ddot_d and a stiff PD servo with velocity feed-forward.  A driver sets
+``ctrl = drive_ctrl(A, omega, phase, J, t)`` = (phi_d, phi_dot_d, J phi_ddot_d) before
+every ``mj_step``.  The armature enters MuJoCo's mass matrix on the phi diagonal only, so
+in the ideal-servo limit it changes nothing in (x, y, theta): the Lagrangian term J phi_dot^2
+/ 2 depends on the prescribed phi_dot alone.  Without it, the paper's massless body leaves a
+mode of almost no inertia (the body spinning about H against the servo while the bob
+stands still); MuJoCo's soft contacts scale with the contact's effective mass, so that
+mode made every corner contact millimetres soft, and the model blew up at impacts.
+
+Settings and why (all are fields of :class:`MjcfSettings`; defaults in the table):
+
+=====================  ===============  ===================================================
+setting                default          why
+=====================  ===============  ===================================================
+integrator             implicitfast     the servo's kv is treated implicitly (stable for
+                                        any kv); RK4 is explicit and, with the stiff
+                                        servo and contacts, needs a smaller step
+timestep               1.25e-5 s        a quarter of the contact time constant; the
+                                        benchmark overrides it (halving from 1e-3 s)
+phi_armature_ratio     100              J = 100 (m_p l_p^2 + I_p): phi is nearly kinematic
+servo_bandwidth        1000 rad/s       kp = I w^2, kv = 2 zeta I w with I = J + m_p l_p^2
+servo_damping (zeta)   1.0              + I_p; phi follows phi_d to about 3e-4 rad (first
+                                        order in the step: 2e-4 rad at 1e-4 s)
+solref                 (5e-5 s, 2.0)    timeconst and damping ratio of the contact.  Impacts
+                                        are inelastic in dynaclimb: an overdamped contact
+                                        (ratio 2) rebounds far less than a critical one
+                                        (ratio 1 gives a restitution of about 0.14); MuJoCo
+                                        softens the spring as the ratio grows, so the time
+                                        constant is small: penetrations stay below 0.05 mm.
+                                        MuJoCo raises timeconst to 2 timestep when it is
+                                        smaller (its default safety flag), so steps above
+                                        2.5e-5 s run a softer contact
+solimp                 (0.99, 0.999,    impedance near 1: stiff constraints (little
+                        1e-4, 0.5, 2)   regularisation) reached within 0.1 mm of penetration
+condim                 3                normal + tangential friction in the plane (and its
+                                        out-of-plane twin, which planar joints never load)
+friction               contact.mu, or   the paper's no-slip idealisation; 100 is past the
+                       100 if mu = inf  ~9.4 the exact gait needs while F_n > 5 % of its peak
+cone                   elliptic         the exact Coulomb cone (a pyramid with mu = 100 is
+                                        badly conditioned; it left the channel in a trial)
+impratio               10               frictional constraints 10 x harder than normal ones:
+                                        less soft-constraint creep along the wall
+noslip_iterations      0                MuJoCo's post-hoc slip removal: off; 20 iterations
+                                        changed dy_leap by 0.2 % (benchmarks/README.md)
+corner_radius          1e-4 m           collision spheres small against W and L; the walls
+                                        are moved out by this radius so a corner's centre
+                                        touches at |x| = d/2 exactly as in dynaclimb
+PLACEHOLDER_MASS       1e-6 kg          MuJoCo rejects a jointed body without mass; when
+PLACEHOLDER_INERTIA    1e-10 kg m^2     m_body = 0 the body gets these at the hinge (3e-6
+                                        of the robot's mass for paper-sim)
+POINT_INERTIA          1e-10 kg m^2     the point masses m_b and m_p (and I_p = 0) get this
+                                        rotational inertia, for the same reason
+=====================  ===============  ===================================================
+
+Restitution e > 0 has no exact MuJoCo counterpart: it is mapped to the damping ratio of
+solref, zeta = -ln(e) / sqrt(pi^2 + ln(e)^2) (a linear spring-damper's restitution),
+while e = 0 keeps solref's own (overdamped) ratio.  The mapping is approximate.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+from dynaclimb.model import kinematics as model
+from dynaclimb.params import ClimberParams, ParameterError
+
+__all__ = [
+    "MjcfSettings",
+    "PLACEHOLDER_MASS",
+    "PLACEHOLDER_INERTIA",
+    "POINT_INERTIA",
+    "JOINTS",
+    "corner_geom_name",
+    "drive_ctrl",
+    "phi_armature",
+    "servo_gains",
+    "to_mjcf",
+    "write_mjcf",
+]
+
+PLACEHOLDER_MASS = 1e-6
+"""Mass (kg) given to the main body when ``m_body = 0`` (MuJoCo needs a massive jointed body)."""
+
+PLACEHOLDER_INERTIA = 1e-10
+"""Rotational inertia (kg m^2) of the main body when its own is zero."""
+
+POINT_INERTIA = 1e-10
+"""Rotational inertia (kg m^2) of the point masses m_b and m_p (when I_p = 0)."""
+
+JOINTS: tuple[str, ...] = ("x", "y", "theta", "phi")
+"""MuJoCo joint names, in dynaclimb's coordinate order q = (x, y, theta, phi)."""
+
+
+@dataclass(frozen=True)
+class MjcfSettings:
+    """MuJoCo-side settings of the exported model (see the module docstring for why)."""
+
+    timestep: float = 1.25e-5
+    integrator: str = "implicitfast"
+    servo_bandwidth: float = 1000.0
+    servo_damping: float = 1.0
+    solref: tuple[float, float] = (5e-5, 2.0)
+    solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 1e-4, 0.5, 2.0)
+    condim: int = 3
+    friction_unbounded: float = 100.0
+    cone: str = "elliptic"
+    impratio: float = 10.0
+    noslip_iterations: int = 0
+    corner_radius: float = 1e-4
+    phi_armature_ratio: float = 100.0
+    box_thickness: float = 0.01
+    extra_options: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        checks = [
+            ("timestep", self.timestep > 0 and math.isfinite(self.timestep), "> 0 s"),
+            ("integrator", self.integrator in ("Euler", "RK4", "implicit", "implicitfast"),
+             "Euler, RK4, implicit or implicitfast"),
+            ("servo_bandwidth", self.servo_bandwidth > 0, "> 0 rad/s"),
+            ("servo_damping", self.servo_damping >= 0, ">= 0"),
+            ("solref", self.solref[0] > 0 and self.solref[1] > 0, "both > 0"),
+            ("solimp", 0 < self.solimp[0] <= self.solimp[1] < 1 and self.solimp[2] > 0,
+             "0 < dmin <= dmax < 1, width > 0"),
+            ("condim", self.condim in (1, 3, 4, 6), "1, 3, 4 or 6"),
+            ("friction_unbounded", self.friction_unbounded > 0, "> 0"),
+            ("cone", self.cone in ("pyramidal", "elliptic"), "pyramidal or elliptic"),
+            ("impratio", self.impratio >= 1, ">= 1"),
+            ("noslip_iterations", self.noslip_iterations >= 0, ">= 0"),
+            ("corner_radius", self.corner_radius > 0, "> 0 m"),
+            ("box_thickness", self.box_thickness > 0, "> 0 m"),
+        ]
+        for name, ok, allowed in checks:
+            if not ok:
+                raise ParameterError(f"mjcf.{name} = {getattr(self, name)!r} is out of range; "
+                                     f"allowed: {allowed}")
+
+
+def corner_geom_name(corner: str) -> str:
+    """MJCF geom name of a corner of :data:`dynaclimb.model.kinematics.CORNERS`."""
+    return f"corner_{corner}"
+
+
+def phi_armature(params: ClimberParams, settings: MjcfSettings) -> float:
+    """Armature (rotor inertia) of the phi joint: ratio x (m_p l_p^2 + I_p) (kg m^2)."""
+    r = params.robot
+    return settings.phi_armature_ratio * (r.m_p * r.l_p**2 + r.I_p)
+
+
+def servo_gains(params: ClimberParams, settings: MjcfSettings) -> tuple[float, float]:
+    """(kp, kv) of the phi servo: kp = I w^2, kv = 2 zeta I w, I = armature + m_p l_p^2 + I_p."""
+    r = params.robot
+    inertia = phi_armature(params, settings) + r.m_p * r.l_p**2 + r.I_p
+    w = settings.servo_bandwidth
+    return inertia * w * w, 2.0 * settings.servo_damping * inertia * w
+
+
+def drive_ctrl(A: float, omega: float, phase: float, armature: float, t: float
+               ) -> tuple[float, float, float]:
+    """The three controls at time t: phi_d (rad), phi_dot_d (rad/s), armature phi_ddot_d (N m)."""
+    arg = omega * t + phase
+    s, c = math.sin(arg), math.cos(arg)
+    return A * s, A * omega * c, -armature * A * omega * omega * s
+
+
+def _restitution_damping(e: float) -> float:
+    if e <= 0.0:
+        return 1.0
+    if e >= 1.0:
+        return 1e-6
+    ln = math.log(e)
+    return -ln / math.sqrt(math.pi**2 + ln * ln)
+
+
+def _f(x: float) -> str:
+    """Number as MJCF text: shortest round-trip repr (so read-back equals the params)."""
+    return repr(float(x) + 0.0)  # + 0.0 turns -0.0 into 0.0
+
+
+def _v(*xs: float) -> str:
+    return " ".join(_f(x) for x in xs)
+
+
+def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
+    """The MJCF XML text of ``params`` (a validated :class:`ClimberParams`)."""
+    s = settings or MjcfSettings()
+    r, c, dr = params.robot, params.channel, params.drive
+    g_eff = params.gravity.g_eff
+    rc = s.corner_radius
+    kp, kv = servo_gains(params, s)
+    arm = phi_armature(params, s)
+    mu = params.contact.mu if math.isfinite(params.contact.mu) else s.friction_unbounded
+    if mu <= 0.0:
+        mu = 1e-5  # MuJoCo's smallest friction (mjMINMU): frictionless walls
+    solref = (s.solref[0], s.solref[1] if params.contact.e <= 0 else
+              _restitution_damping(params.contact.e))
+
+    root = ET.Element("mujoco", model=f"dynaclimb {params.name}")
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    opt = ET.SubElement(root, "option", timestep=_f(s.timestep), integrator=s.integrator,
+                        gravity=_v(0.0, 0.0, -g_eff), cone=s.cone, impratio=_f(s.impratio),
+                        noslip_iterations=str(s.noslip_iterations), **s.extra_options)
+    del opt
+    custom = ET.SubElement(root, "custom")
+    for name, value in (("A", dr.A), ("omega", dr.omega), ("phase", dr.phase), ("d", c.d),
+                        ("corner_radius", rc), ("kp", kp), ("kv", kv), ("armature", arm)):
+        ET.SubElement(custom, "numeric", name=f"dynaclimb_{name}", data=_f(value))
+    ET.SubElement(custom, "text", name="dynaclimb_preset", data=params.name)
+
+    world = ET.SubElement(root, "worldbody")
+    half = 0.5 * c.d + rc
+    wall_size = _v(max(10 * r.L, 1.0), 0.05, 0.01)
+    for name, x, axis in (("wall_left", -half, 1.0), ("wall_right", half, -1.0)):
+        ET.SubElement(world, "geom", name=name, type="plane", pos=_v(x, 0.0, 0.0),
+                      zaxis=_v(axis, 0.0, 0.0), size=wall_size, contype="0", conaffinity="0",
+                      rgba="0.6 0.6 0.6 0.3")
+
+    body = ET.SubElement(world, "body", name="body", pos=_v(0.0, 0.0, 0.0))
+    if r.m_body > 0:
+        m, i = r.m_body, max(r.I_body, PLACEHOLDER_INERTIA)
+    else:
+        m, i = PLACEHOLDER_MASS, max(r.I_body, PLACEHOLDER_INERTIA)
+    com = r.body_com if r.m_body > 0 else 0.0
+    ET.SubElement(body, "inertial", pos=_v(0.0, 0.0, com), mass=_f(m), diaginertia=_v(i, i, i))
+    ET.SubElement(body, "joint", name="x", type="slide", axis="1 0 0")
+    ET.SubElement(body, "joint", name="y", type="slide", axis="0 0 1")
+    ET.SubElement(body, "joint", name="theta", type="hinge", axis="0 1 0")
+    ET.SubElement(body, "geom", name="body_box", type="box",
+                  pos=_v(0.0, 0.0, 0.5 * r.L - r.hinge_height),
+                  size=_v(0.5 * r.W, 0.5 * s.box_thickness, 0.5 * r.L),
+                  contype="0", conaffinity="0", rgba="0.3 0.5 0.8 0.6")
+    for name, (a, b) in zip(model.CORNERS, model.corner_offsets(r)):
+        ET.SubElement(body, "geom", name=corner_geom_name(name), type="sphere", size=_f(rc),
+                      pos=_v(b, 0.0, a), contype="0", conaffinity="0", rgba="0.9 0.2 0.2 1")
+
+    hinge = ET.SubElement(body, "body", name="hinge_mass", pos=_v(0.0, 0.0, 0.0))
+    ET.SubElement(hinge, "inertial", pos=_v(0.0, 0.0, 0.0), mass=_f(r.m_b),
+                  diaginertia=_v(POINT_INERTIA, POINT_INERTIA, POINT_INERTIA))
+    vis = 0.15 * min(r.W, r.L)
+    ET.SubElement(hinge, "geom", name="hinge_mass", type="sphere", size=_f(vis), contype="0",
+                  conaffinity="0", rgba="0.2 0.2 0.2 1")
+
+    pend = ET.SubElement(body, "body", name="pendulum", pos=_v(0.0, 0.0, 0.0))
+    ET.SubElement(pend, "joint", name="phi", type="hinge", axis="0 1 0", armature=_f(arm))
+    ip = max(r.I_p, POINT_INERTIA)
+    ET.SubElement(pend, "inertial", pos=_v(0.0, 0.0, r.l_p), mass=_f(r.m_p), diaginertia=_v(ip, ip, ip))
+    ET.SubElement(pend, "geom", name="rod", type="capsule", fromto=_v(0, 0, 0, 0, 0, r.l_p),
+                  size=_f(0.1 * vis), contype="0", conaffinity="0", rgba="0.4 0.4 0.4 1")
+    ET.SubElement(pend, "geom", name="bob", type="sphere", pos=_v(0.0, 0.0, r.l_p), size=_f(vis),
+                  contype="0", conaffinity="0", rgba="0.8 0.6 0.1 1")
+
+    contact = ET.SubElement(root, "contact")
+    for name in model.CORNERS:
+        for wall in ("wall_left", "wall_right"):
+            ET.SubElement(contact, "pair", name=f"{corner_geom_name(name)}@{wall}",
+                          geom1=corner_geom_name(name), geom2=wall, condim=str(s.condim),
+                          friction=_v(mu, mu, 0.0, 0.0, 0.0), solref=_v(*solref),
+                          solimp=_v(*s.solimp))
+
+    act = ET.SubElement(root, "actuator")
+    ET.SubElement(act, "position", name="phi_servo", joint="phi", kp=_f(kp))
+    ET.SubElement(act, "velocity", name="phi_rate", joint="phi", kv=_f(kv))
+    ET.SubElement(act, "motor", name="phi_torque", joint="phi", gear="1")
+
+    st = params.start
+    phi0, phid0, _ = dr.phi(st.t0)
+    theta_dot = -phid0 if st.theta_dot is None else st.theta_dot
+    keys = ET.SubElement(root, "keyframe")
+    ET.SubElement(keys, "key", name="start", time=_f(st.t0), qpos=_v(st.x, st.y, st.theta, phi0),
+                  qvel=_v(st.x_dot, st.y_dot, theta_dot, phid0),
+                  ctrl=_v(*drive_ctrl(dr.A, dr.omega, dr.phase, arm, st.t0)))
+
+    ET.indent(root)
+    header = (f"<!-- dynaclimb {params.name}: the climber as a MuJoCo model (dynaclimb.export.mjcf). "
+              "dynaclimb (x, y) is MuJoCo (x, z); joints x, y, theta, phi as in dynaclimb. -->\n")
+    return header + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def write_mjcf(params: ClimberParams, path, settings: MjcfSettings | None = None) -> None:
+    """Write :func:`to_mjcf` to ``path``."""
+    from pathlib import Path
+
+    Path(path).write_text(to_mjcf(params, settings))

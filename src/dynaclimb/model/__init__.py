@@ -1,0 +1,1 @@
+"""The physics: kinematics and inertia, contact complementarity, modes, the closed form."""

@@ -1,0 +1,86 @@
+"""The paper's closed-form model of one leap (section IV.C, eqs. 4, 8, 9, 10).
+
+Assumptions, each measured against the full model in ``docs/closed-form-vs-full-model.md``:
+the body is still during stance, lift-off happens at phi = 0, and the velocities vanish
+at impact (the impact falls on the centre of percussion).  The hinge is taken at the
+body's bottom edge and half-way between the walls at lift-off.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from dynaclimb.params import ClimberParams, ParameterError
+
+__all__ = ["ClosedForm", "theta_trans_eq10", "closed_form", "PAPER_FIGURES"]
+
+PAPER_FIGURES: dict[str, dict[str, float]] = {
+    "paper-sim": {"theta_trans": 0.33, "dy_eq9": 0.010, "dy_working_model": 0.012},
+    "paper-experiment": {"dy_eq9": 0.007, "dy_measured": 0.005},
+}
+"""Numbers printed in the paper (section V) for its two parameter sets (rad, m)."""
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """Closed-form leap of the paper, SI units.
+
+    Attributes
+    ----------
+    theta_trans : float
+        Transition (lift-off) angle from eq. (10) (rad).
+    v_x, v_y : float
+        Magnitudes of the CoM velocity at lift-off, eq. (4) (m/s).
+    flight_time : float
+        Time T for the CoM to cross to the other wall, eq. (8) (s).
+    dy : float
+        Height gained per leap, eq. (9) (m).
+    dx : float
+        Horizontal CoM travel d - W / (2 cos theta_trans) (m).
+    g_eff : float
+        Gravity in the climbing plane (m/s^2).
+    """
+
+    theta_trans: float
+    v_x: float
+    v_y: float
+    flight_time: float
+    dy: float
+    dx: float
+    g_eff: float
+
+    def to_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+    def com_path(self, t: float) -> tuple[float, float]:
+        """CoM displacement (x, y) from lift-off after time t, eqs. (5)-(6) (m)."""
+        return self.v_x * t, self.v_y * t - 0.5 * self.g_eff * t * t
+
+
+def theta_trans_eq10(L: float, W: float, d: float) -> float:
+    """Solve eq. (10), L sin(theta) + (W/2) cos(theta) = d/2, for theta (rad).
+
+    Written as R sin(theta + alpha) = d/2 with R = sqrt(L^2 + W^2/4), alpha = atan(W / 2L);
+    the smaller root is the physical one.  Raises :class:`ParameterError` when d/2 > R
+    (the body cannot reach across the channel, so there is no transition angle).
+    """
+    R = math.hypot(L, 0.5 * W)
+    if 0.5 * d > R:
+        raise ParameterError(
+            f"channel.d = {d:g} m is out of range for eq. (10); allowed: d <= 2 sqrt(L^2 + W^2/4) "
+            f"= {2 * R:.4g} m (the body must reach across the channel)")
+    return math.asin(0.5 * d / R) - math.atan2(0.5 * W, L)
+
+
+def closed_form(params: ClimberParams) -> ClosedForm:
+    """The paper's eqs. (10), (4), (8), (9) for ``params`` (incline included via g_eff)."""
+    r, d, A, omega = params.robot, params.channel.d, params.drive.A, params.drive.omega
+    g = params.gravity.g_eff
+    theta = theta_trans_eq10(r.L, r.W, d)
+    v = r.m_p / (r.m_b + r.m_p) * A * r.l_p * omega  # eq. (4), |v_CoM|
+    v_x, v_y = v * math.cos(theta), v * math.sin(theta)
+    dx = d - r.W / (2.0 * math.cos(theta))
+    T = dx / v_x  # eq. (8)
+    dy = math.tan(theta) * dx - 0.5 * g * T * T  # eq. (9)
+    return ClosedForm(theta_trans=theta, v_x=v_x, v_y=v_y, flight_time=T, dy=dy, dx=dx, g_eff=g)

@@ -1,0 +1,1 @@
+"""Figures, animations and the report: the only package that imports matplotlib."""

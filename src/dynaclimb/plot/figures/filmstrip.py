@@ -1,0 +1,89 @@
+"""Fig. 9 style: a filmstrip of one cycle and the configuration after nine cycles."""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from dynaclimb.analysis import metrics
+from dynaclimb.trajectory import Trajectory
+from dynaclimb.plot.figures.common import (
+    RobotArtist,
+    _require_samples,
+    _styled,
+    _walls,
+    interpolate,
+    leaps_per_cycle,
+    robot_extent,
+)
+
+# -- Fig. 9 -------------------------------------------------------------------------------------
+
+def _frame_panel(ax, traj: Trajectory, q: np.ndarray, xlim, ylim, title: str, show_y: bool) -> None:
+    d = traj.params.channel.d
+    _walls(ax, d, ylim[0], ylim[1], width=xlim[1] - d / 2)
+    RobotArtist(ax, traj.params.robot, q)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_title(title, fontsize=7.5)
+    ax.set_xticks([-d / 2, 0.0, d / 2])
+    ax.tick_params(labelsize=6.5)
+    ax.set_xlabel("x (m)", fontsize=7)
+    if show_y:
+        ax.set_ylabel("y (m)", fontsize=7)
+    else:
+        ax.tick_params(labelleft=False)
+
+
+@_styled
+def fig9_filmstrip(traj: Trajectory, *, frames: int = 8, cycles: int = 9) -> Figure:
+    """Fig. 9 style: one full cycle in ``frames`` frames (top row), and the configuration
+    at the end of each of ``cycles`` consecutive cycles (bottom row).
+
+    The cycles are the last ``cycles`` whole cycles of the run (fewer if it has fewer);
+    the top row shows the first of them.  Each row shares one height scale, so the climb
+    shows.  Axes labels ``cycle-k`` (top) and ``end-k`` (bottom); robot gids as in
+    :class:`RobotArtist`.  Frame times are written in the panel titles.
+    """
+    _require_samples(traj)
+    rows = metrics.leap_table(traj)
+    if not rows:
+        raise ValueError("the trajectory has no completed leap to show")
+    m = leaps_per_cycle(traj)
+    n_cycles = max(min(cycles, len(rows) // m), 1)
+    first = len(rows) - n_cycles * m
+    starts = [float(rows[first + k * m]["t_start"]) for k in range(n_cycles)]
+    ends = [float(rows[first + k * m + m - 1]["t_end"]) for k in range(n_cycles)]
+    film_t = np.linspace(starts[0], ends[0], frames, endpoint=False)
+    q_film, _ = interpolate(traj, film_t)
+    q_end, _ = interpolate(traj, np.array(ends) - 1e-9)  # the state just before the cycle's impact
+    robot, d = traj.params.robot, traj.params.channel.d
+    ext = np.array([robot_extent(qi, robot) for qi in np.vstack([q_film, q_end])])
+    half_w = max(float(np.max(np.abs(ext[:, :2]))), d / 2) * 1.05
+    ncols = max(frames, n_cycles)
+
+    def ylim_of(e):
+        lo, hi = float(e[:, 2].min()), float(e[:, 3].max())
+        pad = 0.05 * (hi - lo)
+        return lo - pad, hi + pad
+
+    yl_film = ylim_of(ext[:frames])
+    yl_end = ylim_of(ext[frames:])
+    panel_w = 1.2
+    heights = [panel_w * (yl[1] - yl[0]) / (2 * half_w) for yl in (yl_film, yl_end)]
+    fig = Figure(figsize=(panel_w * ncols + 0.6, sum(heights) + 2.0), layout="constrained")
+    grid = fig.add_gridspec(2, ncols, height_ratios=heights)
+    for k in range(frames):
+        ax = fig.add_subplot(grid[0, k], label=f"cycle-{k}")
+        _frame_panel(ax, traj, q_film[k], (-half_w, half_w), yl_film,
+                     f"{(film_t[k] - film_t[0]) * 1e3:.1f} ms", k == 0)
+    for k in range(n_cycles):
+        ax = fig.add_subplot(grid[1, k], label=f"end-{k}")
+        _frame_panel(ax, traj, q_end[k], (-half_w, half_w), yl_end,
+                     f"end of cycle {k + 1}\nt = {ends[k]:.3f} s", k == 0)
+    period_ms = (ends[0] - starts[0]) * 1e3
+    fig.suptitle(f"{traj.params.name}: top, one cycle ({period_ms:.1f} ms, {m} leaps) from "
+                 f"t = {starts[0]:.3f} s; bottom, the end of {n_cycles} consecutive cycles",
+                 fontsize=9.5)
+    return fig

@@ -1,0 +1,88 @@
+"""Fig. 3 style: the main body traced over time, single and double support."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from dynaclimb.trajectory import Trajectory
+from dynaclimb.plot.figures.common import (
+    _labels,
+    _outline,
+    _require_samples,
+    _styled,
+    _walls,
+    _window_indices,
+    cycle_window,
+    interpolate,
+)
+
+# -- Fig. 3 -------------------------------------------------------------------------------------
+
+def _gait_name(traj: Trajectory, idx: np.ndarray) -> str:
+    phases = set(_labels(traj)[idx])
+    if "two-point" in phases:
+        return "double support (two-point)"
+    if "wedged" in phases:
+        return "wedged between the walls"
+    return "single support (purely dynamic)"
+
+
+def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float, title: str) -> None:
+    p = traj.params
+    robot, d = p.robot, p.channel.d
+    idx = _window_indices(traj, window)
+    t = traj.t[idx]
+    times = np.arange(t[0], t[-1] + 1e-12, every)
+    q_at, _ = interpolate(traj, times)
+    outlines = np.array([_outline(qi, robot) for qi in q_at])
+    shade = np.linspace(0.75, 0.0, len(times)) if len(times) > 1 else np.array([0.0])
+    ax.add_collection(LineCollection(list(outlines), colors=[str(s) for s in shade],
+                                     linewidths=0.6, gid="body_outlines", zorder=2))
+    com = traj.com()[idx]
+    ax.plot(com[:, 0], com[:, 1], color="black", linewidth=1.0, linestyle=(0, (4.0, 2.0)),
+            gid="com_path", zorder=4)
+    pts = np.concatenate([outlines.reshape(-1, 2), com])
+    y_lo, y_hi = float(pts[:, 1].min()), float(pts[:, 1].max())
+    pad = 0.04 * max(y_hi - y_lo, d)
+    _walls(ax, d, y_lo - pad, y_hi + pad, width=0.15 * d)
+    ax.set_xlim(-d / 2 - 0.15 * d, d / 2 + 0.15 * d)
+    ax.set_ylim(y_lo - pad, y_hi + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+
+
+@_styled
+def fig3_gaits(dynamic: Trajectory, two_point: Trajectory, *, cycles: int = 2,
+               trace_every: float | None = None) -> Figure:
+    """Fig. 3 style: the main body traced over ``cycles`` steady cycles of two gaits.
+
+    (a) ``dynamic`` (the paper: purely dynamic, single support), (b) ``two_point`` (the
+    paper: double support, a longer pendulum).  Each panel's title names the gait the
+    trajectory actually shows in its window (from its mode labels).  The body is drawn
+    every ``trace_every`` seconds (default: a 12th of the forcing period), light to dark
+    as time goes on.  Axes labels ``fig3a``, ``fig3b``; gids ``walls``,
+    ``body_outlines``, ``com_path``.
+    """
+    fig = Figure(figsize=(8.0, 5.4), layout="constrained")
+    axes = fig.subplots(1, 2)
+    for ax, traj, tag in zip(axes, (dynamic, two_point), "ab"):
+        _require_samples(traj)
+        ax.set_label(f"fig3{tag}")
+        window = cycle_window(traj, cycles)
+        every = trace_every or (2 * math.pi / traj.params.drive.omega) / 12
+        idx = _window_indices(traj, window)
+        r = traj.params.robot
+        title = (f"({tag}) {traj.params.name}: {_gait_name(traj, idx)}\n"
+                 f"W = {r.W:g} m, l_p = {r.l_p:g} m, d = {traj.params.channel.d:g} m")
+        _trace_panel(ax, traj, window, every, title)
+    fig.legend(handles=[Line2D([], [], color="0.4", linewidth=0.6, label="body, light to dark in time"),
+                        Line2D([], [], color="black", linestyle=(0, (4.0, 2.0)), label="CoM path")],
+               loc="outside lower center", ncols=2)
+    return fig

@@ -1,0 +1,87 @@
+"""The simulators, and the one entry point that chooses between them.
+
+* :mod:`dynaclimb.simulation.compiled`: the compiled (numba) engine, the product;
+* :mod:`dynaclimb.simulation.reference`: the scipy event-driven simulator, its independent
+  reference (tests and cross-checks);
+* :mod:`dynaclimb.simulation.handover`: the leaps of a compiled run that meet a state the
+  compiled engine does not model, run on the reference and joined back.
+
+:func:`simulate` owns the choice of engine; nothing else picks one.
+"""
+
+from __future__ import annotations
+
+from dynaclimb.params import ClimberParams, ParameterError
+from dynaclimb.simulation import handover, reference
+from dynaclimb.simulation.compiled import api as compiled_api
+from dynaclimb.simulation.compiled.layout import applicable
+from dynaclimb.trajectory import Trajectory
+
+__all__ = ["simulate", "ENGINES", "check_engine"]
+
+ENGINES = ("auto", "compiled", "reference")
+"""The engines :func:`simulate` (and every analysis) accepts."""
+
+
+def check_engine(engine: str) -> str:
+    """``engine`` if it is one of :data:`ENGINES`, else a one-line ParameterError."""
+    if engine not in ENGINES:
+        raise ParameterError(f"engine = {engine!r} is not known; allowed: {', '.join(ENGINES)}")
+    return engine
+
+
+def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
+             record: bool = True, engine: str = "auto") -> Trajectory:
+    """Simulate the climber from ``params.start``.
+
+    Parameters
+    ----------
+    params : ClimberParams
+        Validated parameters (robot, channel, gravity, drive, contact, start, tolerances).
+    leaps : int or None
+        Stop after this many leaps (impacts on the wall opposite the previous impact).
+    t_end : float or None
+        Stop at this time (s).  Default: (leaps + 10) forcing periods after the start, or
+        20 periods.
+    record : bool
+        Keep dense samples (every ``tolerances.sample_dt`` and at every event).  Without
+        them the trajectory holds the event log and the status only.
+    engine : {"auto", "compiled", "reference"}
+        "compiled": the compiled engine; parameters outside its model raise
+        :class:`ParameterError` naming them, and the leaps with a state it does not model
+        run on the reference (each such hand-over is counted in ``stats["handovers"]``).
+        "reference": the scipy reference alone.  "auto": "compiled" where the parameters
+        are inside its model, else "reference" (``stats["fallback_reason"]`` says why).
+
+    Returns
+    -------
+    Trajectory
+        Its ``status`` says how the run ended; it never raises for a physical outcome.
+        ``stats["engine"]`` is "compiled", "compiled+reference" (with hand-overs) or
+        "reference", and ``stats["handovers"]`` the number of hand-overs.  A start with a
+        corner outside the channel raises :class:`ParameterError`.
+    """
+    check_engine(engine)
+    if engine == "reference":
+        return _reference(params, leaps, t_end, record)
+    ok, why = applicable(params)
+    if not ok:
+        if engine == "compiled":
+            raise ParameterError(why)
+        return _reference(params, leaps, t_end, record, fallback_reason=why)
+    try:
+        traj = compiled_api.simulate(params, leaps=leaps, t_end=t_end, record=record)
+    except compiled_api.FastPathUnsupported as exc:
+        return handover.simulate(params, leaps=leaps, t_end=t_end, record=record, first_error=str(exc),
+                                 first_t=exc.t, first_partial=exc.partial)
+    traj.stats["handovers"] = 0
+    return traj
+
+
+def _reference(params, leaps, t_end, record, fallback_reason: str = "") -> Trajectory:
+    traj = reference.simulate(params, leaps=leaps, t_end=t_end, record=record)
+    traj.stats["engine"] = "reference"
+    traj.stats["handovers"] = 0
+    if fallback_reason:
+        traj.stats["fallback_reason"] = fallback_reason
+    return traj

@@ -1,0 +1,267 @@
+"""Python entry points of the compiled engine: simulate (a full Trajectory) and stream (O(1) summaries).
+
+Both pack the parameters once, call the compiled loop
+:func:`dynaclimb.simulation.compiled.engine.run` once, and turn its arrays into the project's
+types.  When the loop meets a state it does not model exactly it reports UNSUPPORTED with a
+reason; :func:`simulate` raises :class:`FastPathUnsupported` with the run up to it, and
+:func:`dynaclimb.simulation.simulate` hands that leap to the reference.
+"""
+
+from __future__ import annotations
+
+import gc
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dynaclimb.model import kinematics as model
+from dynaclimb.params import ClimberParams, ParameterError
+from dynaclimb.trajectory import Event, Status, Trajectory
+from dynaclimb.simulation.compiled import engine as _engine
+from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS
+from dynaclimb.simulation.compiled.layout import applicable, pack
+
+__all__ = ["simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported", "mode_label",
+           "start_vector", "default_t_end"]
+
+_KINDS = ("impact", "touchdown", "liftoff", "slip", "stick")
+_STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": Status.LEFT_CHANNEL,
+           "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS}
+
+
+class FastPathUnsupported(RuntimeError):
+    """The compiled engine met a state it does not model exactly (the reference must run).
+
+    ``t`` is the time of that state (s) and ``partial`` the run up to it (a Trajectory
+    whose events and samples are the reference's, to its tolerance), where known.
+    """
+
+    def __init__(self, message: str, *, t: float = math.nan, partial: Trajectory | None = None):
+        super().__init__(message)
+        self.t = t
+        self.partial = partial
+
+
+def mode_label(code: int) -> str:
+    """The reference's label of a compiled-engine mode code: -1 flight, 2 corner + wall a
+    sticking stance, 8 + 2 (4 c1 + c2) + wall the two-point contact of corners c1, c2 (in
+    the reference's contact order) on one wall, 40 + 4 corner + 2 wall + (0 up, 1 down)
+    a corner sliding on a wall at the large-mu limit (engine.slide_code)."""
+    if code < 0:
+        return "flight"
+    if code < 8:
+        return f"stance[{model.CORNERS[code // 2]}@{model.WALLS[code % 2]}:stick]"
+    if code >= 40:
+        k, down = divmod(code - 40, 2)
+        c, w = divmod(k, 2)
+        return f"stance[{model.CORNERS[c]}@{model.WALLS[w]}:{'slip-' if down else 'slip+'}]"
+    k, w = divmod(code - 8, 2)
+    c1, c2 = divmod(k, 4)
+    wall = model.WALLS[w]
+    return f"two-point[{model.CORNERS[c1]}@{wall}:stick, {model.CORNERS[c2]}@{wall}:stick]"
+
+
+def start_vector(params: ClimberParams) -> np.ndarray:
+    """(x, y, theta, x_dot, y_dot, theta_dot, t0) of params.start (theta_dot unset: -phi_dot(t0))."""
+    s = params.start
+    theta_dot = -params.drive.phi(s.t0)[1] if s.theta_dot is None else s.theta_dot
+    return np.array([s.x, s.y, s.theta, s.x_dot, s.y_dot, theta_dot, s.t0])
+
+
+def default_t_end(params: ClimberParams, leaps: int | None) -> float:
+    """The reference's default: (leaps + 10) forcing periods after t0, or 20 periods."""
+    period = 2 * math.pi / params.drive.omega
+    return params.start.t0 + ((leaps + 10) if leaps is not None else 20) * period
+
+
+def _bad_start(params: ClimberParams, aux: np.ndarray) -> ParameterError:
+    c, w, gap = int(aux[0]), int(aux[1]), float(aux[2])
+    return ParameterError(
+        f"start: corner {model.CORNERS[c]} is {-gap:.3g} m beyond the {model.WALLS[w]} wall; "
+        f"allowed: every corner inside the channel |x| <= d/2 = {params.channel.d / 2:g} m")
+
+
+def _message(params, status: str, reason: int, aux, t, n_leaps, leaps, n_events, modes_code) -> str:
+    if status == "completed":
+        return (f"{n_leaps} leaps in {t - params.start.t0:.4g} s"
+                + ("" if leaps is None or n_leaps >= leaps else f" (fewer than the {leaps} requested)"))
+    if status == "fell":
+        return f"the CoM fell {params.tolerances.fall_distance:g} m below its start at t={t:.6g} s"
+    if status == "left_channel":
+        if reason == 2:
+            return f"the CoM climbed over the channel top ({params.channel.height:g} m) at t={t:.6g} s"
+        c, w = int(aux[0]), int(aux[1])
+        return (f"corner {model.CORNERS[c]} passed through the {model.WALLS[w]} wall by {-aux[2]:.3g} m "
+                f"at t={t:.6g} s (a missed contact event)")
+    if status == "chattering":
+        return (f"{int(aux[3])} events within {aux[0]:.3g} s ending at t={t:.6g} s in "
+                f"{mode_label(modes_code)}")
+    if status == "max_events":
+        return f"{n_events} events by t={t:.6g} s"
+    return status
+
+
+def _events(EV, n_ev) -> list[Event]:
+    """Event objects from the compiled event rows.
+
+    The cyclic garbage collector is paused meanwhile: building many small containers
+    triggers full collections that cost more than the whole compiled run.
+    """
+    labels = {c: mode_label(c) for c in range(-1, 56)}
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        events = []
+        for row in EV[:n_ev].tolist():
+            c, w = int(row[2]), int(row[3])
+            events.append(Event(row[0], _KINDS[int(row[1])], model.CORNERS[c], model.WALLS[w],
+                                tuple(row[4:8]), tuple(row[8:12]), tuple(row[12:16]),
+                                tuple(row[16:20]), (row[20], row[21]), row[22], row[23],
+                                labels[int(row[24])]))
+    finally:
+        if was_enabled:
+            gc.enable()
+    return events
+
+
+def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
+             record: bool = True) -> Trajectory:
+    """One run of the compiled engine (the arguments and result of
+    :func:`dynaclimb.simulation.simulate`, ``stats["engine"] == "compiled"``).
+
+    Parameters outside its model (:func:`~dynaclimb.simulation.compiled.applicable`) raise
+    :class:`ParameterError`; a state it does not model raises :class:`FastPathUnsupported`
+    with the run up to it (:mod:`dynaclimb.simulation.handover` goes on from there).
+    """
+    ok, why = applicable(params)
+    if not ok:
+        raise ParameterError(why)
+    wall_clock = _time.perf_counter()
+    P = pack(params)
+    if t_end is None:
+        t_end = default_t_end(params, leaps)
+    out = _engine.run(P, start_vector(params), -1 if leaps is None else int(leaps), float(t_end),
+                      True, bool(record), 0, float(params.tolerances.max_events))
+    (code, reason, aux, t, q, qd, n_leaps, n_events, nfev, EV, n_ev, SM, n_sm, modes_c, _S) = out
+    status = _engine.STATUS[code]
+    if status == "bad_start":
+        raise _bad_start(params, aux)
+    if status == "unsupported":
+        why = f"compiled engine unsupported at t={t:.6g} s: {_engine.REASONS[reason]}"
+        partial = _trajectory(params, "completed", reason, aux, t, q, qd, n_leaps, leaps, nfev,
+                              EV, n_ev, SM, n_sm, modes_c, record, wall_clock)
+        raise FastPathUnsupported(why, t=float(t), partial=partial)
+    return _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV, n_ev, SM, n_sm,
+                       modes_c, record, wall_clock)
+
+
+def _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV, n_ev, SM, n_sm,
+                modes_c, record, wall_clock) -> Trajectory:
+    """The Trajectory of one compiled run (for an unsupported stop: the run up to it)."""
+    codes = [int(c) for c in modes_c if c != -9]
+    modes = [mode_label(c) for c in codes]
+    events = _events(EV, n_ev)
+    last_code = int(EV[n_ev - 1, 24]) if n_ev else (codes[0] if codes else -1)
+    message = _message(params, status, reason, aux, t, n_leaps, leaps, len(events), last_code)
+    qt, qdt = tuple(q.tolist()), tuple(qd.tolist())
+    events.append(Event(t, "end", None, None, qt, qdt, qt, qdt, mode_after=_STATUS[status].value))
+    stats = {"nfev": int(nfev), "leaps": int(n_leaps), "events": len(events),
+             "painleve_fallbacks": int(aux[4]),
+             "painleve_after_event": [int(v) for v in EV[:n_ev, 25]] + [int(aux[4])],
+             "wall_time": _time.perf_counter() - wall_clock, "engine": "compiled"}
+    if record and n_sm:
+        S = SM[:n_sm]
+        index = {c: i for i, c in enumerate(codes)}
+        mode = np.array([index[int(c)] for c in S[:, 9]], dtype=int)
+        arrays = dict(t=S[:, 0].copy(), q=S[:, 1:5].copy(), qd=S[:, 5:9].copy(), mode=mode,
+                      forces=S[:, 10:18].reshape(-1, 4, 2).copy(), tau=S[:, 18].copy(),
+                      kinetic=S[:, 19].copy(), potential=S[:, 20].copy(),
+                      motor_work=S[:, 21].copy(), friction_work=S[:, 22].copy(),
+                      impact_loss=S[:, 23].copy())
+    else:
+        arrays = dict(t=np.zeros(0), q=np.zeros((0, 4)), qd=np.zeros((0, 4)), mode=np.zeros(0, dtype=int),
+                      forces=np.zeros((0, 4, 2)), tau=np.zeros(0), kinetic=np.zeros(0),
+                      potential=np.zeros(0), motor_work=np.zeros(0), friction_work=np.zeros(0),
+                      impact_loss=np.zeros(0))
+    return Trajectory(params=params, modes=modes, events=events, status=_STATUS[status],
+                      message=message, stats=stats, **arrays)
+
+
+@dataclass(frozen=True)
+class Stat:
+    """Running statistics of one per-leap quantity (SI units)."""
+
+    count: int
+    mean: float
+    std: float
+    min: float
+    max: float
+    last: float
+
+
+@dataclass(frozen=True)
+class StreamSummary:
+    """What :func:`stream` keeps of a run: its end and running per-leap statistics.
+
+    ``dy`` (m, CoM gain impact to impact), ``leap_time`` (s), ``theta_trans`` (rad, theta at
+    the last lift-off before each leap, positive leaning toward the wall left) and
+    ``flight_rise`` (m), over the leaps after the first ``transient`` (leaps as
+    :func:`dynaclimb.analysis.metrics.leap_table` tabulates them).
+    """
+
+    status: str
+    message: str
+    t: float
+    leaps: int
+    events: int
+    leaps_tabulated: int
+    dy: Stat
+    leap_time: Stat
+    theta_trans: Stat
+    flight_rise: Stat
+    stats: dict = field(default_factory=dict)
+
+
+def _stat(S, base) -> Stat:
+    n = int(S[base])
+    if n == 0:
+        return Stat(0, math.nan, math.nan, math.nan, math.nan, math.nan)
+    std = math.sqrt(S[base + 2] / (n - 1)) if n > 1 else 0.0
+    return Stat(n, float(S[base + 1]), std, float(S[base + 3]), float(S[base + 4]), float(S[base + 5]))
+
+
+def stream(params: ClimberParams, leaps: int, *, t_end: float | None = None, transient: int = 0,
+           max_events: float | None = None) -> StreamSummary:
+    """Run ``leaps`` leaps keeping no event list or samples: O(1) memory for any length.
+
+    The per-leap dy, leap time, theta_trans and flight rise are computed in the compiled loop
+    and folded into running statistics (Welford), skipping the first ``transient`` leaps.
+    Unlike :func:`simulate` the run is not capped at tolerances.max_events unless
+    ``max_events`` is given.  Raises :class:`ParameterError` when the compiled engine does not
+    apply and :class:`FastPathUnsupported` when the run meets a state it does not model
+    (there is no reference streaming to fall back to).
+    """
+    ok, why = applicable(params)
+    if not ok:
+        raise ParameterError(why)
+    wall_clock = _time.perf_counter()
+    P = pack(params)
+    if t_end is None:
+        t_end = default_t_end(params, leaps)
+    cap = math.inf if max_events is None else float(max_events)
+    out = _engine.run(P, start_vector(params), int(leaps), float(t_end), False, False, int(transient), cap)
+    (code, reason, aux, t, q, qd, n_leaps, n_events, nfev, _EV, _n, _SM, _m, modes_c, S) = out
+    status = _engine.STATUS[code]
+    if status == "bad_start":
+        raise _bad_start(params, aux)
+    if status == "unsupported":
+        raise FastPathUnsupported(f"compiled engine unsupported at t={t:.6g} s: {_engine.REASONS[reason]}")
+    message = _message(params, status, reason, aux, t, n_leaps, leaps, n_events, -1)
+    return StreamSummary(status, message, float(t), int(n_leaps), int(n_events), int(S[0]),
+                         _stat(S, 1), _stat(S, 7), _stat(S, 13), _stat(S, 19),
+                         {"nfev": int(nfev), "wall_time": _time.perf_counter() - wall_clock})
+
+
+_ = (EVENT_COLS, SAMPLE_COLS)

@@ -1,0 +1,111 @@
+"""A compiled Dormand-Prince 8(5,3) integrator (scipy's DOP853) for small ODE systems.
+
+The pieces follow ``scipy.integrate._ivp.rk.DOP853`` step for step -- the same tableau
+(:mod:`._dop853_tableau`), the same error norm (the 5th- and 3rd-order estimates combined),
+step-size control (safety 0.9, factors 0.2..10, exponent -1/8), initial step selection and
+7th-order dense output -- so the compiled engine integrates to the accuracy the reference
+asks of scipy (tolerances.rtol, tolerances.atol).  The right-hand side is the caller's:
+these functions form stage inputs and combine stages, the caller evaluates its field in
+between (numba inlines it; no function objects cross the compiled boundary).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from dynaclimb.simulation.compiled._dop853_tableau import A, B, C, D, E3, E5, N_STAGES
+
+__all__ = ["C", "N_STAGES", "stage_input", "solution", "error_norm", "dense_prepare",
+           "dense_eval", "rms_scaled", "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+ERROR_EXPONENT = -1.0 / 8.0
+
+
+@njit(cache=True)
+def stage_input(y, K, s, h, out):
+    """out = y + h sum_{j < s} A[s, j] K[j]: the state at which stage s is evaluated."""
+    n = y.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for j in range(s):
+            acc += A[s, j] * K[j, i]
+        out[i] = y[i] + h * acc
+
+
+@njit(cache=True)
+def solution(y, K, h, out):
+    """out = y + h sum_j B[j] K[j]: the 8th-order solution at t + h."""
+    n = y.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for j in range(N_STAGES):
+            acc += B[j] * K[j, i]
+        out[i] = y[i] + h * acc
+
+
+@njit(cache=True)
+def error_norm(K, h, y, y_new, rtol, atol):
+    """scipy's DOP853 error norm of the step (K holds 13 stages, the last f(t + h, y_new))."""
+    n = y.shape[0]
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(n):
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(N_STAGES + 1):
+            a5 += E5[j] * K[j, i]
+            a3 += E3[j] * K[j, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+
+
+@njit(cache=True)
+def rms_scaled(v, y, rtol, atol):
+    """RMS of v / (atol + |y| rtol) (scipy's ``norm(v / scale)``)."""
+    n = y.shape[0]
+    acc = 0.0
+    for i in range(n):
+        acc += (v[i] / (atol + abs(y[i]) * rtol)) ** 2
+    return math.sqrt(acc / n)
+
+
+@njit(cache=True)
+def dense_prepare(K, h, y_old, y_new, Fd):
+    """Fill the 7 x n dense-output coefficients Fd from all 16 stages in K."""
+    n = y_old.shape[0]
+    for i in range(n):
+        dy = y_new[i] - y_old[i]
+        f_old = K[0, i]
+        f_new = K[N_STAGES, i]
+        Fd[0, i] = dy
+        Fd[1, i] = h * f_old - dy
+        Fd[2, i] = 2.0 * dy - h * (f_new + f_old)
+        for r in range(4):
+            acc = 0.0
+            for j in range(16):
+                acc += D[r, j] * K[j, i]
+            Fd[3 + r, i] = h * acc
+
+
+@njit(cache=True)
+def dense_eval(Fd, y_old, x, out):
+    """The dense output at fraction x = (t - t_old) / h of the step (scipy's evaluation)."""
+    n = y_old.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for r in range(7):
+            acc += Fd[6 - r, i]
+            if r % 2 == 0:
+                acc *= x
+            else:
+                acc *= 1.0 - x
+        out[i] = acc + y_old[i]

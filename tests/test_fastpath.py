@@ -78,8 +78,10 @@ def test_applicable_presets_and_reasons():
     for name in ("paper-sim", "paper-experiment"):
         assert fast.applicable(preset(name)) == (True, "")
     base = preset("paper-sim")
-    for sections, word in (({"robot": {"m_body": 0.02}}, "m_body"), ({"robot": {"I_p": 1e-6}}, "I_p"),
-                           ({"contact": {"mu": 1.0}}, "mu"), ({"contact": {"e": 0.2}}, "contact.e")):
+    # any mass distribution is inside the compiled engine's model
+    for sections in ({"robot": {"m_body": 0.02, "body_com": 0.03, "I_body": 1e-5}}, {"robot": {"I_p": 1e-6}}):
+        assert fast.applicable(vary(base, **sections)) == (True, "")
+    for sections, word in (({"contact": {"mu": 1.0}}, "mu"), ({"contact": {"e": 0.2}}, "contact.e")):
         ok, why = fast.applicable(vary(base, **sections))
         assert not ok and word in why and "\n" not in why
 

@@ -27,11 +27,12 @@ import numpy as np
 from numba import njit
 
 from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS, push_event, push_sample
-from dynaclimb.simulation.compiled.flight import ballistic_root, flight_eval, flight_init, next_gap_event
+from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, flight_energy, flight_eval, flight_init,
+                                                  flight_tau, next_gap_event)
 from dynaclimb.simulation.compiled.impact import free_normal_accel, impact_map
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
 from dynaclimb.simulation.compiled.layout import (ASCALE, CHATTER_N, CHATTER_WIN, D, FALL, FSCALE, G,
-                                                   HEIGHT, IFSCALE, IVSCALE,
+                                                   HEIGHT, IBODY, IFSCALE, IVSCALE, MBODY,
                      PENETRATION, REL_TOL, SAMPLE_DT, ZENO)
 from dynaclimb.simulation.compiled.slide import SLIP_TOL, slide_eval, slip_impulse
 from dynaclimb.simulation.compiled.stance import FALL_G, LIFTOFF, SLIP_STOP, TOP_G, run_stance, stance_eval
@@ -304,10 +305,16 @@ def _flight_samples(P, F, t0, t1, wm, loss, SM, n):
     k1 = math.ceil(t1 / dt)
     ts = t0
     k = k0 - 1
+    # a massless body carries no torque in flight: the motor does no work there, exactly
+    massless = P[MBODY] == 0.0 and P[IBODY] == 0.0
+    e0 = flight_energy(P, F, t0)
     while True:
-        x, y, th, xd, yd, thd, phi, phid, _ = flight_eval(P, F, ts)
+        x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, ts)
         T, V = energies(P, x, y, th, phi, xd, yd, thd, phid)
-        SM, n = push_sample(SM, n, ts, x, y, th, phi, xd, yd, thd, phid, -1.0, zero, 0.0, T, V, wm, loss)
+        tau = 0.0 if massless else flight_tau(P, th, thd, phi, phid, phidd)
+        work = 0.0 if massless else T + V - e0
+        SM, n = push_sample(SM, n, ts, x, y, th, phi, xd, yd, thd, phid, -1.0, zero, tau, T, V,
+                            wm + work, loss)
         if ts == t1 and k >= k1:
             break
         k += 1
@@ -340,7 +347,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     qb = np.empty(4)
     qdb = np.empty(4)
     vv = np.empty(4)
-    F = np.empty(7)
+    F = np.empty(FLIGHT_SIZE)
     off = np.zeros(8)
     closed = np.zeros(8, dtype=np.bool_)
     no_closed = np.zeros(8, dtype=np.bool_)
@@ -353,6 +360,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     ftol_i = REL_TOL * P[IFSCALE]
     atol_i = REL_TOL * P[IVSCALE]
     g = P[G]
+    massless = P[MBODY] == 0.0 and P[IBODY] == 0.0   # no motor torque in flight
 
     x, y, th, xd, yd, thd, t = start[0], start[1], start[2], start[3], start[4], start[5], start[6]
     phi, phid, phidd = drive(P, t)
@@ -483,6 +491,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
                     ev = TOP_G
             if want_samples:
                 SM, n_sm = _flight_samples(P, F, t_seg, t_ev, w_motor, loss, SM, n_sm)
+            if not massless:
+                w_motor += flight_energy(P, F, t_ev) - flight_energy(P, F, t)
             x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t_ev)
         else:
             for k in range(8):

@@ -1,27 +1,39 @@
 """Flight in closed form, and its events found without missing any.
 
-With the paper's massless body the motor torque is zero in flight and the robot is a free
-dumbbell: the CoM follows a parabola under g_eff, and the rod's absolute angle
-psi = theta + phi turns at a constant rate (the angular momentum about the CoM,
--m_b m_p / (m_b + m_p) l_p^2 psi_dot, is conserved; paper eq. 7).  So, with tau = t - t0,
+In flight the only external force is gravity, so for any mass distribution the CoM
+follows a parabola under g_eff, and the momentum conjugate to theta -- the angular
+momentum about the CoM in theta's (clockwise) sense,
 
-    C(t)     = C0 + V0 tau - (0, g_eff tau^2 / 2)
-    psi(t)   = psi0 + psi_dot tau,          theta(t) = psi(t) - phi(t)
-    H(t)     = C(t) - beta (sin psi, cos psi),   beta = m_p l_p / (m_b + m_p)
+    L = K22(phi) theta_dot + K23(phi) phi_dot,
+    K22 = KA - KB cos phi,   K23 = KG - (KB / 2) cos phi      (kg m^2, layout.pack)
 
-and the gap of corner i to wall w, g = s_w x_i(t) + d/2 (s_w = +1 left, -1 right), is an
-explicit function of time.  A flight is stored as F = (t0, Cx, Cy, Vx, Vy, psi0, psi_dot).
+-- is conserved (paper eq. 7; theta is cyclic in the CoM frame, and the servo's torque acts
+on phi alone).  With phi(t) prescribed, theta_dot = (L - K23 phi_dot) / K22 is a known
+function of time, and theta is its quadrature:
+
+    theta(t) = theta0 + L [I(t) - I(t0)] - [G(phi(t)) - G(phi(t0))]
+    I(t) = integral dt / K22(phi(t)) = h_0 t + S(u) / omega,   u = omega t + phase,
+    S(u) = sum_k h_k sin(2 k u) / (2 k)    (the Fourier series of 1 / K22, layout._fourier)
+    G(phi) = integral K23 / K22 dphi = phi / 2 + (KG - KA / 2) 2 / sqrt(KA^2 - KB^2)
+             atan2(sqrt(KA + KB) sin(phi / 2), sqrt(KA - KB) cos(phi / 2)).
+
+KB = 2 m_body body_com m_p l_p / m is zero without body mass off the hinge: then
+I = t / KA and G = KG phi / KA, and for the paper's two point masses KG = KA, so
+psi = theta + phi turns at the constant rate L / KA.  The hinge is H = C - o(theta, psi),
+o = (m_body body_com e + m_p l_p (sin psi, cos psi)) / m, and the gap of corner i to wall
+w, g = s_w x_i(t) + d/2 (s_w = +1 left, -1 right), is an explicit function of time.  A
+flight is stored as F = (t0, Cx, Cy, Vx, Vy, theta0, L, S(u0), G(phi0)).
 
 Events (:func:`next_gap_event`): the first zero of the eight gap guards is found by *safe
-marching*: on a flight |g''| <= K (a bound from psi_dot, A omega and A omega^2), so from a
-point where g > 0 no zero can occur within the first positive root h of
-g + g' h - K h^2 / 2 (and, for a guard moving away from its wall, none within the
-first root of the cubic bound g + g'' h^2 / 2 - J h^3 / 6 either); the march takes the
-smallest such step over all guards and converges
-to the first zero from below, which no sampling can miss.  Near it a bracket is closed and
-a safeguarded Newton iteration locates the root to ~1e-16 s.  A guard that starts at a
-wall (a corner just released at rest) is convex there; it is excluded over the interval
-g''(0) / J on which a third-derivative bound J proves it cannot come back.
+marching*: on a flight |g''| <= K (a bound from L, A omega, A omega^2 and the inertias,
+:func:`_rate_bounds`), so from a point where g > 0 no zero can occur within the first
+positive root h of g + g' h - K h^2 / 2 (and, for a guard moving away from its wall,
+none within the first root of the cubic bound g + g'' h^2 / 2 - J h^3 / 6 either); the
+march takes the smallest such step over all guards and converges to the first zero from
+below, which no sampling can miss.  Near it a bracket is closed and a safeguarded Newton
+iteration locates the root to ~1e-16 s.  A guard that starts at a wall (a corner just
+released at rest) is convex there; it is excluded over the interval g''(0) / J on which a
+third-derivative bound J proves it cannot come back.
 """
 
 from __future__ import annotations
@@ -31,13 +43,52 @@ import math
 import numpy as np
 from numba import njit
 
-from dynaclimb.simulation.compiled.kin import beta, corner_ab, drive, drive_jerk, wall_sign
-from dynaclimb.simulation.compiled.layout import D, G
+from dynaclimb.simulation.compiled.kin import com_offset, corner_ab, drive, drive_jerk, energies, inertia3, wall_sign
+from dynaclimb.simulation.compiled.layout import (FOURIER, IPH, KA, KB, KG, MC, MPL, MT, NF, OMEGA,
+                                                   PHASE, D, G)
 from dynaclimb.simulation.compiled.roots import MAX_NEWTON, newton_step
 
-__all__ = ["flight_init", "flight_eval", "gap_terms", "next_gap_event", "ballistic_root"]
+__all__ = ["flight_init", "flight_eval", "flight_accel", "flight_energy", "flight_tau", "next_gap_event",
+           "ballistic_root", "FLIGHT_SIZE"]
 
 _MAX_MARCH = 20000
+FLIGHT_SIZE = 9
+"""Length of a flight record F (module docstring)."""
+
+
+@njit(cache=True)
+def _k(P, phi):
+    """(K22, K23, dK22/dphi, dK23/dphi) at phi (kg m^2, kg m^2 per rad)."""
+    c, s = math.cos(phi), math.sin(phi)
+    kb = P[KB]
+    return P[KA] - kb * c, P[KG] - 0.5 * kb * c, kb * s, 0.5 * kb * s
+
+
+@njit(cache=True)
+def _series(P, t):
+    """S(u) = sum_{k >= 1} h_k sin(2 k u) / (2 k) at u = omega t + phase."""
+    n = int(P[NF])
+    if n <= 1:
+        return 0.0
+    u2 = 2.0 * (P[OMEGA] * t + P[PHASE])
+    s1, c1 = math.sin(u2), math.cos(u2)
+    s_prev, s_k = 0.0, s1     # sin(2 (k - 1) u), sin(2 k u), by the Chebyshev recurrence
+    acc = 0.0
+    for k in range(1, n):
+        acc += P[FOURIER + k] * s_k / (2.0 * k)
+        s_prev, s_k = s_k, 2.0 * c1 * s_k - s_prev
+    return acc
+
+
+@njit(cache=True)
+def _g_phi(P, phi):
+    """G(phi), the integral of K23 / K22 over phi (rad)."""
+    ka, kb, kg = P[KA], P[KB], P[KG]
+    if kb == 0.0:
+        return kg * phi / ka
+    h = 0.5 * phi
+    return h + (kg - 0.5 * ka) * 2.0 / math.sqrt(ka * ka - kb * kb) * \
+        math.atan2(math.sqrt(ka + kb) * math.sin(h), math.sqrt(ka - kb) * math.cos(h))
 
 
 @njit(cache=True)
@@ -45,16 +96,20 @@ def flight_init(P, t, x, y, theta, xd, yd, thd, F):
     """Fill F with the flight through the state (x, y, theta, x_dot, y_dot, theta_dot) at t."""
     phi, phid, _ = drive(P, t)
     psi = theta + phi
-    wpsi = thd + phid
-    bt = beta(P)
-    sp, cp = math.sin(psi), math.cos(psi)
+    psid = thd + phid
+    ox, oy = com_offset(P, theta, psi)
+    m = P[MT]
+    mc, mpl = P[MC], P[MPL]
+    k22, k23, _, _ = _k(P, phi)
     F[0] = t
-    F[1] = x + bt * sp
-    F[2] = y + bt * cp
-    F[3] = xd + bt * wpsi * cp
-    F[4] = yd - bt * wpsi * sp
-    F[5] = psi
-    F[6] = wpsi
+    F[1] = x + ox
+    F[2] = y + oy
+    F[3] = xd + (mc * thd * math.cos(theta) + mpl * psid * math.cos(psi)) / m
+    F[4] = yd - (mc * thd * math.sin(theta) + mpl * psid * math.sin(psi)) / m
+    F[5] = theta
+    F[6] = k22 * thd + k23 * phid
+    F[7] = _series(P, t)
+    F[8] = _g_phi(P, phi)
 
 
 @njit(cache=True)
@@ -62,43 +117,72 @@ def flight_eval(P, F, t):
     """(x, y, theta, x_dot, y_dot, theta_dot, phi, phi_dot, phi_ddot) at time t of flight F."""
     tau = t - F[0]
     g = P[G]
-    psi = F[5] + F[6] * tau
-    wpsi = F[6]
-    bt = beta(P)
-    sp, cp = math.sin(psi), math.cos(psi)
-    x = F[1] + F[3] * tau - bt * sp
-    y = F[2] + F[4] * tau - 0.5 * g * tau * tau - bt * cp
-    xd = F[3] - bt * wpsi * cp
-    yd = F[4] - g * tau + bt * wpsi * sp
     phi, phid, phidd = drive(P, t)
-    return x, y, psi - phi, xd, yd, wpsi - phid, phi, phid, phidd
+    L = F[6]
+    th = F[5] + L * (P[FOURIER] * tau + (_series(P, t) - F[7]) / P[OMEGA]) - (_g_phi(P, phi) - F[8])
+    k22, k23, _, _ = _k(P, phi)
+    thd = (L - k23 * phid) / k22
+    psi = th + phi
+    psid = thd + phid
+    ox, oy = com_offset(P, th, psi)
+    m = P[MT]
+    mc, mpl = P[MC], P[MPL]
+    x = F[1] + F[3] * tau - ox
+    y = F[2] + F[4] * tau - 0.5 * g * tau * tau - oy
+    xd = F[3] - (mc * thd * math.cos(th) + mpl * psid * math.cos(psi)) / m
+    yd = F[4] - g * tau + (mc * thd * math.sin(th) + mpl * psid * math.sin(psi)) / m
+    return x, y, th, xd, yd, thd, phi, phid, phidd
 
 
 @njit(cache=True)
-def gap_terms(P, F, t, corner, wall, x, theta, xd, thd, phidd):
-    """(g, g', g'') of one corner-wall gap at t (m, m/s, m/s^2); offsets not included."""
-    a, b = corner_ab(P, corner)
-    s, c = math.sin(theta), math.cos(theta)
-    sw = wall_sign(wall)
-    wpsi = F[6]
-    psi = F[5] + wpsi * (t - F[0])
-    xc = x + a * s + b * c
-    xcd = xd + (a * c - b * s) * thd
-    xcdd = beta(P) * wpsi * wpsi * math.sin(psi) - (a * s + b * c) * thd * thd - (a * c - b * s) * phidd
-    return sw * xc + 0.5 * P[D], sw * xcd, sw * xcdd
+def flight_accel(P, th, thd, phi, phid, phidd):
+    """(theta_ddot, x_ddot of the hinge) in flight: dL/dt = 0 gives theta_ddot =
+    -(K22' phi_dot theta_dot + K23' phi_dot^2 + K23 phi_ddot) / K22, and the hinge's x
+    acceleration is minus that of the CoM offset (the CoM does not accelerate in x)."""
+    k22, k23, k22p, k23p = _k(P, phi)
+    thdd = -(k22p * phid * thd + k23p * phid * phid + k23 * phidd) / k22
+    psi = th + phi
+    psid, psidd = thd + phid, thdd + phidd
+    mc, mpl = P[MC], P[MPL]
+    oxdd = (mc * (math.cos(th) * thdd - math.sin(th) * thd * thd)
+            + mpl * (math.cos(psi) * psidd - math.sin(psi) * psid * psid)) / P[MT]
+    return thdd, -oxdd
+
+
+@njit(cache=True)
+def _rate_bounds(P, L):
+    """Bounds over a flight of momentum L of |theta_dot|, |theta_ddot|, |theta_dddot|,
+    |psi_dot|, |psi_ddot| and |psi_dddot| (rad/s, rad/s^2, rad/s^3), from the extreme
+    values of K22, K23 and their phi-derivatives."""
+    o1, o2, o3 = drive_jerk(P)
+    ka, kb, kg = P[KA], abs(P[KB]), P[KG]
+    if kb == 0.0:
+        # theta_dot = L / KA - (KG / KA) phi_dot and psi_dot = L / KA + (1 - KG / KA) phi_dot
+        r = kg / ka
+        q = abs(1.0 - r)
+        return (abs(L) / ka + abs(r) * o1, abs(r) * o2, abs(r) * o3,
+                abs(L) / ka + q * o1, q * o2, q * o3)
+    kmin = ka - kb
+    k23 = abs(kg) + 0.5 * kb
+    w1 = (abs(L) + k23 * o1) / kmin
+    w2 = (kb * o1 * w1 + 0.5 * kb * o1 * o1 + k23 * o2) / kmin
+    w3 = (kb * o1 * o1 * w1 + kb * o2 * w1 + 2.0 * kb * o1 * w2 + 0.5 * kb * o1 ** 3
+          + 1.5 * kb * o1 * o2 + k23 * o3) / kmin
+    p1 = (abs(L) + (abs(ka - kg) + 0.5 * kb) * o1) / kmin
+    return w1, w2, w3, p1, w2 + o2, w3 + o3
 
 
 @njit(cache=True)
 def _bounds(P, F, corner):
     """(K, J): bounds of |g''| and |g'''| of this corner's gaps over the whole flight F."""
     a, b = corner_ab(P, corner)
-    rho = math.sqrt(a * a + b * b)
-    phid_m, phidd_m, phiddd_m = drive_jerk(P)
-    w = abs(F[6])
-    thd_m = w + phid_m
-    bt = beta(P)
-    K = bt * w * w + rho * math.sqrt(thd_m**4 + phidd_m * phidd_m)
-    J = bt * w * w * w + rho * (thd_m**3 + 3.0 * thd_m * phidd_m + phiddd_m)
+    m = P[MT]
+    a_ = a - P[MC] / m
+    rho = math.sqrt(a_ * a_ + b * b)
+    rho_p = P[MPL] / m
+    w1, w2, w3, p1, p2, p3 = _rate_bounds(P, F[6])
+    K = rho * math.sqrt(w1 ** 4 + w2 * w2) + rho_p * math.sqrt(p1 ** 4 + p2 * p2)
+    J = rho * (w1 ** 3 + 3.0 * w1 * w2 + w3) + rho_p * (p1 ** 3 + 3.0 * p1 * p2 + p3)
     return K * (1.0 + 1e-12) + 1e-300, J * (1.0 + 1e-12) + 1e-300
 
 
@@ -108,12 +192,12 @@ def _all_gaps(P, F, t, off, vals, ders, curv):
     x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t)
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]
-    hxdd = beta(P) * F[6] * F[6] * math.sin(th + phi)
+    thdd, hxdd = flight_accel(P, th, thd, phi, phid, phidd)
     for corner in range(4):
         a, b = corner_ab(P, corner)
         xc = x + a * s + b * c
         xcd = xd + (a * c - b * s) * thd
-        xcdd = hxdd - (a * s + b * c) * thd * thd - (a * c - b * s) * phidd
+        xcdd = hxdd - (a * s + b * c) * thd * thd + (a * c - b * s) * thdd
         vals[2 * corner] = xc + half + off[2 * corner]
         ders[2 * corner] = xcd
         curv[2 * corner] = xcdd
@@ -163,7 +247,6 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
     Js = np.empty(8)
     free = np.empty(8)
     _all_gaps(P, F, t0, off, vals, ders, curv)
-    x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t0)
     for k in range(8):
         corner = k // 2
         K, J = _bounds(P, F, corner)
@@ -174,7 +257,7 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
             free[k] = math.inf
             continue
         f, fd = vals[k], ders[k]
-        fdd = gap_terms(P, F, t0, corner, k % 2, x, th, xd, thd, phidd)[2]
+        fdd = curv[k]
         if fdd > 0.0 and (f <= 0.0 or fd >= 0.0 or fd * fd < 4.0 * f * fdd / 3.0):
             # convex on [0, fdd / J]: a zero there can only be an upward one
             free[k] = t0 + fdd / J
@@ -248,3 +331,28 @@ def ballistic_root(y0, v0, g, level, rising):
         return math.inf
     # roots (v0 -+ sq) / g; stable form of the smaller one
     return -2.0 * c / (v0 + sq)
+
+
+@njit(cache=True)
+def flight_energy(P, F, t):
+    """Kinetic plus potential energy (J) at time t of flight F: gravity is the only external
+    force, so the motor's work over the flight is this energy's change."""
+    x, y, th, xd, yd, thd, phi, phid, _ = flight_eval(P, F, t)
+    T, V = energies(P, x, y, th, phi, xd, yd, thd, phid)
+    return T + V
+
+
+@njit(cache=True)
+def flight_tau(P, th, thd, phi, phid, phidd):
+    """The motor torque in flight (N m), the phi row of eq. (1): M[phi, :3] v_dot
+    + I_ph phi_ddot + N3 (zero for the paper's massless body, whose robot flies as a free
+    dumbbell)."""
+    thdd, hxdd = flight_accel(P, th, thd, phi, phid, phidd)
+    psi = th + phi
+    psid, psidd = thd + phid, thdd + phidd
+    mc, mpl = P[MC], P[MPL]
+    oydd = (-mc * (math.sin(th) * thdd + math.cos(th) * thd * thd)
+            - mpl * (math.sin(psi) * psidd + math.cos(psi) * psid * psid)) / P[MT]
+    hydd = -P[G] - oydd
+    _, _, _, m03, m13 = inertia3(P, th, psi)
+    return m03 * hxdd + m13 * hydd + P[IPH] * psidd - P[G] * mpl * math.sin(psi)

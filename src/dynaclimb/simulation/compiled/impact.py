@@ -2,14 +2,14 @@
 
 At an impact the corner's velocity becomes zero and phi_dot is unchanged (the servo
 delivers an impulsive torque).  In the reduced velocities v = (x_dot, y_dot, theta_dot)
-the jump solves eq. (2) of the paper with the 3 x 3 inertia of the two point masses
+the jump solves eq. (2) of the paper with the (x, y, theta) block of the inertia matrix
+(:mod:`.kin`)
 
-    M3 = [[M, 0, m_p l_p cos psi], [0, M, -m_p l_p sin psi],
-          [m_p l_p cos psi, -m_p l_p sin psi, m_p l_p^2]]
+    M3 = [[m, 0, M02], [0, m, M12], [M02, M12, M22]]
 
 and the corner Jacobian J = [[1, 0, a cos theta - b sin theta], [0, 1, -a sin theta - b cos theta]]:
 Lambda = -(J M3^-1 J^T)^-1 J v (world-frame wall impulse, N s), Delta v = M3^-1 J^T Lambda,
-I_tau = M[phi, :3] . Delta v (N m s), and the energy lost, -Lambda . J (v + v+) / 2 =
+I_tau = M[phi, :3] . Delta v = M03 dx_dot + M13 dy_dot + I_ph dtheta_dot (N m s), and the energy lost, -Lambda . J (v + v+) / 2 =
 (J v)^T (J M3^-1 J^T)^-1 (J v) / 2 >= 0 (J).
 """
 
@@ -19,8 +19,8 @@ import math
 
 from numba import njit
 
-from dynaclimb.simulation.compiled.kin import beta, corner_ab, wall_sign
-from dynaclimb.simulation.compiled.layout import LP, MB, MP
+from dynaclimb.simulation.compiled.kin import bias4, corner_ab, inertia3, wall_sign
+from dynaclimb.simulation.compiled.layout import IPH, MPL, MT
 
 __all__ = ["impact_map", "free_normal_accel", "m3_inverse", "corner_velocity"]
 
@@ -39,18 +39,16 @@ def corner_velocity(P, corner, theta, xd, yd, thd):
 @njit(cache=True)
 def m3_inverse(P, theta, phi):
     """The inverse of M3 (above) by cofactors: (i00, i01, i02, i11, i12, i22), and
-    (m_p l_p, m_p l_p^2, sin psi, cos psi) that build it."""
+    (m_p l_p, I_ph, sin psi, cos psi), from which the motor's row M03 = mpl cos psi,
+    M13 = -mpl sin psi, M23 = I_ph is built."""
     psi = theta + phi
     sp, cp = math.sin(psi), math.cos(psi)
-    m = P[MB] + P[MP]
-    mpl = P[MP] * P[LP]
-    ip = mpl * P[LP]
-    # symmetric M3 = [[m, 0, p], [0, m, q], [p, q, ip]]
-    p_ = mpl * cp
-    q_ = -mpl * sp
-    det = m * (m * ip - q_ * q_) - p_ * p_ * m
-    return ((m * ip - q_ * q_) / det, (p_ * q_) / det, (-p_ * m) / det, (m * ip - p_ * p_) / det,
-            (-m * q_) / det, (m * m) / det, mpl, ip, sp, cp)
+    m = P[MT]
+    p_, q_, r_, _, _ = inertia3(P, theta, psi)
+    # symmetric M3 = [[m, 0, p], [0, m, q], [p, q, r]]
+    det = m * (m * r_ - q_ * q_) - p_ * p_ * m
+    return ((m * r_ - q_ * q_) / det, (p_ * q_) / det, (-p_ * m) / det, (m * r_ - p_ * p_) / det,
+            (-m * q_) / det, (m * m) / det, P[MPL], P[IPH], sp, cp)
 
 
 @njit(cache=True)
@@ -82,12 +80,25 @@ def impact_map(P, corner, wall, theta, phi, xd, yd, thd):
 
 
 @njit(cache=True)
+def free_accel(P, theta, phi, thd, phid, phidd):
+    """(x_ddot, y_ddot, theta_ddot) of free flight: M3 v_dot = -(M[:3, phi] phi_ddot + N[:3])
+    (m/s^2, rad/s^2); the 'separate' alternative of the contact problem."""
+    psi = theta + phi
+    i00, i01, i02, i11, i12, i22, mpl, iph, sp, cp = m3_inverse(P, theta, phi)
+    n0, n1, n2, _ = bias4(P, theta, psi, thd, thd + phid)
+    r0 = -(mpl * cp * phidd + n0)
+    r1 = -(-mpl * sp * phidd + n1)
+    r2 = -(iph * phidd + n2)
+    return (i00 * r0 + i01 * r1 + i02 * r2, i01 * r0 + i11 * r1 + i12 * r2,
+            i02 * r0 + i12 * r1 + i22 * r2)
+
+
+@njit(cache=True)
 def free_normal_accel(P, corner, wall, theta, phi, thd, phid, phidd):
     """Normal acceleration (m/s^2, > 0 away from the wall) of the corner in free flight:
-    the 'separate' alternative of the contact problem (psi_dot = theta_dot + phi_dot)."""
+    the 'separate' alternative of the contact problem."""
     a, b = corner_ab(P, corner)
     s, c = math.sin(theta), math.cos(theta)
-    wpsi = thd + phid
-    acc = beta(P) * wpsi * wpsi * math.sin(theta + phi) - (a * s + b * c) * thd * thd \
-        - (a * c - b * s) * phidd
+    xdd, _, thdd = free_accel(P, theta, phi, thd, phid, phidd)
+    acc = xdd - (a * s + b * c) * thd * thd + (a * c - b * s) * thdd
     return wall_sign(wall) * acc

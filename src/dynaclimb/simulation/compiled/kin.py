@@ -1,9 +1,20 @@
-"""Compiled kinematics shared by the compiled engine's modes: the drive, corners, CoM and energies.
+"""Compiled kinematics and inertia shared by the compiled engine's modes: the drive,
+corners, CoM, the inertia matrix and energies.
 
-Names as in DESIGN.md: the hinge H = (x, y) carries m_b, the bob B = H + l_p (sin psi, cos psi)
-carries m_p, psi = theta + phi is the pendulum's absolute angle, and corner i of the massless
-body sits at H + a_i e + b_i n with e = (sin theta, cos theta), n = (cos theta, -sin theta).
-All functions take the packed parameter vector ``P`` of :mod:`dynaclimb.simulation.compiled.layout`.
+Names as in DESIGN.md: the hinge H = (x, y) carries m_b; the body's own mass m_body sits at
+H + body_com e with inertia I_body; the bob B = H + l_p (sin psi, cos psi) carries m_p with
+inertia I_p; psi = theta + phi is the pendulum's absolute angle; corner i of the body sits at
+H + a_i e + b_i n with e = (sin theta, cos theta), n = (cos theta, -sin theta).  With
+m = m_total, mc = m_body body_com, mpl = m_p l_p, I_ph = m_p l_p^2 + I_p (the bob about H)
+and I_bh = m_body body_com^2 + I_body (the body about H), the inertia matrix of eq. (1) is
+
+    M = [[m, 0, M02, M03], [0, m, M12, M13], [M02, M12, I_bh + I_ph, I_ph], [M03, M13, I_ph, I_ph]]
+    M02 = mc cos theta + mpl cos psi,  M12 = -(mc sin theta + mpl sin psi),
+    M03 = mpl cos psi,                 M13 = -mpl sin psi
+
+(:func:`dynaclimb.model.kinematics.mass_matrix`), and the CoM sits at
+H + (mc e + mpl (sin psi, cos psi)) / m.  All functions take the packed parameter vector
+``P`` of :mod:`dynaclimb.simulation.compiled.layout`.
 """
 
 from __future__ import annotations
@@ -12,10 +23,11 @@ import math
 
 from numba import njit
 
-from dynaclimb.simulation.compiled.layout import AMP, D, HEIGHT, HH, LP, MB, MP, OMEGA, PHASE, L, W, G
+from dynaclimb.simulation.compiled.layout import (AMP, D, HEIGHT, HH, IBH, IPH, MC, MPL, MT, OMEGA, PHASE,
+                                                   L, W, G)
 
-__all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "beta", "com_y", "energies",
-           "stance_body_guards"]
+__all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y", "energies",
+           "inertia3", "bias4", "stance_body_guards"]
 
 
 @njit(cache=True)
@@ -50,27 +62,51 @@ def wall_sign(wall):
 
 
 @njit(cache=True)
-def beta(P):
-    """m_p l_p / (m_b + m_p): the CoM sits at H + beta (sin psi, cos psi) (m)."""
-    return P[MP] * P[LP] / (P[MB] + P[MP])
+def com_offset(P, theta, psi):
+    """(ox, oy): the CoM relative to the hinge, (mc e + mpl (sin psi, cos psi)) / m (m)."""
+    m = P[MT]
+    return ((P[MC] * math.sin(theta) + P[MPL] * math.sin(psi)) / m,
+            (P[MC] * math.cos(theta) + P[MPL] * math.cos(psi)) / m)
 
 
 @njit(cache=True)
 def com_y(P, y, theta, phi):
     """Height of the CoM (m) with the hinge at height y."""
-    return y + beta(P) * math.cos(theta + phi)
+    return y + (P[MC] * math.cos(theta) + P[MPL] * math.cos(theta + phi)) / P[MT]
+
+
+@njit(cache=True)
+def inertia3(P, theta, psi):
+    """(M02, M12, M22, M03, M13): the entries of M (module docstring) that depend on the
+    pose; M00 = M11 = m, M01 = 0 and M23 = M33 = I_ph are constants."""
+    mc, mpl = P[MC], P[MPL]
+    s, c = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    return mc * c + mpl * cp, -(mc * s + mpl * sp), P[IBH] + P[IPH], mpl * cp, -mpl * sp
+
+
+@njit(cache=True)
+def bias4(P, theta, psi, thd, psid):
+    """N(q, q_dot) of eq. (1): (N0, N1, N2, N3), Coriolis, centrifugal and gravity terms
+    (:func:`dynaclimb.model.kinematics.bias_forces`)."""
+    mc, mpl, g = P[MC], P[MPL], P[G]
+    s, c = math.sin(theta), math.cos(theta)
+    sp, cp = math.sin(psi), math.cos(psi)
+    w2, p2 = thd * thd, psid * psid
+    return (-mc * s * w2 - mpl * sp * p2, -mc * c * w2 - mpl * cp * p2 + P[MT] * g,
+            -g * (mc * s + mpl * sp), -g * mpl * sp)
 
 
 @njit(cache=True)
 def energies(P, x, y, theta, phi, xd, yd, thd, phid):
-    """(kinetic, potential) energy of the two point masses (J), potential zero at y = 0."""
+    """(kinetic, potential) energy of the robot (J), potential zero at y = 0 for the hinge."""
     psi = theta + phi
     psid = thd + phid
-    sp, cp = math.sin(psi), math.cos(psi)
-    bxd = xd + P[LP] * psid * cp
-    byd = yd - P[LP] * psid * sp
-    T = 0.5 * P[MB] * (xd * xd + yd * yd) + 0.5 * P[MP] * (bxd * bxd + byd * byd)
-    V = P[G] * (P[MB] * y + P[MP] * (y + P[LP] * cp))
+    m02, m12, m22, m03, m13 = inertia3(P, theta, psi)
+    iph = P[IPH]
+    T = 0.5 * (P[MT] * (xd * xd + yd * yd) + m22 * thd * thd + iph * phid * phid) \
+        + (m02 * xd + m12 * yd) * thd + (m03 * xd + m13 * yd) * phid + iph * thd * phid
+    V = P[G] * (P[MT] * y + P[MC] * math.cos(theta) + P[MPL] * math.cos(psi))
     return T, V
 
 
@@ -95,6 +131,6 @@ def stance_body_guards(P, x, y, xd, th, thd, phi, off, closed, y_thr, out, ders)
                 sw = wall_sign(w)
                 out[k] = sw * xc + half + off[k]
                 ders[k] = sw * xcd
-    ycom = y + beta(P) * math.cos(th + phi)
+    ycom = com_y(P, y, th, phi)
     out[9] = ycom - y_thr
     out[10] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0

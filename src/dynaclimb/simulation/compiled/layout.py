@@ -45,8 +45,12 @@ from dynaclimb.params import ClimberParams
 __all__ = ["pack", "applicable", "NPARAM"]
 
 (W, L, LP, MB, MP, HH, D, HEIGHT, G, AMP, OMEGA, PHASE, RTOL, ATOL, MAX_STEP, SAMPLE_DT, ZENO,
- CHATTER_N, CHATTER_WIN, MAX_EVENTS, FALL, PENETRATION, FSCALE, ASCALE, IFSCALE, IVSCALE) = range(26)
-NPARAM = 26
+ CHATTER_N, CHATTER_WIN, MAX_EVENTS, FALL, PENETRATION, FSCALE, ASCALE, IFSCALE, IVSCALE,
+ MBODY, BCOM, IBODY, IP, MT, MC, MPL, IPH, IBH, KA, KB, KG, NF) = range(39)
+FOURIER = 39
+"""First of the NF_MAX slots holding the Fourier coefficients h_k of 1 / K22 (:func:`_fourier`)."""
+NF_MAX = 64
+NPARAM = FOURIER + NF_MAX
 
 REL_TOL = 1e-9
 """The relative sign tolerance of contact.solve_contacts (its ``rel_tol``)."""
@@ -68,26 +72,55 @@ def pack(params: ClimberParams) -> np.ndarray:
     v[MAX_EVENTS], v[FALL], v[PENETRATION] = tol.max_events, tol.fall_distance, tol.penetration
     v[FSCALE], v[ASCALE] = r.m_total * accel, accel
     v[IFSCALE], v[IVSCALE] = r.m_total * v_scale, v_scale
+    v[MBODY], v[BCOM], v[IBODY], v[IP] = r.m_body, r.body_com, r.I_body, r.I_p
+    m = r.m_total
+    mc, mpl = r.m_body * r.body_com, r.m_p * r.l_p
+    iph = r.m_p * r.l_p**2 + r.I_p
+    ibh = r.m_body * r.body_com**2 + r.I_body
+    v[MT], v[MC], v[MPL], v[IPH], v[IBH] = m, mc, mpl, iph, ibh
+    # the flight's rotational inertia about the CoM, K22 = KA - KB cos(phi), and its
+    # coupling to the drive, K23 = KG - KB cos(phi) / 2 (flight.py)
+    v[KA] = ibh + iph - (mc * mc + mpl * mpl) / m
+    v[KB] = 2.0 * mc * mpl / m
+    v[KG] = iph - mpl * mpl / m
+    coeffs = _fourier(v[KA], v[KB], dr.A)
+    v[NF] = len(coeffs)
+    v[FOURIER:FOURIER + NF_MAX] = 0.0
+    v[FOURIER:FOURIER + len(coeffs)] = coeffs
     return v
+
+
+def _fourier(alpha: float, beta: float, A: float) -> np.ndarray:
+    """Cosine coefficients h_0, h_1, ... of h(u) = 1 / (alpha - beta cos(A sin u)) in cos(2 k u).
+
+    h is even and pi-periodic in u = omega t + phase, and analytic, so its coefficients
+    decay geometrically; they are computed from 4 NF_MAX samples and cut at the first that
+    falls below 1e-17 h_0 (machine precision of the sum; beyond it the FFT's round-off).  beta = 0 (no body mass off the hinge)
+    leaves the constant 1 / alpha alone.
+    """
+    if beta == 0.0:
+        return np.array([1.0 / alpha])
+    n = 4 * NF_MAX
+    u = np.arange(n) * (math.pi / n)
+    h = 1.0 / (alpha - beta * np.cos(A * np.sin(u)))
+    c = np.fft.rfft(h).real / n
+    c[1:] *= 2.0
+    c = c[:NF_MAX]
+    small = np.flatnonzero(np.abs(c) < 1e-17 * abs(c[0]))
+    return c[: small[0]] if small.size else c
 
 
 def applicable(params: ClimberParams) -> tuple[bool, str]:
     """(True, "") when the compiled engine models ``params`` exactly, else (False, why not).
 
-    The compiled engine needs the paper's idealisation: two point masses on a massless body
-    (m_body = I_body = I_p = 0), no slip (mu = inf) and perfectly inelastic impacts (e = 0).
-    hinge_height, the drive, the channel, gravity, the start and the tolerances may be anything.
-    States it does not model (a second corner touching, a Painleve-type contact, a grazing
-    touchdown) are found during the run, which then falls back to the reference.
+    The compiled engine takes any mass distribution (m_b, m_body, body_com, I_body, m_p,
+    I_p), hinge_height, drive, channel, gravity, start and tolerances.  It needs no slip
+    (mu = inf) and perfectly inelastic impacts (e = 0).  States it does not model (a wedge
+    between the walls, a two-corner Painleve-type state, a grazing touchdown) are found
+    during the run, whose leaps with them are handed to the reference.
     """
-    r, ct = params.robot, params.contact
+    ct = params.contact
     reasons = []
-    if r.m_body != 0:
-        reasons.append(f"robot.m_body = {r.m_body:g} kg (the compiled engine needs a massless body)")
-    if r.I_body != 0:
-        reasons.append(f"robot.I_body = {r.I_body:g} kg m^2 (needs 0)")
-    if r.I_p != 0:
-        reasons.append(f"robot.I_p = {r.I_p:g} kg m^2 (needs a point bob, 0)")
     if math.isfinite(ct.mu):
         reasons.append(f"contact.mu = {ct.mu:g} (needs inf: no slip)")
     if ct.e != 0:

@@ -1,7 +1,7 @@
 """The reference's contact problem for one or two corners on one wall, compiled.
 
-A port of :func:`dynaclimb.model.contact.solve_contacts` / ``_solve_combo`` restricted to the fast
-path's model (massless body, mu = inf, e = 0): each contact sticks or separates, and the
+A port of :func:`dynaclimb.model.contact.solve_contacts` / ``_solve_combo`` restricted to the compiled
+engine's model (mu = inf, e = 0): each contact sticks or separates, and the
 (5 + 2k) linear system of one combination is assembled exactly as the reference does
 
     [ M    -e_phi  -J_1^T  -J_2^T ] [q_ddot]   [-N      ]
@@ -26,8 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-from dynaclimb.simulation.compiled.kin import corner_ab, wall_sign
-from dynaclimb.simulation.compiled.layout import ASCALE, FSCALE, G, IFSCALE, IVSCALE, LP, MB, MP
+from dynaclimb.simulation.compiled.kin import bias4, corner_ab, inertia3, wall_sign
+from dynaclimb.simulation.compiled.layout import ASCALE, FSCALE, IFSCALE, IPH, IVSCALE, MT
 
 __all__ = ["solve_combo", "decide"]
 
@@ -74,25 +74,21 @@ def solve_combo(P, corners, wall, th, phi, v, phidd, stick, impulse):
     k = corners.shape[0]
     n = 5 + 2 * k
     psi = th + phi
-    sp, cp = math.sin(psi), math.cos(psi)
-    m = P[MB] + P[MP]
-    mpl = P[MP] * P[LP]
-    ip = mpl * P[LP]
+    m = P[MT]
+    m02, m12, m22, m03, m13 = inertia3(P, th, psi)
+    iph = P[IPH]
     M = np.zeros((4, 4))
     M[0, 0] = M[1, 1] = m
-    M[0, 2] = M[2, 0] = mpl * cp
-    M[0, 3] = M[3, 0] = mpl * cp
-    M[1, 2] = M[2, 1] = -mpl * sp
-    M[1, 3] = M[3, 1] = -mpl * sp
-    M[2, 2] = M[2, 3] = M[3, 2] = M[3, 3] = ip
+    M[0, 2] = M[2, 0] = m02
+    M[0, 3] = M[3, 0] = m03
+    M[1, 2] = M[2, 1] = m12
+    M[1, 3] = M[3, 1] = m13
+    M[2, 2] = m22
+    M[2, 3] = M[3, 2] = M[3, 3] = iph
     Nv = np.zeros(4)
     if not impulse:
-        g = P[G]
-        psid = v[2] + v[3]
-        Nv[0] = -mpl * sp * psid * psid
-        Nv[1] = -mpl * cp * psid * psid + m * g
-        Nv[2] = -g * mpl * sp
-        Nv[3] = -g * mpl * sp
+        n0, n1, n2, n3 = bias4(P, th, psi, v[2], v[2] + v[3])
+        Nv[0], Nv[1], Nv[2], Nv[3] = n0, n1, n2, n3
     A = np.zeros((n, n))
     b = np.zeros(n)
     A[:4, :4] = M

@@ -10,20 +10,13 @@ limit in compiled form, for one corner on one wall:
   the wall (sigma = +1 up, -1 down) with the friction force lambda_t = -sigma mu lambda_n.
   Two degrees of freedom (theta and the corner height y_c) with phi(t) prescribed.  With
   r = (a sin theta + b cos theta, a cos theta - b sin theta) = (r_x, r_y) the corner offset
-  from the hinge H and j = dr/dtheta = (r_y, -r_x), the unknowns (x_ddot, y_ddot,
-  theta_ddot, F) solve
-
-      F_x = M x_ddot + m_p l_p (cos psi psi_ddot - sin psi psi_dot^2)          (x of both masses)
-      F_y = M y_ddot - m_p l_p (sin psi psi_ddot + cos psi psi_dot^2) + M g    (y of both masses)
-      tau = j_x F_x + j_y F_y                                                (the massless body)
-      x_ddot = -j_x theta_ddot + r_x theta_dot^2                             (corner x fixed)
-      F_y = k F_x,  k = -sigma mu s_w                                        (sliding friction)
-
-  with tau = m_p l_p (cos psi x_ddot - sin psi y_ddot + l_p psi_ddot - g sin psi) the motor
-  torque (the phi row of eq. 1), psi = theta + phi, M = m_b + m_p, s_w the wall sign.
-  Eliminating x_ddot and y_ddot leaves a 2 x 2 linear system in (theta_ddot, F_x).  The
-  integrated state is (theta, theta_dot, motor work, y_c, v_t, friction work), v_t the
-  corner's velocity along the wall (m/s); the friction power is lambda_t v_t (<= 0).
+  from the hinge H, the hinge moves as v = (-r_y theta_dot, v_t + r_x theta_dot, theta_dot),
+  and the x, y and theta rows of eq. (1) with the corner force F = (F_x, k F_x),
+  k = -sigma mu s_w, are three linear equations in (theta_ddot, y_c_ddot, F_x) for any
+  mass distribution (the inertia M and bias N of :mod:`.kin`), solved by elimination with
+  partial pivoting.  The integrated state is (theta, theta_dot, motor work, y_c, v_t,
+  friction work), v_t the corner's velocity along the wall (m/s); the friction power is
+  lambda_t v_t (<= 0).
 
 * **Sliding impact.**  A corner whose no-slip impact would need a pulling impulse gets
   the impulse Lambda = Lambda_n (s_w, -sigma mu) (world frame) that zeroes its normal
@@ -41,8 +34,8 @@ import math
 from numba import njit
 
 from dynaclimb.simulation.compiled.impact import corner_velocity, m3_inverse
-from dynaclimb.simulation.compiled.kin import corner_ab, drive, stance_body_guards, wall_sign
-from dynaclimb.simulation.compiled.layout import FSCALE, G, LP, MB, MP
+from dynaclimb.simulation.compiled.kin import bias4, corner_ab, drive, inertia3, stance_body_guards, wall_sign
+from dynaclimb.simulation.compiled.layout import FSCALE, IPH, MT
 
 __all__ = ["MU_LIMIT", "SLIP_MARGIN", "SLIP_TOL", "SLIP_STOP", "slide_eval", "slide_rhs",
            "slide_guards", "slip_impulse"]
@@ -54,6 +47,20 @@ SLIP_MARGIN = 1e-9
 SLIP_TOL = 1e-8
 """m/s: the reference's 'not sliding' speed (contact.solve_contacts slip_tol)."""
 SLIP_STOP = 11
+
+
+@njit(cache=True)
+def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2):
+    """The 3 x 3 system A z = b by Cramer's rule (inf / nan when it is singular).  Its
+    columns are scaled to O(1) by the caller, so the cofactors lose nothing."""
+    c00 = a11 * a22 - a12 * a21
+    c01 = a12 * a20 - a10 * a22
+    c02 = a10 * a21 - a11 * a20
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    z0 = (b0 * c00 + a01 * (b2 * a12 - b1 * a22) + a02 * (b1 * a21 - b2 * a11)) / det
+    z1 = (a00 * (b1 * a22 - b2 * a12) + b0 * c01 + a02 * (a10 * b2 - a20 * b1)) / det
+    z2 = (a00 * (a11 * b2 - a21 * b1) + a01 * (a20 * b1 - a10 * b2) + b0 * c02) / det
+    return z0, z1, z2
 
 
 @njit(cache=True)
@@ -70,38 +77,34 @@ def slide_eval(P, corner, wall, sigma, px, t, th, thd, vt):
     s, c = math.sin(th), math.cos(th)
     phi, phid, phidd = drive(P, t)
     psi = th + phi
-    sp, cp = math.sin(psi), math.cos(psi)
     rx = a * s + b * c
     ry = a * c - b * s
-    jx, jy = ry, -rx
-    mb, mp, lp, g = P[MB], P[MP], P[LP], P[G]
-    m = mb + mp
-    mpl = mp * lp
-    psid = thd + phid
-    k = -sigma * MU_LIMIT * wall_sign(wall)
+    m, iph = P[MT], P[IPH]
+    m02, m12, m22, m03, m13 = inertia3(P, th, psi)
+    n0, n1, n2, n3 = bias4(P, th, psi, thd, thd + phid)
+    k = -sigma * MU_LIMIT * wall_sign(wall)      # F_y = k F_x
     w2 = thd * thd
-    p2 = psid * psid
-    # x_ddot = x0 + x1 thdd; the x equation f1 thdd - F_x = -f0 and the theta equation
-    # (y_ddot eliminated) a21 thdd + a22 F_x = b2 form a 2 x 2 system.  F_x ~ 1 / mu is
-    # solved for directly: eliminating it first would cancel O(1) terms times mu.
-    x0, x1 = rx * w2, -jx
-    f1 = mpl * cp - m * jx
-    f0 = m * x0 + mpl * cp * phidd - mpl * sp * p2
-    e0 = mpl * sp * phidd + mpl * cp * p2 - m * g
-    ms = mpl * sp / m
-    a21 = mpl * cp * x1 - mpl * sp * ms + mpl * lp
-    a22 = -(jx + k * (jy + ms))
-    b2 = -mpl * cp * x0 + ms * e0 - mpl * lp * phidd + g * mpl * sp
-    det = f1 * a22 + a21
-    thdd = (b2 - f0 * a22) / det
-    fx = (f1 * b2 + a21 * f0) / det
-    fy = k * fx
-    xdd = x0 + x1 * thdd
-    ydd = (fy + mpl * sp * thdd + e0) / m
-    tau = jx * fx + jy * fy
-    yd = vt - jy * thd
-    vtd = ydd + jy * thdd - ry * w2
-    return (-rx, ry, -jx * thd, yd, thdd, vtd, tau, wall_sign(wall) * fx, fy, phi, phid, fx, fy,
+    # v_dot = (r_x w2 - r_y thdd, ycdd + r_y w2 + r_x thdd, thdd); the x, y and theta rows
+    # of eq. (1) with the corner force (F_x, k F_x) form a 3 x 3 system in (thdd, ycdd, u).
+    # Its last unknown is the larger force component, u = F_y when |k| >= 1: solving for
+    # F_x ~ 1 / mu directly would mix O(mu) coefficients into O(1) ones
+    big = abs(k) >= 1.0
+    cf0 = -1.0 / k if big else -1.0
+    cf1 = -1.0 if big else -k
+    cf2 = -(ry / k - rx) if big else -(ry - rx * k)
+    thdd, ycdd, u = _solve3(m02 - m * ry, 0.0, cf0,
+                            m * rx + m12, m, cf1,
+                            -m02 * ry + m12 * rx + m22, m12, cf2,
+                            -(m * rx * w2 + m03 * phidd + n0),
+                            -(m * ry * w2 + m13 * phidd + n1),
+                            -((m02 * rx + m12 * ry) * w2 + iph * phidd + n2))
+    fx = u / k if big else u
+    fy = u if big else k * u
+    xdd = rx * w2 - ry * thdd
+    ydd = ycdd + ry * w2 + rx * thdd
+    tau = m03 * xdd + m13 * ydd + iph * (thdd + phidd) + n3
+    yd = vt + rx * thd
+    return (-rx, ry, -ry * thd, yd, thdd, ycdd, tau, wall_sign(wall) * fx, fy, phi, phid, fx, fy,
             xdd, ydd)
 
 

@@ -1,22 +1,20 @@
 """Stance on one pinned corner: a one-degree-of-freedom ODE in theta, integrated with DOP853.
 
 The corner (a, b) sits at the fixed wall point P, so the hinge is H = P - r(theta) with
-r = a e + b n = (a sin theta + b cos theta, a cos theta - b sin theta), |r| = rho.  With
-phi(t) prescribed, the Lagrangian of the two point masses (m_b at H, m_p at the bob, total
-M) in the single coordinate theta gives (Q_theta = 0: the motor works on phi only)
+r = a e + b n = (a sin theta + b cos theta, a cos theta - b sin theta) = (r_x, r_y).  The
+reduced velocities are v = (x_dot, y_dot, theta_dot) = j theta_dot with j = (-r_y, r_x, 1),
+and v_dot = j theta_ddot + (r_x, r_y, 0) theta_dot^2.  With phi(t) prescribed, the
+(x, y, theta) rows of eq. (1) projected on j (the wall force does no work along j) give,
+for any mass distribution (inertia M of :mod:`.kin`, bias N),
 
-    I_c theta_ddot = m_p l_p k'(phi) phi_dot (2 theta_dot + phi_dot)
-                     - m_p l_p (l_p - k(phi)) phi_ddot
-                     - g_eff (M (a sin theta + b cos theta) - m_p l_p sin psi)
+    I_c theta_ddot = -j . (M3 (r_x, r_y, 0) theta_dot^2 + M[:3, phi] phi_ddot + N[:3])
+    I_c = j . M3 j = m |r|^2 - 2 r_y M02 + 2 r_x M12 + M22   (the inertia about the corner).
 
-    k(phi) = a cos phi + b sin phi,  k' = -a sin phi + b cos phi,
-    I_c = M rho^2 - 2 m_p l_p k + m_p l_p^2   (the inertia about the corner, kg m^2).
-
-The wall's force on the corner follows from Newton on the two masses,
-F = m_b H_ddot + m_p B_ddot + M g_eff (0, 1) (N); its normal component lambda_n = s_w F_x
+The wall's force on the corner is what the x and y rows leave over,
+F = (M3 v_dot + M[:3, phi] phi_ddot + N[:3])[0:2] (N); its normal component lambda_n = s_w F_x
 (s_w = +1 left wall, -1 right) must stay >= 0, and lift-off is its downward zero.  The
-motor torque is tau = m_p l_p u'(psi) . (B_ddot + g_eff (0, 1)), u' = (cos psi, -sin psi),
-the phi row of eq. (1); the motor work tau phi_dot is integrated with the motion.
+motor torque is the phi row, tau = M[phi, :3] v_dot + I_ph phi_ddot + N3; the motor work
+tau phi_dot is integrated with the motion.
 
 Guards of a stance, indexed as in the flight: 0..7 the gaps of the other (corner, wall)
 pairs (k = 2 corner + wall), 8 lift-off, 9 fall, 10 channel top, and 11 the slip stop of
@@ -37,8 +35,9 @@ from numba import njit
 
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
-from dynaclimb.simulation.compiled.kin import corner_ab, drive, energies, stance_body_guards, wall_sign
-from dynaclimb.simulation.compiled.layout import ATOL, FSCALE, G, LP, MAX_STEP, MB, MP, RTOL, SAMPLE_DT
+from dynaclimb.simulation.compiled.kin import (bias4, corner_ab, drive, energies, inertia3,
+                                                stance_body_guards, wall_sign)
+from dynaclimb.simulation.compiled.layout import ATOL, FSCALE, IPH, MAX_STEP, MT, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.slide import SLIP_STOP, slide_eval, slide_guards, slide_rhs
 
 __all__ = ["stance_eval", "stance_rhs", "stance_guards", "run_stance", "LIFTOFF", "FALL_G", "TOP_G",
@@ -62,34 +61,29 @@ def stance_eval(P, corner, wall, px, py, t, th, thd):
     s, c = math.sin(th), math.cos(th)
     phi, phid, phidd = drive(P, t)
     psi = th + phi
-    sp, cp = math.sin(psi), math.cos(psi)
-    sf = sp * c - cp * s          # sin(phi) = sin(psi - theta)
-    cf = cp * c + sp * s
     rx = a * s + b * c
     ry = a * c - b * s
-    r1x = ry                      # dr/dtheta = (a cos - b sin, -a sin - b cos)
-    r1y = -rx
-    mb, mp, lp, g = P[MB], P[MP], P[LP], P[G]
-    m = mb + mp
-    mpl = mp * lp
-    k = a * cf + b * sf
-    k1 = -a * sf + b * cf
-    ic = m * (a * a + b * b) - 2.0 * mpl * k + mpl * lp
-    thdd = (mpl * k1 * phid * (2.0 * thd + phid) - mpl * (lp - k) * phidd
-            - g * (m * rx - mpl * sp)) / ic
+    m, iph = P[MT], P[IPH]
+    m02, m12, m22, m03, m13 = inertia3(P, th, psi)
+    n0, n1, n2, n3 = bias4(P, th, psi, thd, thd + phid)
+    w2 = thd * thd
+    # v = j theta_dot with j = (-r_y, r_x, 1); v_dot = j theta_ddot + (r_x, r_y, 0) theta_dot^2.
+    # The (x, y, theta) rows of eq. (1) projected on j (the wall force does no work on j)
+    # give I_c theta_ddot = -j . (M3 (r_x, r_y, 0) theta_dot^2 + M[:3, phi] phi_ddot + N)
+    ic = m * (rx * rx + ry * ry) - 2.0 * ry * m02 + 2.0 * rx * m12 + m22
+    f0 = m * rx * w2 + m03 * phidd + n0
+    f1 = m * ry * w2 + m13 * phidd + n1
+    f2 = (m02 * rx + m12 * ry) * w2 + iph * phidd + n2
+    thdd = -(-ry * f0 + rx * f1 + f2) / ic
     x = px - rx
     y = py - ry
-    xd = -r1x * thd
-    yd = -r1y * thd
-    xdd = rx * thd * thd - r1x * thdd
-    ydd = ry * thd * thd - r1y * thdd
-    psid = thd + phid
-    psidd = thdd + phidd
-    bxdd = xdd + lp * (cp * psidd - sp * psid * psid)
-    bydd = ydd + lp * (-sp * psidd - cp * psid * psid)
-    fx = mb * xdd + mp * bxdd
-    fy = mb * ydd + mp * bydd + m * g
-    tau = mpl * (cp * xdd - sp * ydd) + mpl * lp * psidd - g * mpl * sp
+    xd = -ry * thd
+    yd = rx * thd
+    xdd = rx * w2 - ry * thdd
+    ydd = ry * w2 + rx * thdd
+    fx = m * xdd + m02 * thdd + m03 * phidd + n0
+    fy = m * ydd + m12 * thdd + m13 * phidd + n1
+    tau = m03 * xdd + m13 * ydd + iph * (thdd + phidd) + n3
     return x, y, xd, yd, thdd, tau, wall_sign(wall) * fx, fy, phi, phid, fx, fy
 
 

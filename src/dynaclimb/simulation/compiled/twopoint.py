@@ -40,8 +40,8 @@ import numpy as np
 from numba import njit
 
 from dynaclimb.simulation.compiled.buffers import push_sample
-from dynaclimb.simulation.compiled.kin import beta, corner_ab, drive, drive_jerk, energies, wall_sign
-from dynaclimb.simulation.compiled.layout import FSCALE, G, HEIGHT, LP, MB, MP, OMEGA, SAMPLE_DT
+from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, drive_jerk, energies, inertia3, wall_sign
+from dynaclimb.simulation.compiled.layout import FSCALE, G, HEIGHT, IPH, MC, MPL, MT, OMEGA, SAMPLE_DT
 from dynaclimb.simulation.compiled.roots import MAX_NEWTON, newton_step
 
 __all__ = ["tp_weights", "tp_forces", "tp_impulse", "pinned_normal_accel", "run_twopoint",
@@ -100,24 +100,26 @@ def tp_weights(P, c1, c2, w, th, out):
 
 @njit(cache=True)
 def _terms(P, th, t):
-    """(b0, b1, b2, b0', b1', b2', phi, phi_dot, phi_ddot, psi) at t with the body fixed."""
+    """(b0, b1, b2, b0', b1', b2', phi, phi_dot, phi_ddot, psi) at t with the body fixed:
+    b = M[:3, phi] phi_ddot + N[:3] at theta_dot = 0 (the forces the walls must supply)."""
     phi, phid, phidd = drive(P, t)
     phiddd = -P[OMEGA] * P[OMEGA] * phid          # a sinusoid: phi_dddot = -omega^2 phi_dot
     psi = th + phi
     sp, cp = math.sin(psi), math.cos(psi)
-    mp, lp, g = P[MP], P[LP], P[G]
-    mpl = mp * lp
-    m = P[MB] + mp
+    g = P[G]
+    mpl = P[MPL]
+    iph = P[IPH]
+    m = P[MT]
     s2 = -sp * phid * phid + cp * phidd                         # d2/dt2 sin psi
     c2 = -cp * phid * phid - sp * phidd                         # d2/dt2 cos psi
     s3 = -cp * phid ** 3 - 3.0 * sp * phid * phidd + cp * phiddd
     c3 = sp * phid ** 3 - 3.0 * cp * phid * phidd - sp * phiddd
     b0 = mpl * s2
     b1 = mpl * c2 + m * g
-    b2 = mpl * lp * phidd - g * mpl * sp
+    b2 = iph * phidd - g * (P[MC] * math.sin(th) + mpl * sp)
     d0 = mpl * s3
     d1 = mpl * c3
-    d2 = mpl * lp * phiddd - g * mpl * cp * phid
+    d2 = iph * phiddd - g * mpl * cp * phid
     return b0, b1, b2, d0, d1, d2, phi, phid, phidd, psi
 
 
@@ -129,8 +131,7 @@ def tp_forces(P, c1, c2, w, th, t, Wt):
     t1 = Wt[1, 0] * b0 + Wt[1, 1] * b1 + Wt[1, 2] * b2
     n2 = Wt[2, 0] * b0 + Wt[2, 1] * b1 + Wt[2, 2] * b2
     t2 = Wt[3, 0] * b0 + Wt[3, 1] * b1 + Wt[3, 2] * b2
-    mpl = P[MP] * P[LP]
-    tau = mpl * (P[LP] * phidd - P[G] * math.sin(psi))
+    tau = P[IPH] * phidd - P[G] * P[MPL] * math.sin(psi)
     return n1, t1, n2, t2, tau, phi, phid, psi
 
 
@@ -143,19 +144,16 @@ def tp_impulse(P, c1, c2, w, th, phi, xd, yd, thd):
     Wt = np.empty((4, 3))
     tp_weights(P, c1, c2, w, th, Wt)
     psi = th + phi
-    sp, cp = math.sin(psi), math.cos(psi)
-    m = P[MB] + P[MP]
-    mpl = P[MP] * P[LP]
-    ip = mpl * P[LP]
-    p_, q_ = mpl * cp, -mpl * sp
+    m = P[MT]
+    p_, q_, r_, m03, m13 = inertia3(P, th, psi)
     # b = M3 dv with dv = -v
     b0 = -(m * xd + p_ * thd)
     b1 = -(m * yd + q_ * thd)
-    b2 = -(p_ * xd + q_ * yd + ip * thd)
+    b2 = -(p_ * xd + q_ * yd + r_ * thd)
     lam = np.empty(4)
     for r in range(4):
         lam[r] = Wt[r, 0] * b0 + Wt[r, 1] * b1 + Wt[r, 2] * b2
-    i_tau = -(p_ * xd + q_ * yd + ip * thd)
+    i_tau = -(m03 * xd + m13 * yd + P[IPH] * thd)
     s = wall_sign(w)
     jx1, jy1 = _jcol(P, c1, th)
     jx2, jy2 = _jcol(P, c2, th)
@@ -188,9 +186,8 @@ def _guards(P, th, y, y_thr, t, Wt, vals, ders):
     ders[0] = (Wt[0, 0] * d0 + Wt[0, 1] * d1 + Wt[0, 2] * d2) / fs
     vals[1] = (Wt[2, 0] * b0 + Wt[2, 1] * b1 + Wt[2, 2] * b2) / fs
     ders[1] = (Wt[2, 0] * d0 + Wt[2, 1] * d1 + Wt[2, 2] * d2) / fs
-    bt = beta(P)
-    ycom = y + bt * math.cos(psi)
-    ycd = -bt * math.sin(psi) * phid
+    ycom = com_y(P, y, th, phi)
+    ycd = -P[MPL] / P[MT] * math.sin(psi) * phid
     vals[2] = ycom - y_thr
     ders[2] = ycd
     if P[HEIGHT] < math.inf:
@@ -208,16 +205,15 @@ def _bounds(P, Wt):
     d = c * P[OMEGA]                              # A omega^4
     B2 = a * a + b
     B4 = a ** 4 + 6.0 * a * a * b + 3.0 * b * b + 4.0 * a * c + d
-    mp, lp, g = P[MP], P[LP], P[G]
-    mpl = mp * lp
+    mpl, g = P[MPL], P[G]
     e0 = mpl * B4
     e1 = mpl * B4
-    e2 = mpl * lp * d + g * mpl * B2
+    e2 = P[IPH] * d + g * mpl * B2
     fs = P[FSCALE]
     K = np.empty(4)
     K[0] = (abs(Wt[0, 0]) * e0 + abs(Wt[0, 1]) * e1 + abs(Wt[0, 2]) * e2) / fs
     K[1] = (abs(Wt[2, 0]) * e0 + abs(Wt[2, 1]) * e1 + abs(Wt[2, 2]) * e2) / fs
-    K[2] = beta(P) * B2
+    K[2] = P[MPL] / P[MT] * B2
     K[3] = K[2]
     for i in range(4):
         K[i] = K[i] * (1.0 + 1e-12) + 1e-300
@@ -257,10 +253,10 @@ def _record(P, c1, c2, w, x, y, th, t, Wt, wm, loss, mode, SM, n):
 
 @njit(cache=True)
 def bob_energy(P, th, t):
-    """m_p l_p^2 phi'^2 / 2 + m_p g l_p cos psi: the motor work in two-point is its change (J)."""
+    """I_ph phi'^2 / 2 + m_p g l_p cos psi: the bob's energy with the body fixed; the motor
+    work in two-point is its change (J)."""
     phi, phid, _ = drive(P, t)
-    mpl = P[MP] * P[LP]
-    return 0.5 * mpl * P[LP] * phid * phid + P[G] * mpl * math.cos(th + phi)
+    return 0.5 * P[IPH] * phid * phid + P[G] * P[MPL] * math.cos(th + phi)
 
 
 @njit(cache=True)

@@ -48,6 +48,11 @@ the 3-D section.  docs/period-doubling.md reports what this finds.
 
 The multipliers are those of P^n, one per n leaps, as in :class:`limitcycle.LimitCycle`.
 
+Every public function (:func:`brute_force`, :func:`continue_period1`,
+:func:`continue_branch`, :func:`locate`, :func:`orbit_events`) takes ``engine`` ("auto",
+"compiled" or "reference", :func:`dynaclimb.simulation.simulate`) and runs every one of its
+simulations on it; the results record it (``to_xarray()`` attrs).
+
 Results are plain dataclasses of numpy arrays; ``to_xarray()`` converts them to xarray
 (imported lazily, so the module loads fast).  :func:`dynaclimb.plot.bifurcation.plot_bifurcation`
 draws them; this module never imports matplotlib.

@@ -12,7 +12,7 @@ import numpy as np
 from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
-from dynaclimb.simulation import simulate
+from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.params import ClimberParams
 from dynaclimb.analysis.bifurcation.family import (
     ParameterPath,
@@ -59,6 +59,9 @@ class BruteForceResult:
     start : str
         ``"rest"`` (every run from the default start) or ``"follow"`` (each run from the
         previous value's last landing).
+    engine : str
+        The engine every run was asked for ("auto", "compiled" or "reference";
+        :func:`dynaclimb.simulation.simulate`).
     """
 
     name: str
@@ -76,6 +79,7 @@ class BruteForceResult:
     message: np.ndarray
     ok: np.ndarray
     start: str = "rest"
+    engine: str = "auto"
 
     def distinct_theta(self, i: int, tol: float = 1e-5) -> np.ndarray:
         """Sorted distinct landing angles of row ``i`` (within ``tol`` rad)."""
@@ -100,7 +104,8 @@ class BruteForceResult:
              "ok": (one, self.ok)},
             coords={self.name: ("value", self.values), "leap": np.arange(self.theta.shape[1]),
                     "coord": ["theta", "theta_dot", "varphi"]},
-            attrs={"parameter": self.name, "units": self.unit, "start": self.start})
+            attrs={"parameter": self.name, "units": self.unit, "start": self.start,
+                   "engine": self.engine})
 
 
 def _landing_of(params: ClimberParams, e) -> lc.Landing:
@@ -146,9 +151,10 @@ def landings(params: ClimberParams, traj) -> list[lc.Landing]:
 
 
 def _brute_one(params: ClimberParams, name, value: float, transient_leaps: int,
-               record_leaps: int, start: tuple[np.ndarray, int] | None = None
+               record_leaps: int, engine: str, start: tuple[np.ndarray, int] | None = None
                ) -> dict[str, Any]:
-    """Simulate one value; never raises (an exception becomes status 'error')."""
+    """Simulate one value on ``engine``; never raises (an exception becomes status
+    'error')."""
     k = record_leaps
     out: dict[str, Any] = dict(theta=np.full(k, np.nan), z=np.full((k, 3), np.nan),
                                dy=np.full(k, np.nan), leap_time=np.full(k, np.nan),
@@ -159,7 +165,7 @@ def _brute_one(params: ClimberParams, name, value: float, transient_leaps: int,
         if start is not None:
             p = lc.section_start(p, start[0], start[1])
         leaps = transient_leaps + record_leaps + 1
-        traj = simulate(p, leaps=leaps, record=False)
+        traj = simulate(p, leaps=leaps, record=False, engine=engine)
         summary = metrics.summarize(traj)
         lands = landings(p, traj)
     except Exception as exc:  # an invalid design or a failure inside the simulator
@@ -193,7 +199,8 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
                 transient_leaps: int = 60, record_leaps: int = 16,
                 events_per_leap: float | None = 50.0, follow: bool = False,
                 processes: int | None = 1,
-                progress: Callable[[int, int], None] | None = None) -> BruteForceResult:
+                progress: Callable[[int, int], None] | None = None,
+                engine: str = "auto") -> BruteForceResult:
     """Simulate each value of parameter ``name`` and record the steady Poincaré values of
     the last ``record_leaps`` landings after ``transient_leaps``.
 
@@ -206,13 +213,17 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
     ``processes`` > 1 spreads the values over that many worker processes (None: all
     cores).  Invalid designs and failed runs are recorded (``ok`` False, ``status``,
     ``message``), never raised.  ``progress(done, total)`` is called after each value.
+    ``engine`` ("auto", "compiled" or "reference") runs every simulation
+    (:func:`dynaclimb.simulation.simulate`); an unknown one raises ParameterError first.
     """
+    check_engine(engine)
     values = np.asarray(values, dtype=float)
     if events_per_leap is not None:
         cap = max(10.0, events_per_leap * (transient_leaps + record_leaps))
         params = ClimberParams.from_dict(
             {"tolerances": {"max_events": min(cap, params.tolerances.max_events)}}, base=params)
-    jobs = [(params, name, float(v), int(transient_leaps), int(record_leaps)) for v in values]
+    jobs = [(params, name, float(v), int(transient_leaps), int(record_leaps), engine)
+            for v in values]
     if processes is None:
         processes = os.cpu_count() or 1
     tick = progress or (lambda done, total: None)
@@ -250,4 +261,4 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
         leap_time=stack("leap_time", float, (n, k)), period=stack("period", int, (n,)),
         dy_leap=stack("dy_leap", float, (n,)), gait=stack("gait", object, (n,)),
         status=stack("status", object, (n,)), message=stack("message", object, (n,)),
-        ok=stack("ok", bool, (n,)), start="follow" if follow else "rest")
+        ok=stack("ok", bool, (n,)), start="follow" if follow else "rest", engine=engine)

@@ -11,6 +11,7 @@ import numpy as np
 from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, ParameterError
+from dynaclimb.simulation import check_engine
 from dynaclimb.analysis.bifurcation.family import (
     ParameterPath,
     _check_section,
@@ -59,21 +60,22 @@ def _scaled(params: ClimberParams, dz: np.ndarray) -> float:
     return float(np.max(np.abs(np.asarray(dz) / np.array([1.0, params.drive.omega, 1.0]))))
 
 
-def _orbit_info(p: ClimberParams, z: np.ndarray, corner: int, period: int
+def _orbit_info(p: ClimberParams, z: np.ndarray, corner: int, period: int, *, engine: str
                 ) -> tuple[np.ndarray, tuple[int, ...], tuple[str, ...]]:
     """The orbit's ``period`` landings from ``z``, their corners and contact events."""
     pts, corners = [np.asarray(z, dtype=float)], [corner]
     for _ in range(period - 1):
-        land, _ = lc.return_map(p, pts[-1], corners[-1])
+        land, _ = lc.return_map(p, pts[-1], corners[-1], engine=engine)
         pts.append(land.z)
         corners.append(land.corner)
-    seq = tuple(" ".join(leap) for leap in orbit_events(p, z, corner, period))
+    seq = tuple(" ".join(leap) for leap in orbit_events(p, z, corner, period, engine=engine))
     return np.array(pts), tuple(corners), seq
 
 
 def _solve(params: ClimberParams, name, value: float, guess: np.ndarray, corner: int,
-           period: int, tol: float) -> _Point | str:
-    """Newton for P^period at ``value`` from ``guess``: the point, or why it failed.
+           period: int, tol: float, *, engine: str) -> _Point | str:
+    """Newton for P^period at ``value`` from ``guess`` on ``engine``: the point, or why it
+    failed.
 
     A period-2n solution that is the period-n orbit run twice counts as a failure
     ("collapsed"), so that a doubled branch never silently turns into its parent.
@@ -81,11 +83,12 @@ def _solve(params: ClimberParams, name, value: float, guess: np.ndarray, corner:
     try:
         p = apply(params, name, value)
         fp = lc.find_fixed_point(p, guess, corner, period=period, tol=tol, max_iter=10,
-                                 min_damping=1e-2, stall_after=4, check_border=True)
+                                 min_damping=1e-2, stall_after=4, check_border=True,
+                                 engine=engine)
         if not fp.converged:
             return f"Newton did not converge at {value:.8g}: {fp.message}"
-        J = lc.jacobian_fd(p, fp.z, corner, n=period, check_border=True)
-        orbit, corners, seq = _orbit_info(p, fp.z, corner, period)
+        J = lc.jacobian_fd(p, fp.z, corner, n=period, check_border=True, engine=engine)
+        orbit, corners, seq = _orbit_info(p, fp.z, corner, period, engine=engine)
     except lc.MapError as exc:
         return f"the map is undefined near the orbit at {value:.8g}: {exc}"
     except (ParameterError, np.linalg.LinAlgError) as exc:
@@ -117,7 +120,8 @@ def _domain_failure(why: str) -> bool:
 
 
 def _solve_near(params, name, value: float, ref: _Point, period: int, tol: float,
-                guesses: Sequence[np.ndarray] = (), images: bool = True) -> _Point | str:
+                guesses: Sequence[np.ndarray] = (), images: bool = True, *, engine: str
+                ) -> _Point | str:
     """Newton at ``value`` for the orbit near ``ref``: from each of ``guesses`` (with
     ref's corner), then from each landing of ref's orbit with its own corner (Newton on
     P^n is most fragile from the landing nearest a border), then, with ``images``, from
@@ -134,7 +138,7 @@ def _solve_near(params, name, value: float, ref: _Point, period: int, tol: float
 
     def attempt(z, c):
         nonlocal why
-        pt = _solve(params, name, value, z, c, period, tol)
+        pt = _solve(params, name, value, z, c, period, tol, engine=engine)
         if isinstance(pt, str):
             why = pt
             return None
@@ -153,7 +157,7 @@ def _solve_near(params, name, value: float, ref: _Point, period: int, tol: float
         z, c = ref.z, ref.corner
         for _ in range(period):
             try:
-                land, _ = lc.return_map(p, z, c)
+                land, _ = lc.return_map(p, z, c, engine=engine)
             except lc.MapError as exc:
                 return f"{why}; {exc}"
             z, c = land.z, land.corner
@@ -195,15 +199,15 @@ def _critical_value(kind: str, mult: np.ndarray) -> float:
     return float(min(real, key=lambda r: abs(r - c)))
 
 
-def _solve_between(params, name, v: float, a: _Point, b: _Point, period: int, tol: float
-                   ) -> _Point | str:
+def _solve_between(params, name, v: float, a: _Point, b: _Point, period: int, tol: float,
+                   *, engine: str) -> _Point | str:
     """Newton at v (between a and b) from the interpolated guess, then near a, then b;
     the point is aligned with a."""
     w = (v - a.value) / (b.value - a.value) if b.value != a.value else 0.0
     guesses = [(1 - w) * a.z + w * b.z] if a.corners == b.corners else []
-    pt = _solve_near(params, name, v, a, period, tol, guesses, images=False)
+    pt = _solve_near(params, name, v, a, period, tol, guesses, images=False, engine=engine)
     if isinstance(pt, str):
-        pt = _solve_near(params, name, v, b, period, tol, images=False)
+        pt = _solve_near(params, name, v, b, period, tol, images=False, engine=engine)
         if not isinstance(pt, str):
             pt = _aligned(apply(params, name, v), pt, a)
     return pt
@@ -211,11 +215,15 @@ def _solve_between(params, name, v: float, a: _Point, b: _Point, period: int, to
 
 def locate(params: ClimberParams, name, a: _Point, b: _Point, period: int,
            test: Callable[[_Point], float], *, rtol: float = 1e-5, tol: float = 1e-10,
-           max_iter: int = 40) -> tuple[float, _Point, _Point, _Point | None]:
+           max_iter: int = 40, engine: str = "auto"
+           ) -> tuple[float, _Point, _Point, _Point | None]:
     """Locate the zero of ``test`` between the continued points ``a`` and ``b`` (whose
     signs differ) on the parameter: safeguarded false position (Illinois; bisection
     whenever the bracket does not halve) to a bracket narrower than ``rtol`` * |value|.
-    Returns (value, point on a's side, point on b's side, point at value or None)."""
+    Returns (value, point on a's side, point on b's side, point at value or None).
+    ``engine`` ("auto", "compiled" or "reference") runs every return map
+    (:func:`dynaclimb.simulation.simulate`)."""
+    check_engine(engine)
     fa, fb = test(a), test(b)
     ga, gb = fa, fb  # the (Illinois-weighted) values the next secant uses
     bisect = False
@@ -229,12 +237,12 @@ def locate(params: ClimberParams, name, a: _Point, b: _Point, period: int,
             lo, hi = sorted((a.value, b.value))
             if lo + 0.01 * width < secant < hi - 0.01 * width:
                 v = secant
-        pt = _solve_between(params, name, v, a, b, period, tol)
+        pt = _solve_between(params, name, v, a, b, period, tol, engine=engine)
         for w in (0.25, 0.75):  # a border's finite-difference blur: step around it
             if not isinstance(pt, str):
                 break
             pt = _solve_between(params, name, a.value + w * (b.value - a.value), a, b, period,
-                                tol)
+                                tol, engine=engine)
         if isinstance(pt, str):
             break
         f = test(pt)
@@ -251,7 +259,7 @@ def locate(params: ClimberParams, name, a: _Point, b: _Point, period: int,
         v = 0.5 * (a.value + b.value)
     else:
         v = a.value if fa == fb else a.value - fa * (b.value - a.value) / (fb - fa)
-    at = _solve_between(params, name, v, a, b, period, tol)
+    at = _solve_between(params, name, v, a, b, period, tol, engine=engine)
     return float(v), a, b, (None if isinstance(at, str) else at)
 
 
@@ -287,14 +295,42 @@ def _predict(points: list[_Point], v: float, secant: bool) -> list[np.ndarray]:
     return guesses
 
 
+def _watch(params, name, a: _Point, b: _Point, period: int, idx: int, *, tol: float,
+           locate_rtol: float, engine: str) -> list[Bifurcation]:
+    """The bifurcations located between consecutive points ``a`` and ``b`` of branch
+    ``idx``: one per test function that changes sign between them."""
+    found = []
+    for kind, test in _TESTS.items():
+        fa, fb = test(a), test(b)
+        if not (math.isfinite(fa) and math.isfinite(fb)) or (fa > 0) == (fb > 0):
+            continue
+        val, lo, hi, at = locate(params, name, a, b, period, test, rtol=locate_rtol, tol=tol,
+                                 engine=engine)
+        found.append(_bifurcation(kind, name, val, lo, hi, at, period, idx))
+    return found
+
+
+def _as_branch(name, period: int, points: list[_Point], end: str, parent: int | None,
+               engine: str) -> Branch:
+    return Branch(name=_label(name), period=period,
+                  values=np.array([q.value for q in points]),
+                  z=np.array([q.z for q in points]).reshape(-1, 3),
+                  orbit=np.array([q.orbit for q in points]).reshape(-1, period, 3),
+                  corners=np.array([q.corners for q in points], dtype=int).reshape(-1, period),
+                  dy_leap=np.array([q.dy for q in points]),
+                  multipliers=np.array([q.mult for q in points]).reshape(-1, 3),
+                  sequence=[q.sequence for q in points], end=end, parent=parent,
+                  engine=engine)
+
+
 def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Sequence[float],
                     z0: np.ndarray, corner: int, *, period: int = 1, tol: float = 1e-10,
                     locate_rtol: float = 1e-5, secant: bool = True, max_halvings: int = 3,
                     result: ContinuationResult | None = None, parent: int | None = None,
                     switch: bool = True, max_period: int = 8, both_sides: bool = True,
                     log: Callable[[str], None] | None = None,
-                    progress: Callable[[int, int, int], None] | None = None
-                    ) -> ContinuationResult:
+                    progress: Callable[[int, int, int], None] | None = None,
+                    engine: str = "auto") -> ContinuationResult:
     """Follow the period-``period`` orbit (a fixed point of P^period) from ``z0`` landing
     on ``corner`` at ``values[0]`` through ``values`` in order, and locate the
     bifurcations between steps.
@@ -310,7 +346,10 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
     stable one beyond a fold, and the way back reaches that fold).  Appends to
     ``result`` (a new one by default) and returns it.  ``progress(period, done, total)``
     is called after each value of ``values`` (for a progress bar; each branch restarts it).
+    ``engine`` ("auto", "compiled" or "reference") runs every return map
+    (:func:`dynaclimb.simulation.simulate`); each branch records it.
     """
+    check_engine(engine)
     _check_section(params)
     values = np.asarray(values, dtype=float)
     if result is None:
@@ -329,17 +368,18 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
             target = targets[-1]
             pt: _Point | str = "no guess"
             if not points:
-                pt = _solve(params, name, target, np.asarray(z0, dtype=float), corner, period, tol)
+                pt = _solve(params, name, target, np.asarray(z0, dtype=float), corner, period, tol,
+                            engine=engine)
             else:
                 pt = _solve_near(params, name, target, points[-1], period, tol,
-                                 _predict(points, target, secant), images=False)
+                                 _predict(points, target, secant), images=False, engine=engine)
             if isinstance(pt, str) and points:
                 if len(targets) <= max_halvings:  # a shorter step first
                     targets.append(0.5 * (points[-1].value + target))
                     continue
                 # last resort, next to the last point: the orbit read from its images
                 # under the map (it crosses a border where a landing changes corner)
-                pt = _solve_near(params, name, target, points[-1], period, tol)
+                pt = _solve_near(params, name, target, points[-1], period, tol, engine=engine)
                 if not isinstance(pt, str):
                     say(f"period-{period} orbit: landing corners "
                         f"{[model.CORNERS[c] for c in pt.corners]} at {_label(name)} = "
@@ -348,36 +388,22 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
                 end, fail_value = pt, target
                 break
             targets.pop()
-            if points:
-                a = points[-1]
-                for kind, test in _TESTS.items():
-                    fa, fb = test(a), test(pt)
-                    if not (math.isfinite(fa) and math.isfinite(fb)) or (fa > 0) == (fb > 0):
-                        continue
-                    val, lo, hi, at = locate(params, name, a, pt, period, test,
-                                             rtol=locate_rtol, tol=tol)
-                    bif = _bifurcation(kind, name, val, lo, hi, at, period, idx)
-                    result.bifurcations.append(bif)
-                    say(bif.describe())
-                    if kind == "period-doubling":
-                        switches.append(bif)
+            for bif in (_watch(params, name, points[-1], pt, period, idx, tol=tol,
+                               locate_rtol=locate_rtol, engine=engine) if points else []):
+                result.bifurcations.append(bif)
+                say(bif.describe())
+                if bif.kind == "period-doubling":
+                    switches.append(bif)
             points.append(pt)
         if end:
             break
     if progress is not None:
         progress(period, len(values), len(values))
-    branch = Branch(name=_label(name), period=period,
-                    values=np.array([q.value for q in points]),
-                    z=np.array([q.z for q in points]).reshape(-1, 3),
-                    orbit=np.array([q.orbit for q in points]).reshape(-1, period, 3),
-                    corners=np.array([q.corners for q in points], dtype=int).reshape(-1, period),
-                    dy_leap=np.array([q.dy for q in points]),
-                    multipliers=np.array([q.mult for q in points]).reshape(-1, 3),
-                    sequence=[q.sequence for q in points], end=end, parent=parent)
+    branch = _as_branch(name, period, points, end, parent, engine)
     result.branches.append(branch)
     if end and points:
         bif = _branch_end(params, name, points[-1], fail_value, period, idx, end, tol,
-                          locate_rtol)
+                          locate_rtol, engine=engine)
         if "collapsed" in bif.note:  # back at the doubling it was born at: no new point
             branch.end = f"meets its period-{period // 2} parent (the doubling): {end}"
             say(f"period-{period} branch ends on its parent near {bif.value:.7g}")
@@ -390,12 +416,12 @@ def continue_branch(params: ClimberParams, name: str | ParameterPath, values: Se
         for bif in switches:
             _switch(params, name, values, bif, period, result, tol=tol,
                     locate_rtol=locate_rtol, max_period=max_period, parent=idx, log=log,
-                    both_sides=both_sides, progress=progress)
+                    both_sides=both_sides, progress=progress, engine=engine)
     return result
 
 
-def _branch_end(params, name, last: _Point, v_fail, period, idx, why, tol, rtol
-                ) -> Bifurcation:
+def _branch_end(params, name, last: _Point, v_fail, period, idx, why, tol, rtol, *,
+                engine: str) -> Bifurcation:
     """Bisect the value where the branch stops (to ``rtol``, at most 1e-4, relative:
     Newton near a fold converges slowly, so this is coarser than a located crossing),
     then classify the end."""
@@ -405,7 +431,7 @@ def _branch_end(params, name, last: _Point, v_fail, period, idx, why, tol, rtol
         if abs(hi_v - lo_v) <= rtol * max(abs(lo_v), abs(hi_v), 1e-12):
             break
         mid = 0.5 * (lo_v + hi_v)
-        pt = _solve_near(params, name, mid, last, period, tol)
+        pt = _solve_near(params, name, mid, last, period, tol, engine=engine)
         if isinstance(pt, str):
             hi_v, why = mid, pt
         else:
@@ -427,7 +453,7 @@ def _branch_end(params, name, last: _Point, v_fail, period, idx, why, tol, rtol
 
 def _switch(params, name, values, bif: Bifurcation, period: int, result: ContinuationResult,
             *, tol, locate_rtol, max_period, parent, log, both_sides=True,
-            progress=None) -> None:
+            progress=None, engine: str) -> None:
     """Start the period-2n branch at a period doubling of the period-n one and follow it.
 
     Guesses, at the first grid value past the doubling (on the side where the n-orbit
@@ -451,7 +477,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
             i = int(np.argmin(np.abs(parent_branch.values - v1)))
             if abs(parent_branch.values[i] - v1) <= 1e-12 * max(1.0, abs(v1)):
                 guess, corner = parent_branch.z[i], int(parent_branch.corners[i, 0])
-        ref = _solve(params, name, v1, guess, corner, period, tol)
+        ref = _solve(params, name, v1, guess, corner, period, tol, engine=engine)
         if isinstance(ref, str):
             continue
         p1 = apply(params, name, v1)
@@ -465,7 +491,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
         try:  # iterate the map: the attractor nearby, if the 2n-orbit is one
             z, c = ref.z + 1e-3 * direction, ref.corner
             for k in range(40 * period + 8):
-                land, _ = lc.return_map(p1, z, c)
+                land, _ = lc.return_map(p1, z, c, engine=engine)
                 z, c = land.z, land.corner
                 if k >= 40 * period and c == ref.corner:
                     guesses.insert(0, z)
@@ -473,7 +499,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
         except lc.MapError:
             pass
         for guess in guesses:
-            pt = _solve(params, name, v1, guess, ref.corner, 2 * period, tol)
+            pt = _solve(params, name, v1, guess, ref.corner, 2 * period, tol, engine=engine)
             if isinstance(pt, str):
                 continue
             if _scaled(p1, pt.z - ref.z) < 1e-6:
@@ -482,7 +508,7 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
             continue_branch(params, name, side, pt.z, ref.corner, period=2 * period, tol=tol,
                             locate_rtol=locate_rtol, result=result, parent=parent,
                             max_period=max_period, log=log, both_sides=both_sides,
-                            progress=progress)
+                            progress=progress, engine=engine)
             if both_sides:
                 # and back through the doubling: a supercritical doubling's orbit shrinks
                 # onto its parent there; a subcritical one's goes on to a fold
@@ -494,7 +520,8 @@ def _switch(params, name, values, bif: Bifurcation, period: int, result: Continu
                     continue_branch(params, name, [v1] + back, pt.z, ref.corner,
                                     period=2 * period, tol=tol, locate_rtol=locate_rtol,
                                     result=result, parent=parent, max_period=max_period,
-                                    log=log, both_sides=both_sides, progress=progress)
+                                    log=log, both_sides=both_sides, progress=progress,
+                                    engine=engine)
             return
     say(f"no period-{2 * period} orbit found next to the doubling at {v_pd:.7g}")
 
@@ -504,8 +531,8 @@ def continue_period1(params: ClimberParams, name: str | ParameterPath, values: S
                      switch: bool = True, max_period: int = 8, both_sides: bool = True,
                      tol: float = 1e-10, locate_rtol: float = 1e-5, warmup_leaps: int = 40,
                      log: Callable[[str], None] | None = None,
-                     progress: Callable[[int, int, int], None] | None = None
-                     ) -> ContinuationResult:
+                     progress: Callable[[int, int, int], None] | None = None,
+                     engine: str = "auto") -> ContinuationResult:
     """Continue the symmetric period-1 gait over ``values`` (in the order given).
 
     The first guess is ``(z0, corner)`` or, by default, the simulator's state after
@@ -513,23 +540,27 @@ def continue_period1(params: ClimberParams, name: str | ParameterPath, values: S
     points are located to ``locate_rtol`` relative; with ``switch`` the period-doubled
     branches are followed too, up to period ``max_period`` (and with ``both_sides`` also
     back through their doubling, see :func:`continue_branch`).  ``log`` receives one
-    line per located point, ``progress`` is passed to :func:`continue_branch`.
+    line per located point, ``progress`` is passed to :func:`continue_branch`.  ``engine``
+    ("auto", "compiled" or "reference") runs the warm-up and every return map
+    (:func:`dynaclimb.simulation.simulate`).
     """
+    check_engine(engine)
     _check_section(params)
     values = np.asarray(values, dtype=float)
     if z0 is None or corner is None:
         try:
-            z0, corner = lc.guess_from_simulation(apply(params, name, values[0]), warmup_leaps)
+            z0, corner = lc.guess_from_simulation(apply(params, name, values[0]), warmup_leaps,
+                                                  engine=engine)
         except (lc.MapError, ParameterError) as exc:  # no gait to start from: an empty result
             result = ContinuationResult(_label(name), parameter_unit(name))
             result.branches.append(Branch(
                 name=_label(name), period=1, values=np.zeros(0), z=np.zeros((0, 3)),
                 orbit=np.zeros((0, 1, 3)), corners=np.zeros((0, 1), dtype=int),
                 dy_leap=np.zeros(0), multipliers=np.zeros((0, 3), dtype=complex),
-                end=f"no period-1 gait to start from at {values[0]:.7g}: {exc}"))
+                end=f"no period-1 gait to start from at {values[0]:.7g}: {exc}", engine=engine))
             if log:
                 log(result.branches[0].end)
             return result
     return continue_branch(params, name, values, z0, corner, period=1, tol=tol,
                            locate_rtol=locate_rtol, switch=switch, max_period=max_period,
-                           both_sides=both_sides, log=log, progress=progress)
+                           both_sides=both_sides, log=log, progress=progress, engine=engine)

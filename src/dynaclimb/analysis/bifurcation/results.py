@@ -24,7 +24,8 @@ class Branch:
     ``multipliers[i]`` the eigenvalues of DP^period (largest modulus first) and
     ``sequence[i]`` the orbit's contact events, one string per leap (see
     :func:`orbit_events`).  ``end`` says why the branch stopped (empty when it reached
-    the last value); ``parent`` is the index of the branch it doubled from.
+    the last value); ``parent`` is the index of the branch it doubled from; ``engine`` the
+    engine its return maps were asked for ("auto", "compiled" or "reference").
     """
 
     name: str
@@ -38,6 +39,7 @@ class Branch:
     sequence: list[tuple[str, ...]] = field(default_factory=list)
     end: str = ""
     parent: int | None = None
+    engine: str = "auto"
 
     @property
     def stable(self) -> np.ndarray:
@@ -154,7 +156,8 @@ class ContinuationResult:
                  "stable": (("value",), br.stable)},
                 coords={self.name: ("value", br.values),
                         "coord": ["theta", "theta_dot", "varphi"]},
-                attrs={"period": br.period, "end": br.end, "units": self.unit})
+                attrs={"period": br.period, "end": br.end, "units": self.unit,
+                       "engine": br.engine})
         return out
 
 

@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 
 from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.model import kinematics as model
-from dynaclimb.simulation import simulate
+from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.params import ClimberParams, ParameterError, Robot
 
 __all__ = ["pivot_corner", "percussion_residual", "mass_ratio_for_percussion",
@@ -130,15 +130,18 @@ def with_mass_ratio(params: ClimberParams, s: float) -> ClimberParams:
                                    base=params)
 
 
-def percussion_study(params: ClimberParams, name: str, values, *, leaps: int = 60):
+def percussion_study(params: ClimberParams, name: str, values, *, leaps: int = 60,
+                     engine: str = "auto"):
     """Simulate each value of parameter ``name`` to its steady gait and record, at the
     last sticking landing: the post-impact body rate theta_dot+ (rad/s, the body stops
     dead at 0; mirror-normalised so that the paper's gait has theta_dot+ < 0), the hinge's
     post-impact speed (m/s), the impact configuration and the residual (*) there (m^2),
     and the l_p and mass ratio s that (*) predicts for that configuration.  ``name`` is a
     flat parameter name, or ``"s"`` for the mass ratio m_p / (m_b + m_p) at fixed
-    m_b + m_p.  Returns an ``xarray.Dataset`` over the values; runs that do not climb
-    are NaN, with their gait."""
+    m_b + m_p.  Every run is on ``engine`` ("auto", "compiled" or "reference";
+    :func:`dynaclimb.simulation.simulate`), recorded in the attrs.  Returns an
+    ``xarray.Dataset`` over the values; runs that do not climb are NaN, with their gait."""
+    check_engine(engine)
     import xarray as xr
 
     from dynaclimb.analysis.metrics import summarize
@@ -156,7 +159,7 @@ def percussion_study(params: ClimberParams, name: str, values, *, leaps: int = 6
         except ParameterError as exc:
             gaits.append(f"invalid: {exc}")
             continue
-        traj = simulate(p, leaps=leaps, record=False)
+        traj = simulate(p, leaps=leaps, record=False, engine=engine)
         summ = summarize(traj)
         gaits.append(summ.gait)
         lands = [e for e in traj.events if lc.is_sticking_landing(e)]
@@ -179,7 +182,7 @@ def percussion_study(params: ClimberParams, name: str, values, *, leaps: int = 6
     ds = xr.Dataset({k: (name, v, {"units": units[k]}) for k, v in data.items()},
                     coords={name: (name, values)})
     ds["gait"] = (name, np.array(gaits, dtype=str))
-    ds.attrs.update(base=params.name, parameter=name)
+    ds.attrs.update(base=params.name, parameter=name, engine=engine)
     return ds
 
 

@@ -13,6 +13,10 @@ stable (largest |Floquet multiplier| < 1) and, with ``torque_limit``, needs a pe
 torque no larger than it.  An infeasible design scores ``PENALTY`` plus its violation, so
 every feasible design beats every infeasible one and less violation is better.  The
 search is deterministic for a given ``seed`` (``updating='deferred'``).
+
+Every simulation (each design, the baseline, and the best design's re-run,
+:meth:`OptimizeResult.simulate_best`) runs on ``problem.settings.engine`` ("auto",
+"compiled" or "reference"; :func:`dynaclimb.simulation.simulate`).
 """
 
 from __future__ import annotations
@@ -26,7 +30,9 @@ from typing import Any, Callable
 import numpy as np
 
 from dynaclimb.params import ClimberParams, ParameterError, with_overrides
+from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.sweep.evaluate import Settings, evaluate_overrides
+from dynaclimb.trajectory import Trajectory
 
 __all__ = ["OBJECTIVES", "PENALTY", "Problem", "OptimizeResult", "optimize", "score"]
 
@@ -39,7 +45,8 @@ PENALTY = 1e3
 
 @dataclass(frozen=True)
 class Problem:
-    """What to optimise: over ``names`` within ``bounds`` on ``base``."""
+    """What to optimise: over ``names`` within ``bounds`` on ``base``; ``settings`` says
+    how each design is evaluated, on which engine included (``settings.engine``)."""
 
     base: ClimberParams
     names: tuple[str, ...]
@@ -57,6 +64,11 @@ class Problem:
                                  "allowed: > 0 N m")
         if not self.names:
             raise ParameterError("optimize: give at least one --bounds NAME=LO:HI")
+
+    @property
+    def engine(self) -> str:
+        """The engine of every simulation of the search (``settings.engine``)."""
+        return self.settings.engine
 
     def overrides(self, x) -> list[str]:
         return [f"{n}={float(v)!r}" for n, v in zip(self.names, x)]
@@ -115,10 +127,16 @@ class OptimizeResult:
     def found_feasible(self) -> bool:
         return bool(self.feasible.any())
 
+    def simulate_best(self, *, leaps: int = 12, record: bool = True) -> Trajectory:
+        """The best design simulated for ``leaps`` leaps from its default start, on the
+        engine the search used (``problem.settings.engine``)."""
+        return simulate(self.params, leaps=leaps, record=record, engine=self.problem.engine)
+
     def to_dict(self) -> dict[str, Any]:
         keys = ("dy_leap", "climb_rate", "max_abs_multiplier", "tau_peak", "power_peak",
                 "energy_per_metre", "theta_trans", "dy_closed_form", "gait")
         return {"objective": self.problem.objective, "torque_limit": self.problem.torque_limit,
+                "engine": self.problem.engine,
                 "best": {**{n: float(v) for n, v in zip(self.problem.names, self.x)},
                          **{k: self.best[k] for k in keys}},
                 "baseline": {**{n: float(getattr_flat(self.problem.base, n))
@@ -148,6 +166,7 @@ def optimize(problem: Problem, *, generations: int = 12, popsize: int = 8, seed:
 
     if generations < 1 or popsize < 2:
         raise ParameterError("optimize: --generations must be >= 1 and --popsize >= 2")
+    check_engine(problem.engine)
     xs: list[np.ndarray] = []
     rows: list[dict[str, Any]] = []
     scores: list[float] = []

@@ -53,7 +53,8 @@ def merge(parts: list[bf.BruteForceResult]) -> bf.BruteForceResult:
     cat = {f: np.concatenate([getattr(r, f) for r in parts])
            for f in ("values", "theta", "z", "corner", "dy", "leap_time", "period", "dy_leap",
                      "gait", "status", "message", "ok")}
-    return bf.BruteForceResult(name=first.name, unit=first.unit, start=first.start, **cat)
+    return bf.BruteForceResult(name=first.name, unit=first.unit, start=first.start,
+                               engine=first.engine, **cat)
 
 
 def main() -> None:

@@ -113,3 +113,23 @@ def check_energy_law(tr) -> None:
               - model.kinetic_energy(np.array(ev.q_before), np.array(ev.qd_before), r))
         assert dT == pytest.approx(ev.motor_impulse * ev.qd_before[3] - ev.energy_loss, abs=1e-12)
         assert ev.energy_loss > 0
+
+
+def assert_within_reference_error(a, b, *, dt=1e-10, ddy=1e-9):
+    """``a`` (compiled) gives the run ``b`` (reference, default tolerances) gives, to ``dt``
+    in event times -- or, where the reference's own error is larger, within it: against the
+    reference at rtol 1e-12, every event of ``a`` is as close as ``b``'s is (plus ``dt``).
+    Gaits that bounce or slide amplify the reference's error from leap to leap."""
+    try:
+        return assert_same_run(a, b, dt=dt, ddy=ddy)
+    except AssertionError:
+        from dynaclimb import simulation
+
+        tight = ClimberParams.from_dict({"tolerances": {"rtol": 1e-12, "atol": 1e-14}}, base=b.params)
+        c = simulation.simulate(tight, leaps=b.stats["leaps"], record=False, engine="reference")
+        assert [(e.kind, e.corner, e.wall, e.mode_after) for e in a.events] == \
+            [(e.kind, e.corner, e.wall, e.mode_after) for e in c.events]
+        assert a.status == c.status and a.stats["leaps"] == c.stats["leaps"]
+        for x, y, z in zip(a.events, b.events, c.events):
+            assert abs(x.t - z.t) <= abs(y.t - z.t) + dt, (x.t, y.t, z.t)
+        return metrics.leap_table(a)

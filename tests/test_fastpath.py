@@ -74,16 +74,13 @@ def pair(name: str, leaps: int = 40, record: bool = False):
 # --------------------------------------------------------------------------------------------
 
 
-def test_applicable_presets_and_reasons():
-    for name in ("paper-sim", "paper-experiment"):
+def test_every_parameter_is_inside_the_compiled_model():
+    for name in sorted(PRESETS):
         assert fast.applicable(preset(name)) == (True, "")
     base = preset("paper-sim")
-    # any mass distribution is inside the compiled engine's model
-    for sections in ({"robot": {"m_body": 0.02, "body_com": 0.03, "I_body": 1e-5}}, {"robot": {"I_p": 1e-6}}):
+    for sections in ({"robot": {"m_body": 0.02, "body_com": 0.03, "I_body": 1e-5}}, {"robot": {"I_p": 1e-6}},
+                     {"contact": {"mu": 1.0}}, {"contact": {"e": 0.2}}, {"contact": {"mu": 0.0}}):
         assert fast.applicable(vary(base, **sections)) == (True, "")
-    for sections, word in (({"contact": {"mu": 1.0}}, "mu"), ({"contact": {"e": 0.2}}, "contact.e")):
-        ok, why = fast.applicable(vary(base, **sections))
-        assert not ok and word in why and "\n" not in why
 
 
 def test_engine_switch():
@@ -91,10 +88,7 @@ def test_engine_switch():
     assert simulation.simulate(p, leaps=2, record=False).stats["engine"] == "compiled"
     assert simulation.simulate(p, leaps=2, record=False, engine="reference").stats["engine"] == "reference"
     slip = vary(p, contact={"mu": 1.0})
-    with pytest.raises(ParameterError, match="contact.mu"):
-        simulation.simulate(slip, leaps=1, engine="compiled")
-    tr = simulation.simulate(slip, leaps=1, t_end=0.05, record=False)
-    assert tr.stats["engine"] == "reference" and "contact.mu" in tr.stats["fallback_reason"]
+    assert simulation.simulate(slip, leaps=2, record=False).stats["engine"] == "compiled"
     with pytest.raises(ParameterError, match="engine"):
         simulation.simulate(p, leaps=1, engine="turbo")
 
@@ -125,23 +119,15 @@ def test_a_near_flat_landing_runs_on_the_fast_path():
     check_energy_law(fast.simulate(p, leaps=8, record=True))
 
 
-def test_runtime_fallback_on_a_two_corner_painleve_state():
-    # a second corner strikes the stance wall and no no-slip state is consistent: the general
-    # path takes its large-mu two-contact solution, which the compiled engine does not model
+def test_a_two_corner_painleve_state_runs_on_the_compiled_engine():
+    # a second corner strikes the stance wall and no no-slip state is consistent: both
+    # engines take the large-mu two-contact solution (a two-point stance with one corner
+    # sliding at mu = 1e4, integrated on the compiled engine's generic chart)
     p = with_overrides(preset("paper-sim"), ["A=0.405", "omega=61.07", "W=0.0743"])
-    assert fast.applicable(p)[0]
-    tr = simulation.simulate(p, leaps=6, record=False)
-    # the reference runs the leaps the compiled engine does not model (fast.handover)
-    assert tr.stats["engine"] == "compiled+reference"
-    assert "two-corner" in tr.stats["fallback_reason"]
-    with pytest.raises(fast.FastPathUnsupported, match="two-corner") as info:
-        fast.simulate(p, leaps=6)
-    # the exception carries the time of the state and the run up to it
-    assert 0.02 < info.value.t < 0.04 and info.value.partial.events[-1].t == info.value.t
-    # engine="compiled" hands the same leaps over, and counts them
-    strict = simulation.simulate(p, leaps=6, record=False, engine="compiled")
-    assert strict.stats["engine"] == "compiled+reference" and strict.stats["handovers"] >= 1
-    assert tr.status == general(p, leaps=6, record=False).status
+    a, b = fast.simulate(p, leaps=6), general(p, leaps=6, record=False)
+    assert "two-point[bottom-right@right:slip+, top-right@right:stick]" in a.modes
+    assert_same_run(a, b)
+    assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"] >= 1
 
 
 @pytest.mark.parametrize("name", sorted(PRESETS))

@@ -1,4 +1,11 @@
-"""Leap-by-leap handover between the fast and the reference gives the reference's run."""
+"""Leap-by-leap hand-over between the compiled engine and the reference gives the reference's run.
+
+The compiled engine hands a leap to the reference where a decision is too close to call
+(simulation/compiled/reasons.py).  Such states are rare and not reproducible on demand, so
+most tests here make the compiled engine report one at chosen times (``unsupported_at``):
+it runs to that time and raises FastPathUnsupported with the run so far, exactly what it
+does at a real one, and the hand-over must then give the reference's run.
+"""
 
 from unittest import mock
 
@@ -8,17 +15,46 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from dynaclimb import params
-from dynaclimb.simulation import reference
 from dynaclimb.analysis import metrics
-from dynaclimb.simulation import simulate
+from dynaclimb.model import rules
+from dynaclimb.simulation import reference, simulate
+from dynaclimb.simulation.compiled import api
 
 SIM = params.preset("paper-sim")
 # each meets, in the transient's first leap (t = 0.027-0.033 s), an impact of a second corner
-# on the stance wall with no consistent no-slip state (a two-corner Painleve-type state,
-# which the compiled engine leaves to the reference), then settles into a period-1 gait
+# on the stance wall with no consistent no-slip state (a two-corner Painleve-type state), then
+# settles into a period-1 gait
 HANDED = [["A=0.405", "omega=61.07", "W=0.0743"], ["A=0.445", "omega=84.23", "W=0.0653"],
           ["A=0.357", "omega=88.7", "W=0.0735"]]
 DESCENDING = ["A=0.341", "omega=66.18", "W=0.0737"]
+STATES_AT = (0.0325, 0.2)
+"""s: where the tests make the compiled engine meet a state it hands over (mid-transient and
+later, inside a stance and in flight depending on the design)."""
+
+
+@pytest.fixture
+def unsupported_at(monkeypatch):
+    """Make the compiled engine hand over at the given simulated times (each once)."""
+    real = api.simulate
+
+    def install(times):
+        pending = sorted(times)
+
+        def compiled(p, *, leaps=40, t_end=None, record=True):
+            end = rules.default_t_end(p, leaps) if t_end is None else t_end
+            due = [t for t in pending if p.start.t0 + 1e-12 < t < end]
+            if not due:
+                return real(p, leaps=leaps, t_end=t_end, record=record)
+            traj = real(p, leaps=leaps, t_end=due[0], record=record)
+            if traj.status.value != "completed" or traj.events[-1].t < due[0]:
+                return traj  # the run ended before the state
+            pending.remove(due[0])
+            raise api.FastPathUnsupported(f"compiled engine unsupported at t={due[0]:.6g} s: injected",
+                                          t=due[0], partial=traj)
+
+        monkeypatch.setattr(api, "simulate", compiled)
+
+    return install
 
 
 def _pair(sets, **kw):
@@ -44,10 +80,21 @@ def _same_run(g, a, t_tol=1e-10):
 
 
 @pytest.mark.parametrize("sets", HANDED)
-def test_a_handed_over_run_is_the_general_run(sets):
+def test_the_compiled_engine_models_the_two_corner_painleve_state(sets):
+    # the large-mu two-contact solution (a two-point stance with one corner sliding) is
+    # the compiled engine's own now: no hand-over, the reference's run
+    g, a = _pair(sets, leaps=40, record=False)
+    assert a.stats["engine"] == "compiled" and a.stats["handovers"] == 0
+    assert any("slip" in m for m in a.modes)
+    _same_run(g, a)
+
+
+@pytest.mark.parametrize("sets", HANDED)
+def test_a_handed_over_run_is_the_general_run(sets, unsupported_at):
+    unsupported_at(STATES_AT)
     g, a = _pair(sets, leaps=40, record=True)
-    assert a.stats["engine"] == "compiled+reference" and a.stats["handovers"] >= 1
-    assert "two-corner" in a.stats["fallback_reason"]
+    assert a.stats["engine"] == "compiled+reference" and a.stats["handovers"] == 2
+    assert "injected" in a.stats["fallback_reason"]
     _same_run(g, a)
     sg, sa = metrics.summarize(g), metrics.summarize(a)
     assert sa.gait == sg.gait and abs(sa.dy_leap - sg.dy_leap) < 1e-9
@@ -62,23 +109,26 @@ def test_a_handed_over_run_is_the_general_run(sets):
     assert np.abs(balance).max() < 1e-8
 
 
-def test_leaps_and_events_are_counted_over_the_whole_run():
+def test_leaps_and_events_are_counted_over_the_whole_run(unsupported_at):
+    unsupported_at(STATES_AT)
     for leaps in (3, 17):
         g, a = _pair(HANDED[0], leaps=leaps, record=False)
         _same_run(g, a)
         assert a.stats["leaps"] == leaps
 
 
-def test_the_fall_is_measured_from_the_original_start():
+def test_the_fall_is_measured_from_the_original_start(unsupported_at):
     # this design descends: with a 30 mm fall distance it falls in leap 18, long after the
     # handover, on the compiled engine, whose own start is a landing 0.5 periods in
+    unsupported_at(STATES_AT[:1])
     g, a = _pair(DESCENDING + ["fall_distance=0.03"], leaps=400, record=False)
     assert g.status.value == "fell" and g.stats["leaps"] == 18
     assert a.stats["handovers"] == 1
     _same_run(g, a)
 
 
-def test_the_event_cap_covers_the_whole_run():
+def test_the_event_cap_covers_the_whole_run(unsupported_at):
+    unsupported_at(STATES_AT)
     g, a = _pair(HANDED[1] + ["max_events=30"], leaps=40, record=False)
     assert g.status.value == "max_events"
     _same_run(g, a)
@@ -117,11 +167,13 @@ def test_the_default_engine_gives_the_general_paths_run_for_any_design(A, omega,
             _same_run(g2, a, t_tol=1e-9 + own)
 
 
-def test_the_general_path_runs_about_one_leap_per_handover():
-    # the fast attempt is kept up to its last clean landing before the unsupported state and
-    # the general window is cut at the first clean landing after it (measured: 0.31 to 0.35
-    # forcing periods for these designs; the whole run is 40 leaps, 20 periods)
+@pytest.mark.slow
+def test_the_general_path_runs_about_one_leap_per_handover(unsupported_at):
+    # the compiled attempt is kept up to its last clean landing before the unsupported state
+    # and the reference's window is cut at the first clean landing after it (the whole run
+    # is 40 leaps, 20 periods)
     for sets in HANDED:
+        unsupported_at(STATES_AT[:1])
         g, a = _pair(sets, leaps=40, record=False)
         period = 2 * np.pi / a.params.drive.omega
         assert a.stats["handovers"] == 1
@@ -129,7 +181,7 @@ def test_the_general_path_runs_about_one_leap_per_handover():
         _same_run(g, a)
 
 
-def test_no_restart_where_another_corner_still_touches():
+def test_no_restart_where_another_corner_still_touches(unsupported_at):
     # this design wedges between the walls again and again; at some sticking landings the
     # other end of the body is still within penetration of the other wall.  A restart there
     # would make that corner a contact at the start, which the running simulation does not:
@@ -137,6 +189,7 @@ def test_no_restart_where_another_corner_still_touches():
     # path's from 0.033 s on)
     sets = ["A=0.4284355457599203", "omega=78.20137172822496", "W=0.07154868118776295",
             "l_p=0.07512632930903823", "hinge_height=0.0014072049742181391"]
+    unsupported_at([0.02 * k for k in range(1, 20)])
     g, a = _pair(sets, leaps=20, record=False)
     assert a.stats["engine"] == "compiled+reference" and a.stats["handovers"] >= 3
     _same_run(g, a)

@@ -19,7 +19,8 @@ from dynaclimb.simulation import compiled as fast
 from dynaclimb import simulation
 from dynaclimb.analysis import limitcycle
 from dynaclimb.model import kinematics as model
-from dynaclimb.simulation.compiled import slide
+from dynaclimb.model import rules
+from dynaclimb.simulation.compiled import complementarity, slide
 from dynaclimb.simulation.compiled.layout import pack
 from dynaclimb.params import preset, with_overrides
 from lawhelpers import assert_same_run, check_energy_law, check_flight_laws, check_stance
@@ -95,19 +96,23 @@ def test_sliding_impulse_is_the_general_paths(dsg, state, dv):
     qd = qd + np.array([dv[0], dv[1], dv[2], 0.0])
     cp = ct.ContactPoint(corner, wall, ct.SLIP_UP if sigma > 0 else ct.SLIP_DOWN)
     dq, i_tau, lam = ct.project_velocities(q, qd, p.robot, (cp,), math.inf)
-    r = slide.slip_impulse(pack(p), corner, wall, sigma, th, q[3], qd[0], qd[1], qd[2])
+    z = np.empty(7)
+    state = np.array([rules.ContactState.SLIP_UP if sigma > 0 else rules.ContactState.SLIP_DOWN])
+    complementarity.project(pack(p), th, q[3], qd, np.array([corner]), np.array([wall]), state, math.inf, z)
     scale = 1.0 + np.abs(dq).max()
-    np.testing.assert_allclose(r[:3], dq[:3], rtol=0, atol=1e-12 * scale)
-    assert dq[3] == 0.0  # the servo holds phi_dot: its impulsive torque does the work
-    assert r[3] == pytest.approx(lam[0, 0], rel=1e-9, abs=1e-15)
-    assert r[4] == pytest.approx(lam[0, 1], rel=1e-9, abs=1e-12)
-    assert r[5] == pytest.approx(i_tau, rel=1e-9, abs=1e-15)
-    after = qd + np.array([r[0], r[1], r[2], 0.0])
+    np.testing.assert_allclose(z[:3], dq[:3], rtol=0, atol=1e-12 * scale)
+    assert dq[3] == 0.0 and abs(z[3]) < 1e-15  # the servo holds phi_dot: its impulsive torque works
+    assert z[5] == pytest.approx(lam[0, 0], rel=1e-9, abs=1e-15)
+    assert z[6] == pytest.approx(lam[0, 1], rel=1e-9, abs=1e-12)
+    assert z[4] == pytest.approx(i_tau, rel=1e-9, abs=1e-15)
+    after = qd + np.array([z[0], z[1], z[2], 0.0])
     v = ct.contact_kinematics(q, after, p.robot, corner, wall)[1]
-    assert abs(v[0]) < 1e-12 * scale and v[1] == pytest.approx(r[7], abs=1e-12 * scale)
-    # the energy balance of the jump: Delta T = I_tau phi_dot - loss
+    assert abs(v[0]) < 1e-12 * scale
+    # the energy balance of the jump: Delta T = I_tau phi_dot - loss, loss at the mean velocity
+    mid = 0.5 * (qd + after)
+    loss = -float(z[5:7] @ ct.contact_kinematics(q, mid, p.robot, corner, wall)[1])
     dT = model.kinetic_energy(q, after, p.robot) - model.kinetic_energy(q, qd, p.robot)
-    assert dT == pytest.approx(r[5] * qd[3] - r[6], abs=1e-12 * (1.0 + abs(dT)))
+    assert dT == pytest.approx(z[4] * qd[3] - loss, abs=1e-12 * (1.0 + abs(dT)))
 
 
 def test_a_rocking_design_slides_on_the_fast_path_as_on_the_general_path():

@@ -19,7 +19,11 @@ import numpy as np
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.trajectory import Event, Status, Trajectory
-from dynaclimb.simulation.compiled import engine as _engine
+from dynaclimb.model import rules
+from dynaclimb.model.contact import ContactPoint
+from dynaclimb.model.modes import mode_label as _label
+from dynaclimb.simulation.compiled import loop as _engine
+from dynaclimb.simulation.compiled.reasons import MESSAGES, Reason
 from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS
 from dynaclimb.simulation.compiled.layout import applicable, pack
 
@@ -28,7 +32,7 @@ __all__ = ["simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported",
 
 _KINDS = ("impact", "touchdown", "liftoff", "slip", "stick")
 _STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": Status.LEFT_CHANNEL,
-           "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS}
+           "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS, "jammed": Status.JAMMED}
 
 
 class FastPathUnsupported(RuntimeError):
@@ -45,22 +49,20 @@ class FastPathUnsupported(RuntimeError):
 
 
 def mode_label(code: int) -> str:
-    """The reference's label of a compiled-engine mode code: -1 flight, 2 corner + wall a
-    sticking stance, 8 + 2 (4 c1 + c2) + wall the two-point contact of corners c1, c2 (in
-    the reference's contact order) on one wall, 40 + 4 corner + 2 wall + (0 up, 1 down)
-    a corner sliding on a wall at the large-mu limit (engine.slide_code)."""
+    """The reference's label of a compiled-engine mode code (:mod:`.modeset`): -1 flight,
+    else sum_i (1 + 3 k_i + state_i) 25^i over the contacts in order, k = 2 corner + wall."""
     if code < 0:
         return "flight"
-    if code < 8:
-        return f"stance[{model.CORNERS[code // 2]}@{model.WALLS[code % 2]}:stick]"
-    if code >= 40:
-        k, down = divmod(code - 40, 2)
-        c, w = divmod(k, 2)
-        return f"stance[{model.CORNERS[c]}@{model.WALLS[w]}:{'slip-' if down else 'slip+'}]"
-    k, w = divmod(code - 8, 2)
-    c1, c2 = divmod(k, 4)
-    wall = model.WALLS[w]
-    return f"two-point[{model.CORNERS[c1]}@{wall}:stick, {model.CORNERS[c2]}@{wall}:stick]"
+    contacts = []
+    while code:
+        k, state = divmod(code % 25 - 1, 3)
+        contacts.append(ContactPoint(k // 2, k % 2, rules.ContactState(state).label))
+        code //= 25
+    return _label(tuple(contacts))
+
+
+def _reason(reason: int) -> str:
+    return MESSAGES[Reason(reason)]
 
 
 def start_vector(params: ClimberParams) -> np.ndarray:
@@ -100,6 +102,8 @@ def _message(params, status: str, reason: int, aux, t, n_leaps, leaps, n_events,
                 f"{mode_label(modes_code)}")
     if status == "max_events":
         return f"{n_events} events by t={t:.6g} s"
+    if status == "jammed":
+        return rules.message_jammed(mode_label(modes_code), aux[0], params.tolerances.jam_time)
     return status
 
 
@@ -109,7 +113,7 @@ def _events(EV, n_ev) -> list[Event]:
     The cyclic garbage collector is paused meanwhile: building many small containers
     triggers full collections that cost more than the whole compiled run.
     """
-    labels = {c: mode_label(c) for c in range(-1, 56)}
+    labels = {c: mode_label(c) for c in {int(v) for v in EV[:n_ev, 24]}}
     was_enabled = gc.isenabled()
     gc.disable()
     try:
@@ -149,7 +153,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if status == "bad_start":
         raise _bad_start(params, aux)
     if status == "unsupported":
-        why = f"compiled engine unsupported at t={t:.6g} s: {_engine.REASONS[reason]}"
+        why = f"compiled engine unsupported at t={t:.6g} s: {_reason(reason)}"
         partial = _trajectory(params, "completed", reason, aux, t, q, qd, n_leaps, leaps, nfev,
                               EV, n_ev, SM, n_sm, modes_c, record, wall_clock)
         raise FastPathUnsupported(why, t=float(t), partial=partial)
@@ -257,7 +261,7 @@ def stream(params: ClimberParams, leaps: int, *, t_end: float | None = None, tra
     if status == "bad_start":
         raise _bad_start(params, aux)
     if status == "unsupported":
-        raise FastPathUnsupported(f"compiled engine unsupported at t={t:.6g} s: {_engine.REASONS[reason]}")
+        raise FastPathUnsupported(f"compiled engine unsupported at t={t:.6g} s: {_reason(reason)}")
     message = _message(params, status, reason, aux, t, n_leaps, leaps, n_events, -1)
     return StreamSummary(status, message, float(t), int(n_leaps), int(n_events), int(S[0]),
                          _stat(S, 1), _stat(S, 7), _stat(S, 13), _stat(S, 19),

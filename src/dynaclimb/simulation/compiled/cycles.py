@@ -17,7 +17,8 @@ import numpy as np
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.simulation.compiled import returnmap as _rm
 from dynaclimb.simulation.compiled.api import FastPathUnsupported, start_vector
-from dynaclimb.simulation.compiled.engine import REASONS, STATUS
+from dynaclimb.simulation.compiled.loop import STATUS
+from dynaclimb.simulation.compiled.reasons import MESSAGES, Reason
 from dynaclimb.simulation.compiled.layout import applicable, pack
 
 __all__ = ["return_map", "steady_and_floquet", "FloquetResult", "floquet_map"]
@@ -48,7 +49,8 @@ def return_map(params: ClimberParams, z, corner: int, *, fallback: bool = True
         return z_next, int(corner_next), float(dy)
     if code == _rm.MAP_UNSUPPORTED:
         if not fallback:
-            raise FastPathUnsupported(f"return map from z={np.round(z, 6).tolist()}: {REASONS[reason]}")
+            raise FastPathUnsupported(f"return map from z={np.round(z, 6).tolist()}: "
+                                      f"{MESSAGES[Reason(reason)]}")
         from dynaclimb.analysis import limitcycle
 
         land, dy = limitcycle.return_map(params, z, corner)
@@ -101,7 +103,7 @@ def _result(z, J, info) -> FloquetResult:
     mult = mult[np.argsort(-np.abs(mult))] if ok else mult
     msg = "" if ok else _rm.MAP_CODES[code]
     if code == _rm.MAP_UNSUPPORTED:
-        msg += f": {REASONS[int(info[6])]}"
+        msg += f": {MESSAGES[Reason(int(info[6]))]}"
     return FloquetResult(ok, bool(info[2] == 1.0), z.copy(), int(info[1]) if math.isfinite(info[1]) else -1,
                          J.copy(), mult, float(info[3]), int(info[4]) if math.isfinite(info[4]) else 0,
                          float(info[5]), msg, _transient(info[7]), float(info[8]))

@@ -43,7 +43,8 @@ import math
 import numpy as np
 from numba import njit
 
-from dynaclimb.simulation.compiled.kin import com_offset, corner_ab, drive, drive_jerk, energies, inertia3, wall_sign
+from dynaclimb.simulation.compiled.kin import (com_offset, corner_ab, drive, drive_jerk, energies, inertia3,
+                                                wall_sign)
 from dynaclimb.simulation.compiled.layout import (FOURIER, IPH, KA, KB, KG, MC, MPL, MT, NF, OMEGA,
                                                    PHASE, D, G)
 from dynaclimb.simulation.compiled.roots import MAX_NEWTON, newton_step
@@ -280,12 +281,12 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
                 if f <= 0.0:
                     return -1, t, k
                 steps[k] = 2.0 * f / (math.sqrt(fd * fd + 2.0 * Ks[k] * f) - fd)
-                if fd >= 0.0:
-                    # cubic bound g >= f + g'' s^2 / 2 - J s^3 / 6 (g' >= 0): positive for
-                    # s < 3 g'' / J and for s < (6 f / J)^(1/3)
-                    hc = (6.0 * f / Js[k]) ** (1.0 / 3.0)
-                    if curv[k] > 0.0:
-                        hc = max(hc, 3.0 * curv[k] / Js[k])
+                if fd >= 0.0 and curv[k] >= 0.0:
+                    # cubic bound g >= f + g'' s^2 / 2 - J s^3 / 6 (g', g'' >= 0): positive
+                    # for s < 3 g'' / J and for s < (6 f / J)^(1/3).  A guard that moves away
+                    # but already curves back (g'' < 0, a corner bouncing off with e > 0)
+                    # has no such bound: the quadratic one alone is safe there
+                    hc = max((6.0 * f / Js[k]) ** (1.0 / 3.0), 3.0 * curv[k] / Js[k])
                     steps[k] = max(steps[k], hc)
             if k_min < 0 or steps[k] < steps[k_min]:
                 k_min = k

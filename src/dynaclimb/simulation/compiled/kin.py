@@ -23,11 +23,11 @@ import math
 
 from numba import njit
 
-from dynaclimb.simulation.compiled.layout import (AMP, D, HEIGHT, HH, IBH, IPH, MC, MPL, MT, OMEGA, PHASE,
+from dynaclimb.simulation.compiled.layout import (AMP, HH, IBH, IPH, MC, MPL, MT, OMEGA, PHASE,
                                                    L, W, G)
 
 __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y", "energies",
-           "inertia3", "bias4", "stance_body_guards"]
+           "inertia3", "bias4"]
 
 
 @njit(cache=True)
@@ -101,36 +101,9 @@ def bias4(P, theta, psi, thd, psid):
 def energies(P, x, y, theta, phi, xd, yd, thd, phid):
     """(kinetic, potential) energy of the robot (J), potential zero at y = 0 for the hinge."""
     psi = theta + phi
-    psid = thd + phid
     m02, m12, m22, m03, m13 = inertia3(P, theta, psi)
     iph = P[IPH]
     T = 0.5 * (P[MT] * (xd * xd + yd * yd) + m22 * thd * thd + iph * phid * phid) \
         + (m02 * xd + m12 * yd) * thd + (m03 * xd + m13 * yd) * phid + iph * thd * phid
     V = P[G] * (P[MT] * y + P[MC] * math.cos(theta) + P[MPL] * math.cos(psi))
     return T, V
-
-
-@njit(cache=True)
-def stance_body_guards(P, x, y, xd, th, thd, phi, off, closed, y_thr, out, ders):
-    """The guards of a stance that depend on the body's pose alone: out[0..7] the gaps of
-    the open (corner, wall) pairs (offset by their release margins ``off``; 1 for the
-    ``closed`` ones), their rates into ``ders``, out[9] the fall and out[10] the channel
-    top (CoM height above y_thr, below the top; 1 without a top)."""
-    s, c = math.sin(th), math.cos(th)
-    half = 0.5 * P[D]
-    for j in range(4):
-        a, b = corner_ab(P, j)
-        xc = x + a * s + b * c
-        xcd = xd + (a * c - b * s) * thd
-        for w in range(2):
-            k = 2 * j + w
-            if closed[k]:
-                out[k] = 1.0
-                ders[k] = 0.0
-            else:
-                sw = wall_sign(w)
-                out[k] = sw * xc + half + off[k]
-                ders[k] = sw * xcd
-    ycom = com_y(P, y, th, phi)
-    out[9] = ycom - y_thr
-    out[10] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0

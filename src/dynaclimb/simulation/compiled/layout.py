@@ -46,8 +46,8 @@ __all__ = ["pack", "applicable", "NPARAM"]
 
 (W, L, LP, MB, MP, HH, D, HEIGHT, G, AMP, OMEGA, PHASE, RTOL, ATOL, MAX_STEP, SAMPLE_DT, ZENO,
  CHATTER_N, CHATTER_WIN, MAX_EVENTS, FALL, PENETRATION, FSCALE, ASCALE, IFSCALE, IVSCALE,
- MBODY, BCOM, IBODY, IP, MT, MC, MPL, IPH, IBH, KA, KB, KG, NF) = range(39)
-FOURIER = 39
+ MBODY, BCOM, IBODY, IP, MT, MC, MPL, IPH, IBH, KA, KB, KG, NF, MU, EREST, JAMT) = range(42)
+FOURIER = 42
 """First of the NF_MAX slots holding the Fourier coefficients h_k of 1 / K22 (:func:`_fourier`)."""
 NF_MAX = 64
 NPARAM = FOURIER + NF_MAX
@@ -78,6 +78,7 @@ def pack(params: ClimberParams) -> np.ndarray:
     iph = r.m_p * r.l_p**2 + r.I_p
     ibh = r.m_body * r.body_com**2 + r.I_body
     v[MT], v[MC], v[MPL], v[IPH], v[IBH] = m, mc, mpl, iph, ibh
+    v[MU], v[EREST], v[JAMT] = params.contact.mu, params.contact.e, tol.jam_time * period
     # the flight's rotational inertia about the CoM, K22 = KA - KB cos(phi), and its
     # coupling to the drive, K23 = KG - KB cos(phi) / 2 (flight.py)
     v[KA] = ibh + iph - (mc * mc + mpl * mpl) / m
@@ -95,8 +96,8 @@ def _fourier(alpha: float, beta: float, A: float) -> np.ndarray:
 
     h is even and pi-periodic in u = omega t + phase, and analytic, so its coefficients
     decay geometrically; they are computed from 4 NF_MAX samples and cut at the first that
-    falls below 1e-17 h_0 (machine precision of the sum; beyond it the FFT's round-off).  beta = 0 (no body mass off the hinge)
-    leaves the constant 1 / alpha alone.
+    falls below 1e-17 h_0 (machine precision of the sum; beyond it the FFT's round-off).
+    Without body mass off the hinge (beta = 0) the constant 1 / alpha is all there is.
     """
     if beta == 0.0:
         return np.array([1.0 / alpha])
@@ -113,18 +114,10 @@ def _fourier(alpha: float, beta: float, A: float) -> np.ndarray:
 def applicable(params: ClimberParams) -> tuple[bool, str]:
     """(True, "") when the compiled engine models ``params`` exactly, else (False, why not).
 
-    The compiled engine takes any mass distribution (m_b, m_body, body_com, I_body, m_p,
-    I_p), hinge_height, drive, channel, gravity, start and tolerances.  It needs no slip
-    (mu = inf) and perfectly inelastic impacts (e = 0).  States it does not model (a wedge
-    between the walls, a two-corner Painleve-type state, a grazing touchdown) are found
-    during the run, whose leaps with them are handed to the reference.
+    Every parameter the project offers is inside the compiled engine's model: any mass
+    distribution (m_b, m_body, body_com, I_body, m_p, I_p), hinge_height, friction mu,
+    restitution e, drive, channel, gravity, start and tolerances.  States it does not decide
+    (a sign test too close to call, a grazing contact) are found during the run, whose
+    leaps with them are handed to the reference (:mod:`dynaclimb.simulation.handover`).
     """
-    ct = params.contact
-    reasons = []
-    if math.isfinite(ct.mu):
-        reasons.append(f"contact.mu = {ct.mu:g} (needs inf: no slip)")
-    if ct.e != 0:
-        reasons.append(f"contact.e = {ct.e:g} (needs 0: perfectly inelastic impacts)")
-    if reasons:
-        return False, "compiled engine not applicable: " + "; ".join(reasons)
     return True, ""

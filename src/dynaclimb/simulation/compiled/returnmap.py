@@ -22,7 +22,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from dynaclimb.simulation.compiled.engine import OK, run
+from dynaclimb.simulation.compiled.loop import OK, UNSUPPORTED, run
+from dynaclimb.simulation.compiled.modeset import sticking_stance
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import D, OMEGA, PHASE
 
@@ -65,13 +66,13 @@ def return_map_c(P, z, corner, z_out):
     status, reason, EV, n_ev = out[0], out[1], out[9], out[10]
     if status != OK:
         # an unsupported state before the landing is the compiled engine's limit, not the map's
-        return (MAP_UNSUPPORTED if status == 5 else MAP_NO_LANDING), -1, math.nan, math.nan, reason
+        return (MAP_UNSUPPORTED if status == UNSUPPORTED else MAP_NO_LANDING), -1, math.nan, math.nan, reason
     left = False
     for i in range(n_ev):
         kind, c, w, after = EV[i, 1], int(EV[i, 2]), int(EV[i, 3]), EV[i, 24]
         if kind == 0.0 and w == 1 and left:
             return MAP_CAME_BACK, -1, math.nan, math.nan, 0
-        if w == 0 and kind == 0.0 and 0.0 <= after < 8.0:   # a sticking single-corner stance
+        if w == 0 and kind == 0.0 and sticking_stance(int(after)):
             t = EV[i, 0]
             th, phi, thd = EV[i, 14], EV[i, 15], EV[i, 18]
             z_out[0] = -th
@@ -145,12 +146,12 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
     status, reason, EV, n_ev = out[0], out[1], out[9], out[10]
     info[6] = reason
     info[7] = status
-    if status == 5:
+    if status == UNSUPPORTED:
         info[0] = MAP_UNSUPPORTED
         return
     last = -1
     for i in range(n_ev):
-        if EV[i, 1] == 0.0 and 0.0 <= EV[i, 24] < 8.0:
+        if EV[i, 1] == 0.0 and sticking_stance(int(EV[i, 24])):
             last = i
     if last < 0:
         info[0] = MAP_NO_START

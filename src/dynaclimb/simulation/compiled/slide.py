@@ -1,30 +1,18 @@
-"""Sliding stance on one corner, and the sliding impact: the large-mu limit of Painleve states.
+"""Sliding stance on one corner (the SLIDE chart): finite friction, and the large-mu limit.
 
-With mu = inf the reference sticks a corner wherever that is consistent.  Where it is
-not -- sticking would need the wall to pull while separating drives the corner into it
-(a Painleve-type state) -- it takes the sliding solution of a very large friction
-coefficient, ``contact.MU_LIMIT`` = 1e4 (Genot & Brogliato 1999).  This module is that
-limit in compiled form, for one corner on one wall:
-
-* **Sliding stance.**  The corner (a, b) keeps its wall coordinate px and slides along
-  the wall (sigma = +1 up, -1 down) with the friction force lambda_t = -sigma mu lambda_n.
-  Two degrees of freedom (theta and the corner height y_c) with phi(t) prescribed.  With
-  r = (a sin theta + b cos theta, a cos theta - b sin theta) = (r_x, r_y) the corner offset
-  from the hinge H, the hinge moves as v = (-r_y theta_dot, v_t + r_x theta_dot, theta_dot),
-  and the x, y and theta rows of eq. (1) with the corner force F = (F_x, k F_x),
-  k = -sigma mu s_w, are three linear equations in (theta_ddot, y_c_ddot, F_x) for any
-  mass distribution (the inertia M and bias N of :mod:`.kin`), solved by elimination with
-  partial pivoting.  The integrated state is (theta, theta_dot, motor work, y_c, v_t,
-  friction work), v_t the corner's velocity along the wall (m/s); the friction power is
-  lambda_t v_t (<= 0).
-
-* **Sliding impact.**  A corner whose no-slip impact would need a pulling impulse gets
-  the impulse Lambda = Lambda_n (s_w, -sigma mu) (world frame) that zeroes its normal
-  velocity (e = 0), in the reduced velocities of :mod:`.impact`.  The same map with a
-  near-zero normal velocity is the projection onto a sliding mode (hybrid._enter_mode).
-
-Guards of a sliding stance: those of :mod:`.stance` (0..7 gaps, 8 lift-off, 9 fall,
-10 top) and 11, the slip stop: sigma v_t + SLIP_MARGIN reaches zero (modes.SLIP_MARGIN).
+The corner (a, b) keeps its wall coordinate px and slides along the wall (sigma = +1 up,
+-1 down) with the friction force lambda_t = -sigma mu lambda_n: Coulomb friction with the
+run's mu, or, with mu = inf, the sliding solution of a very large coefficient,
+``rules.MU_LIMIT`` = 1e4, that the reference takes where sticking would need the wall to
+pull while separating drives the corner into it (a Painleve-type state; Genot & Brogliato
+1999).  Two degrees of freedom (theta and the corner height y_c) with phi(t) prescribed.
+With r = (a sin theta + b cos theta, a cos theta - b sin theta) = (r_x, r_y) the corner
+offset from the hinge H, the hinge moves as v = (-r_y theta_dot, v_t + r_x theta_dot,
+theta_dot), and the x, y and theta rows of eq. (1) with the corner force F = (F_x, k F_x),
+k = -sigma mu s_w, are three linear equations in (theta_ddot, y_c_ddot, F_x) for any mass
+distribution (the inertia M and bias N of :mod:`.kin`).  The chart integrates (theta,
+theta_dot, motor work, y_c, v_t, friction work), v_t the corner's velocity along the wall
+(m/s); the friction power is lambda_t v_t (<= 0).
 """
 
 from __future__ import annotations
@@ -33,20 +21,13 @@ import math
 
 from numba import njit
 
-from dynaclimb.simulation.compiled.impact import corner_velocity, m3_inverse
-from dynaclimb.simulation.compiled.kin import bias4, corner_ab, drive, inertia3, stance_body_guards, wall_sign
-from dynaclimb.simulation.compiled.layout import FSCALE, IPH, MT
+from dynaclimb.model import rules
+from dynaclimb.simulation.compiled.kin import bias4, corner_ab, drive, inertia3, wall_sign
+from dynaclimb.simulation.compiled.layout import IPH, MT, MU
 
-__all__ = ["MU_LIMIT", "SLIP_MARGIN", "SLIP_TOL", "SLIP_STOP", "slide_eval", "slide_rhs",
-           "slide_guards", "slip_impulse"]
+__all__ = ["slide_eval"]
 
-MU_LIMIT = 1e4
-"""contact.MU_LIMIT: the friction coefficient standing in for mu = inf in a Painleve state."""
-SLIP_MARGIN = 1e-9
-"""modes.SLIP_MARGIN (m/s): overshoot of a slip reversal before the slip-stop guard fires."""
-SLIP_TOL = 1e-8
-"""m/s: the reference's 'not sliding' speed (contact.solve_contacts slip_tol)."""
-SLIP_STOP = 11
+MU_LIMIT = rules.MU_LIMIT
 
 
 @njit(cache=True)
@@ -82,7 +63,8 @@ def slide_eval(P, corner, wall, sigma, px, t, th, thd, vt):
     m, iph = P[MT], P[IPH]
     m02, m12, m22, m03, m13 = inertia3(P, th, psi)
     n0, n1, n2, n3 = bias4(P, th, psi, thd, thd + phid)
-    k = -sigma * MU_LIMIT * wall_sign(wall)      # F_y = k F_x
+    mu = P[MU] if math.isfinite(P[MU]) else MU_LIMIT
+    k = -sigma * mu * wall_sign(wall)      # F_y = k F_x
     w2 = thd * thd
     # v_dot = (r_x w2 - r_y thdd, ycdd + r_y w2 + r_x thdd, thdd); the x, y and theta rows
     # of eq. (1) with the corner force (F_x, k F_x) form a 3 x 3 system in (thdd, ycdd, u).
@@ -106,56 +88,3 @@ def slide_eval(P, corner, wall, sigma, px, t, th, thd, vt):
     yd = vt + rx * thd
     return (-rx, ry, -ry * thd, yd, thdd, ycdd, tau, wall_sign(wall) * fx, fy, phi, phid, fx, fy,
             xdd, ydd)
-
-
-@njit(cache=True)
-def slide_rhs(P, corner, wall, sigma, px, t, yv, out):
-    """d/dt of (theta, theta_dot, motor work, y_c, v_t, friction work)."""
-    r = slide_eval(P, corner, wall, sigma, px, t, yv[0], yv[1], yv[4])
-    out[0] = yv[1]
-    out[1] = r[4]
-    out[2] = r[6] * r[10]
-    out[3] = yv[4]
-    out[4] = r[5]
-    out[5] = r[8] * yv[4]
-
-
-@njit(cache=True)
-def slide_guards(P, corner, wall, sigma, px, t, yv, off, closed, y_thr, out, ders):
-    """All guard values of the sliding stance at (t, state) into ``out`` (12,), gap rates into ``ders``."""
-    th, thd = yv[0], yv[1]
-    r = slide_eval(P, corner, wall, sigma, px, t, th, thd, yv[4])
-    stance_body_guards(P, px + r[0], yv[3] - r[1], r[2], th, thd, r[9], off, closed, y_thr, out, ders)
-    out[8] = r[7] / P[FSCALE]
-    out[SLIP_STOP] = sigma * yv[4] + SLIP_MARGIN
-
-
-@njit(cache=True)
-def slip_impulse(P, corner, wall, sigma, theta, phi, xd, yd, thd):
-    """The sliding impact (or the projection onto a sliding mode) of one corner.
-
-    Returns (dx_dot, dy_dot, dtheta_dot, Lambda_n, Lambda_t, I_tau, energy_loss, v_t after):
-    the velocity jump, the wall-frame impulse (N s), the servo's impulsive torque (N m s),
-    the energy dissipated -Lambda . v_mid (J) and the corner's tangential velocity after.
-    """
-    i00, i01, i02, i11, i12, i22, mpl, ip, sp, cp = m3_inverse(P, theta, phi)
-    jx, jy, vcx, vcy = corner_velocity(P, corner, theta, xd, yd, thd)
-    sw = wall_sign(wall)
-    fx, fy = sw, -sigma * MU_LIMIT
-    # u = M3^-1 J^T f: the velocity change per unit normal impulse
-    gx = fx
-    gy = fy
-    gt = jx * fx + jy * fy
-    ux = i00 * gx + i01 * gy + i02 * gt
-    uy = i01 * gx + i11 * gy + i12 * gt
-    ut = i02 * gx + i12 * gy + i22 * gt
-    dvcx = ux + jx * ut
-    dvcy = uy + jy * ut
-    ln = -vcx / dvcx
-    dxd, dyd, dthd = ln * ux, ln * uy, ln * ut
-    vcy_after = vcy + ln * dvcy
-    i_tau = mpl * cp * dxd - mpl * sp * dyd + ip * dthd
-    vx_mid = vcx + 0.5 * ln * dvcx
-    vy_mid = vcy + 0.5 * ln * dvcy
-    loss = -ln * (fx * vx_mid + fy * vy_mid)
-    return dxd, dyd, dthd, ln, ln * fy, i_tau, loss, vcy_after

@@ -1,0 +1,275 @@
+"""One compiled DOP853 driver for every integrated chart (STICK, SLIDE, GENERIC).
+
+It follows scipy's ``solve_ivp(method="DOP853")`` as the reference calls it -- the same
+initial step selection, step control, rtol, atol and max_step (:mod:`.rk`) -- and locates
+each guard's downward zero on the step's 7th-order dense output by the Illinois variant
+of regula falsi, to ~4 eps in t.  Between step ends a gap guard could dip below zero and
+recover unseen; where a bound on the corner's acceleration over the step allows such a
+dip (below h^2 bound / 8), the step's dense output is scanned on 32 points first.
+
+The chart's vector field and guards are :func:`.charts.rhs` and :func:`.charts.guards`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dynaclimb.simulation.compiled import rk
+from dynaclimb.simulation.compiled.buffers import push_sample
+from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, guards, rhs, state_size
+from dynaclimb.simulation.compiled.kin import corner_ab, energies
+from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
+from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, n_contacts, pair_of
+
+__all__ = ["run_mode", "record_sample", "STEP_UNDERFLOW", "GUARD_FIRED", "STOPPED"]
+
+GUARD_FIRED, STOPPED, STEP_UNDERFLOW = 1, 0, -1
+"""Outcomes of :func:`run_mode`."""
+
+
+@njit(cache=True)
+def record_sample(P, chart, md, cf, t, yv, wm0, wf0, loss, code, SM, n, lam, vt):
+    """One dense sample of the chart's state (motor and friction work offset by the run's
+    totals at the segment start, wm0 and wf0)."""
+    x, y, th, xd, yd, thd, phi, phid, tau, _, _, _ = evaluate(P, chart, md, cf, t, yv, lam, vt)
+    fx = np.zeros(8)
+    for i in range(n_contacts(md)):
+        k = pair_of(md, i)
+        sw = 1.0 if k % 2 == 0 else -1.0
+        fx[2 * (k // 2)] += sw * lam[i, 0]
+        fx[2 * (k // 2) + 1] += lam[i, 1]
+    T, V = energies(P, x, y, th, phi, xd, yd, thd, phid)
+    wm = wm0 + (yv[2] if chart != GENERIC else yv[6])
+    SM, n = push_sample(SM, n, t, x, y, th, phi, xd, yd, thd, phid, code, fx, tau, T, V, wm, loss)
+    if chart == SLIDE:
+        SM[n - 1, 22] = wf0 + yv[5]
+    elif chart == GENERIC:
+        SM[n - 1, 22] = wf0 + yv[7]
+    else:
+        SM[n - 1, 22] = wf0
+    return SM, n
+
+
+@njit(cache=True)
+def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
+    rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
+    guards(P, chart, md, cf, t, yw, off, muted, y_thr, gv, gd, lam, vt)
+    return gv[k]
+
+
+@njit(cache=True)
+def _root(P, chart, md, cf, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt, lo, hi):
+    """Zero of guard k on the step's dense output in [lo, hi] (>= 0 at lo, <= 0 at hi)."""
+    flo = _guard_at(P, chart, md, cf, lo, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt)
+    fhi = _guard_at(P, chart, md, cf, hi, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt)
+    if fhi == 0.0:
+        return hi
+    side = 0
+    for _ in range(200):
+        if hi - lo <= 4.4e-16 * max(abs(lo), abs(hi)) + 1e-300:
+            break
+        tm = (lo * fhi - hi * flo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+        if not (lo < tm < hi):
+            tm = 0.5 * (lo + hi)
+        fm = _guard_at(P, chart, md, cf, tm, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt)
+        if fm == 0.0:
+            return tm
+        if fm > 0.0:
+            lo, flo = tm, fm
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        else:
+            hi, fhi = tm, fm
+            if side == 1:
+                flo *= 0.5
+            side = 1
+    return hi
+
+
+@njit(cache=True)
+def _dip_bound(P, chart, md, K, y, y_new, k):
+    """A bound on |x_c''| of pair k's corner over the step, from its stages: rotation about
+    the contact corner (STICK, SLIDE) or about the hinge plus the hinge's acceleration."""
+    a, b = corner_ab(P, k // 2)
+    if chart == GENERIC:
+        w2 = max(y[5] ** 2, y_new[5] ** 2)
+        acc = max(abs(K[0, 5]), abs(K[rk.N_STAGES, 5]))
+        xacc = max(abs(K[0, 3]), abs(K[rk.N_STAGES, 3]))
+        return 2.0 * (math.sqrt(a * a + b * b) * (w2 + acc) + xacc) + 1e-3
+    ca, cb = corner_ab(P, pair_of(md, 0) // 2)
+    rho = math.sqrt((a - ca) ** 2 + (b - cb) ** 2)
+    w2 = max(y[1] ** 2, y_new[1] ** 2)
+    acc = max(abs(K[0, 1]), abs(K[rk.N_STAGES, 1]))
+    return 2.0 * rho * (w2 + acc) + 1e-3
+
+
+@njit(cache=True)
+def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
+    """scipy's select_initial_step (order 7): (step, rhs evaluations)."""
+    rtol, atol = P[RTOL], P[ATOL]
+    n = y.shape[0]
+    interval = t_stop - t
+    d0 = rk.rms_scaled(y, y, rtol, atol)
+    d1 = rk.rms_scaled(f, y, rtol, atol)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        yw[i] = y[i] + h0 * f[i]
+    rhs(P, chart, md, cf, t + h0, yw, y_new, lam, vt)
+    for i in range(n):
+        yw[i] = y_new[i] - f[i]
+    d2 = rk.rms_scaled(yw, y, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval, P[MAX_STEP])
+
+
+@njit(cache=True)
+def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_sm, wm0, wf0, loss,
+             code):
+    """Integrate the mode from (t0, y0) to its first guard zero or t_stop.
+
+    Returns (outcome, t, guard, y, nfev, SM, n_sm): GUARD_FIRED with the guard index and its
+    time, STOPPED at t_stop (guard -1), or STEP_UNDERFLOW; ``y`` the chart state there.
+    With ``record`` the dense samples (segment start, every tolerances.sample_dt, the end)
+    are appended to SM.
+    """
+    rtol, atol = P[RTOL], P[ATOL]
+    max_step = P[MAX_STEP]
+    dt = P[SAMPLE_DT]
+    n = state_size(chart)
+    y = y0.copy()
+    K = np.zeros((16, n))
+    y_new = np.empty(n)
+    yw = np.empty(n)
+    f = np.empty(n)
+    Fd = np.empty((7, n))
+    g_old = np.empty(N_GUARDS)
+    g_new = np.empty(N_GUARDS)
+    d_old = np.empty(N_GUARDS)
+    gv = np.empty(N_GUARDS)
+    gd = np.empty(N_GUARDS)
+    lam = np.zeros((4, 2))
+    vt = np.zeros(4)
+    is_open = np.ones(8, dtype=np.bool_)
+    for i in range(n_contacts(md)):
+        is_open[pair_of(md, i)] = False
+    t = t0
+    nfev = 0
+    if record:
+        SM, n_sm = record_sample(P, chart, md, cf, t0, y, wm0, wf0, loss, code, SM, n_sm, lam, vt)
+    next_k = math.floor(t0 / dt) + 1
+    rhs(P, chart, md, cf, t, y, f, lam, vt)
+    guards(P, chart, md, cf, t, y, off, muted, y_thr, g_old, d_old, lam, vt)
+    nfev += 1
+    if t_stop - t0 <= 0.0:
+        return STOPPED, t0, -1, y, nfev, SM, n_sm
+    h_abs = _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt)
+    nfev += 1
+    while True:
+        min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        while True:
+            if h_abs < min_step:
+                return STEP_UNDERFLOW, t, -1, y, nfev, SM, n_sm
+            t_new = min(t + h_abs, t_stop)
+            h = t_new - t
+            h_abs = abs(h)
+            for j in range(n):
+                K[0, j] = f[j]
+            for s in range(1, rk.N_STAGES):
+                rk.stage_input(y, K, s, h, yw)
+                rhs(P, chart, md, cf, t + rk.C[s] * h, yw, K[s], lam, vt)
+            rk.solution(y, K, h, y_new)
+            rhs(P, chart, md, cf, t + h, y_new, K[rk.N_STAGES], lam, vt)
+            nfev += rk.N_STAGES
+            err = rk.error_norm(K, h, y, y_new, rtol, atol)
+            if err < 1.0:
+                factor = rk.MAX_FACTOR if err == 0.0 else min(rk.MAX_FACTOR,
+                                                             rk.SAFETY * err ** rk.ERROR_EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            h_abs *= max(rk.MIN_FACTOR, rk.SAFETY * err ** rk.ERROR_EXPONENT)
+            rejected = True
+        # dense output of the accepted step: three extra stages
+        for s in range(rk.N_STAGES + 1, 16):
+            rk.stage_input(y, K, s, h, yw)
+            rhs(P, chart, md, cf, t + rk.C[s] * h, yw, K[s], lam, vt)
+        nfev += 3
+        rk.dense_prepare(K, h, y, y_new, Fd)
+        guards(P, chart, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
+        t_ev, k_ev = _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr,
+                                  g_old, g_new, gv, gd, lam, vt, is_open)
+        t_end_seg = t_ev if k_ev >= 0 else t_new
+        if record:
+            last = k_ev >= 0 or t_new >= t_stop
+            k_cap = math.ceil(t_end_seg / dt)
+            while True:
+                ts = next_k * dt
+                if last:
+                    if next_k >= k_cap:
+                        break
+                elif ts > t_new:
+                    break
+                rk.dense_eval(Fd, y, (ts - t) / h, yw)
+                SM, n_sm = record_sample(P, chart, md, cf, ts, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
+                next_k += 1
+        if k_ev >= 0:
+            rk.dense_eval(Fd, y, (t_ev - t) / h, yw)
+            if record:
+                SM, n_sm = record_sample(P, chart, md, cf, t_ev, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
+            return GUARD_FIRED, t_ev, k_ev, yw.copy(), nfev, SM, n_sm
+        if t_new >= t_stop:
+            if record:
+                SM, n_sm = record_sample(P, chart, md, cf, t_new, y_new, wm0, wf0, loss, code, SM, n_sm,
+                                         lam, vt)
+            return STOPPED, t_new, -1, y_new.copy(), nfev, SM, n_sm
+        t = t_new
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = K[rk.N_STAGES, i]
+        for k in range(N_GUARDS):
+            g_old[k] = g_new[k]
+
+
+@njit(cache=True)
+def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr, g_old, g_new,
+                 gv, gd, lam, vt, is_open):
+    """The first guard zero inside the accepted step [t, t_new]: (t, guard), or (inf, -1)."""
+    t_ev = math.inf
+    k_ev = -1
+    for k in range(N_GUARDS):
+        if g_old[k] >= 0.0 and g_new[k] <= 0.0:
+            tr = _root(P, chart, md, cf, Fd, y, t, h, yw, k, off, muted, y_thr, gv, gd, lam, vt, t, t_new)
+            if tr < t_ev:
+                t_ev, k_ev = tr, k
+        elif k < 8 and is_open[k] and g_old[k] > 0.0 and g_new[k] > 0.0:
+            # a gap that dips below zero and recovers inside the step
+            bound = _dip_bound(P, chart, md, K, y, y_new, k)
+            if min(g_old[k], g_new[k]) - bound * h * h / 8.0 <= 0.0:
+                n_scan = 32
+                prev_t = t
+                for i in range(1, n_scan):
+                    ts = t + h * i / n_scan
+                    gs = _guard_at(P, chart, md, cf, ts, Fd, y, t, h, yw, k, off, muted, y_thr, gv, gd,
+                                   lam, vt)
+                    if gs < 0.0:
+                        tr = _root(P, chart, md, cf, Fd, y, t, h, yw, k, off, muted, y_thr, gv, gd, lam,
+                                   vt, prev_t, ts)
+                        if tr < t_ev:
+                            t_ev, k_ev = tr, k
+                        break
+                    prev_t = ts
+    return t_ev, k_ev

@@ -1,0 +1,733 @@
+"""The compiled event loop: a mode is integrated to its first guard, its reset applied, and on.
+
+It follows :func:`dynaclimb.simulation.reference.simulate` event for event, for any mass
+distribution, friction and restitution: the start's contacts, the guards of each mode
+(:mod:`.charts`), the reset of each guard (:mod:`dynaclimb.model.rules`) -- the impact
+problem at a gap's zero, with every corner that touches (``rules.joining_pairs``), the
+zeno_velocity rule of who stays closed, the force problem and the projection onto the new
+mode; the force problem with the preference and exclusion rules at a lift-off, slip onset
+or slip stop, and the muting of a self-locking wedge's lift-off -- and the run's ends
+(requested leaps, t_end, fell, left_channel, jammed, chattering, max_events).  Each contact
+problem is the reference's enumeration, compiled (:mod:`.complementarity`).
+
+Each mode runs on its chart (:mod:`.modeset`): flight in closed form (:mod:`.flight`),
+one sticking or slipping corner and any other contact set by the DOP853 driver
+(:mod:`.integrate`), two sticking corners by safe marching (:mod:`.fixed`).  Where a
+decision is too close to call, the loop stops with status UNSUPPORTED and a
+:class:`~.reasons.Reason`, and the reference runs that leap.
+
+Output: the event log (``want_events``), the dense samples (``want_samples``), and always
+the O(1) running leap summary ``S`` (per-leap dy, leap time, theta_trans and flight rise,
+as :func:`dynaclimb.analysis.metrics.leap_table` defines them).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from dynaclimb.model import rules
+from dynaclimb.simulation.compiled import complementarity as cp
+from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS, push_event, push_sample
+from dynaclimb.simulation.compiled.charts import FALL, LIFT0, ONSET0, STOP0, TOP, evaluate
+from dynaclimb.simulation.compiled.fixed import run_fixed
+from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, flight_energy, flight_eval,
+                                                  flight_init, flight_tau, next_gap_event)
+from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, STEP_UNDERFLOW, run_mode
+from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
+from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D, G,
+                                                  HEIGHT, IBODY, JAMT, MBODY, MU, PENETRATION, SAMPLE_DT,
+                                                  ZENO)
+from dynaclimb.simulation.compiled.modeset import (FIXED, FLIGHT, GENERIC, SLIDE, STICK,
+                                                   add_contact, chart_of, copy_mode, find_pair, mode_code,
+                                                   new_mode, n_contacts, pair_of, same_mode, state_of,
+                                                   walls_touched)
+from dynaclimb.simulation.compiled.reasons import Reason
+
+__all__ = ["run", "STATUS", "SUMMARY_SIZE"]
+
+OK, FELL, LEFT_CHANNEL, CHATTERING, MAX_EVENTS, UNSUPPORTED, BAD_START, JAMMED = range(8)
+STATUS = ("completed", "fell", "left_channel", "chattering", "max_events", "unsupported", "bad_start",
+          "jammed")
+
+SUMMARY_SIZE = 25
+"""S[0]: leaps tabulated; then for dy, leap_time, theta_trans, flight_rise (in that order)
+six numbers each: count, mean, M2 (sum of squared deviations), min, max, last."""
+
+_STICK = int(rules.ContactState.STICK)
+_SLIP_UP = int(rules.ContactState.SLIP_UP)
+_SLIP_DOWN = int(rules.ContactState.SLIP_DOWN)
+_SEPARATE = int(rules.ContactState.SEPARATE)
+_GAP_MARGIN = rules.GAP_MARGIN
+_TOUCH_LO, _TOUCH_HI = rules.TOUCH_BAND
+_ZENO_BAND = rules.ZENO_BAND
+_joining = njit(cache=True)(rules.joining_pairs)
+_R_AMBIGUOUS = int(Reason.AMBIGUOUS)
+_R_FORCE_GRAZES = int(Reason.FORCE_GRAZES)
+_R_FORCE_TOO_CLOSE = int(Reason.FORCE_TOO_CLOSE)
+_R_GAP_GRAZES = int(Reason.GAP_GRAZES)
+_R_GAP_STARTS_INSIDE = int(Reason.GAP_STARTS_INSIDE)
+_R_INCONSISTENT = int(Reason.INCONSISTENT)
+_R_KEEP_BAND = int(Reason.KEEP_BAND)
+_R_STEP_UNDERFLOW = int(Reason.STEP_UNDERFLOW)
+_R_TOO_MANY_CONTACTS = int(Reason.TOO_MANY_CONTACTS)
+_R_TOUCH_BAND = int(Reason.TOUCH_BAND)
+_R_ZENO_BAND = int(Reason.ZENO_BAND)
+_KIND_IMPACT, _KIND_TOUCHDOWN, _KIND_LIFTOFF, _KIND_SLIP, _KIND_STICK = 0.0, 1.0, 2.0, 3.0, 4.0
+
+# the run's scalar state, in one float array X and one int array I
+(T, XW, YW, TH, XD, YD, THD, WM, WF, LOSS, PX, PY, WEDGED, YTHR) = range(14)
+(N_LEAPS, N_EVENTS, LAST_WALL, N_PAINLEVE, N_RING, STATUS_I, REASON_I, N_MODES) = range(8)
+
+
+@njit(cache=True)
+def _gaps(P, x, th, out):
+    s, c = math.sin(th), math.cos(th)
+    half = 0.5 * P[D]
+    for j in range(4):
+        a, b = corner_ab(P, j)
+        xc = x + a * s + b * c
+        out[2 * j] = xc + half
+        out[2 * j + 1] = half - xc
+
+
+@njit(cache=True)
+def _corner(P, k, x, y, th, xd, yd, thd):
+    """(x, y, v_n, v_t) of pair k's corner: position, normal velocity into the channel, +y velocity."""
+    a, b = corner_ab(P, k // 2)
+    s, c = math.sin(th), math.cos(th)
+    vx = xd + (a * c - b * s) * thd
+    vy = yd + (-a * s - b * c) * thd
+    return x + a * s + b * c, y + a * c - b * s, wall_sign(k % 2) * vx, vy
+
+
+@njit(cache=True)
+def _release(off, k, gap):
+    """A pair just released gets its release margin (reference: release_gaps)."""
+    off[k] = max(0.0, -gap) + _GAP_MARGIN
+
+
+@njit(cache=True)
+def _qvec(X, phi, phid):
+    q = np.empty(4)
+    qd = np.empty(4)
+    q[0], q[1], q[2], q[3] = X[XW], X[YW], X[TH], phi
+    qd[0], qd[1], qd[2], qd[3] = X[XD], X[YD], X[THD], phid
+    return q, qd
+
+
+@njit(cache=True)
+def _solve(P, X, phi, phid, phidd, pairs, n, prev, forbid, impulse, out_states, z, I):
+    """The contact problem of ``pairs[:n]`` at the run's state; counts large-mu resolutions."""
+    q, qd = _qvec(X, phi, phid)
+    pc = pairs[:n] // 2
+    pw = pairs[:n] % 2
+    out, painleve = cp.solve(P, X[TH], phi, qd, phidd, pc, pw, prev[:n], forbid[:n], impulse, P[MU],
+                             P[EREST], out_states, z)
+    if painleve:
+        I[N_PAINLEVE] += 1
+    return out
+
+
+@njit(cache=True)
+def _enter(P, X, phi, phid, md):
+    """Project the velocities onto the mode (reference._enter_mode): (I_tau, energy loss)."""
+    n = n_contacts(md)
+    if n == 0:
+        return 0.0, 0.0
+    pc = np.empty(n, dtype=np.int64)
+    pw = np.empty(n, dtype=np.int64)
+    st = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        pc[i], pw[i], st[i] = pair_of(md, i) // 2, pair_of(md, i) % 2, state_of(md, i)
+    q, qd = _qvec(X, phi, phid)
+    z = np.empty(5 + 2 * n)
+    cp.project(P, X[TH], phi, qd, pc, pw, st, P[MU], z)
+    mid = qd.copy()
+    for j in range(3):
+        mid[j] += 0.5 * z[j]
+    J = np.empty((2, 4))
+    vel = np.empty(2)
+    bias = np.empty(2)
+    loss = 0.0
+    for i in range(n):
+        cp.pair_kinematics(P, pc[i], pw[i], X[TH], mid, J, vel, bias)
+        loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
+    X[XD] += z[0]
+    X[YD] += z[1]
+    X[THD] += z[2]
+    return z[4], loss
+
+
+@njit(cache=True)
+def _event(EV, n_ev, want, X, I, kind, k, qb, qdb, phi, phid, ix, iy, i_tau, i_loss, md):
+    """Append one event row (the state after is the run's) and count it."""
+    if want:
+        qa, qda = _qvec(X, phi, phid)
+        EV, n_ev = push_event(EV, n_ev, X[T], kind, k // 2, k % 2, qb, qdb, qa, qda, ix, iy, i_tau, i_loss,
+                              float(mode_code(md)), float(I[N_PAINLEVE]))
+    I[N_EVENTS] += 1
+    return EV, n_ev
+
+
+@njit(cache=True)
+def _stop(I, reason):
+    I[STATUS_I] = UNSUPPORTED
+    I[REASON_I] = reason
+
+
+@njit(cache=True)
+def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
+    """The reset of a gap guard: the impact problem of every touching corner, who stays
+    closed, the force problem, the projection onto the new mode, the event (reference:
+    hybrid's "gap" branch).  Updates the run's state and ``md``; returns (EV, n_ev, true impact)."""
+    phi, phid, phidd = drive(P, X[T])
+    gaps = np.empty(8)
+    _gaps(P, X[XW], X[TH], gaps)
+    closed = np.full(4, -1, dtype=np.int64)
+    for i in range(n_contacts(md)):
+        closed[i] = pair_of(md, i)
+    pairs = np.empty(9, dtype=np.int64)
+    n = _joining(gaps, closed, k_hit, _TOUCH_LO, _TOUCH_HI, pairs)
+    if n < 0:
+        _stop(I, _R_TOUCH_BAND)
+        return EV, n_ev, False
+    if n > 4:
+        _stop(I, _R_TOO_MANY_CONTACTS)
+        return EV, n_ev, False
+    prev = np.full(n, -1, dtype=np.int64)
+    for i in range(n):
+        j = find_pair(md, pairs[i])
+        if j >= 0:
+            prev[i] = state_of(md, j)
+    vn = _corner(P, k_hit, X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])[2]
+    zeno = P[ZENO]
+    if abs(vn + zeno) <= _ZENO_BAND * zeno:
+        _stop(I, _R_ZENO_BAND)
+        return EV, n_ev, False
+    qb, qdb = _qvec(X, phi, phid)
+    states = np.empty(n, dtype=np.int64)
+    z = np.empty(5 + 2 * n)
+    out = _solve(P, X, phi, phid, 0.0, pairs, n, prev, np.full(n, -1, dtype=np.int64), True, states, z, I)
+    if out != cp.OK:
+        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+        return EV, n_ev, False
+    # the impulse's energy loss at the mean of the velocities before and after
+    mid = qdb.copy()
+    for j in range(3):
+        mid[j] += 0.5 * z[j]
+    J = np.empty((2, 4))
+    vel = np.empty(2)
+    bias = np.empty(2)
+    i_loss = 0.0
+    ix = iy = 0.0
+    for i in range(n):
+        if states[i] != _SEPARATE:
+            cp.pair_kinematics(P, pairs[i] // 2, pairs[i] % 2, X[TH], mid, J, vel, bias)
+            i_loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
+            if pairs[i] == k_hit:
+                ix, iy = wall_sign(k_hit % 2) * z[5 + 2 * i], z[6 + 2 * i]
+    i_tau = z[4]
+    X[WM] += i_tau * phid
+    X[LOSS] += i_loss
+    X[XD] += z[0]
+    X[YD] += z[1]
+    X[THD] += z[2]
+    # corners that rebound faster than zeno_velocity separate; the rest stay closed
+    keep = np.empty(n, dtype=np.int64)
+    kprev = np.empty(n, dtype=np.int64)
+    nk = 0
+    released = np.zeros(8, dtype=np.bool_)
+    for i in range(n):
+        vn_after = _corner(P, pairs[i], X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])[2]
+        if abs(vn_after - zeno) <= _ZENO_BAND * zeno + 1e-12:
+            _stop(I, _R_KEEP_BAND)
+            return EV, n_ev, False
+        if vn_after <= zeno:
+            keep[nk] = pairs[i]
+            kprev[nk] = states[i] if states[i] != _SEPARATE else -1
+            nk += 1
+        else:
+            released[pairs[i]] = True
+            _release(off, pairs[i], gaps[pairs[i]])
+    new = new_mode()
+    if nk > 0:
+        kst = np.empty(nk, dtype=np.int64)
+        zf = np.empty(5 + 2 * nk)
+        out = _solve(P, X, phi, phid, phidd, keep, nk, kprev, np.full(nk, -1, dtype=np.int64), False, kst,
+                     zf, I)
+        if out != cp.OK:
+            _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+            return EV, n_ev, False
+        for i in range(nk):
+            if kst[i] != _SEPARATE:
+                add_contact(new, keep[i], kst[i])
+    # a corner that touched at rest but stays open must not fire its gap guard again now
+    for i in range(n):
+        if find_pair(new, pairs[i]) < 0 and not released[pairs[i]]:
+            _release(off, pairs[i], gaps[pairs[i]])
+    rest_tau, rest_loss = _enter(P, X, phi, phid, new)
+    X[WM] += rest_tau * phid
+    X[LOSS] += rest_loss
+    true_impact = vn < -zeno
+    copy_mode(new, md)
+    EV, n_ev = _event(EV, n_ev, want, X, I, _KIND_IMPACT if true_impact else _KIND_TOUCHDOWN, k_hit, qb,
+                      qdb, phi, phid, ix, iy, i_tau + rest_tau, i_loss + rest_loss, md)
+    if true_impact:
+        w = k_hit % 2
+        if I[LAST_WALL] >= 0 and w != I[LAST_WALL]:
+            I[N_LEAPS] += 1
+        I[LAST_WALL] = w
+    return EV, n_ev, true_impact
+
+
+@njit(cache=True)
+def _mode_forces(P, X, md, phi, phid, phidd, lam):
+    """The wall-frame forces of the mode at the run's state (the reference's sim.dynamics)."""
+    n = n_contacts(md)
+    pc = np.empty(n, dtype=np.int64)
+    pw = np.empty(n, dtype=np.int64)
+    st = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        pc[i], pw[i], st[i] = pair_of(md, i) // 2, pair_of(md, i) % 2, state_of(md, i)
+    q, qd = _qvec(X, phi, phid)
+    z = np.empty(5 + 2 * n)
+    cp.mode_dynamics(P, X[TH], phi, qd, phidd, pc, pw, st, P[MU], z)
+    for i in range(n):
+        lam[i, 0], lam[i, 1] = z[5 + 2 * i], z[6 + 2 * i]
+
+
+@njit(cache=True)
+def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
+    """The reset of a lift-off, slip-onset or slip-stop guard: the force problem, preferring
+    the state the guard crosses into and, where that leaves the mode as it was, forbidding
+    the state being left -- except a wedge's lift-off, whose guard is muted instead
+    (reference: hybrid's contact branch).  Updates the run's state and ``md``."""
+    phi, phid, phidd = drive(P, X[T])
+    n = n_contacts(md)
+    i_ev = (guard - LIFT0) % 4
+    pairs = np.empty(n, dtype=np.int64)
+    prev = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        pairs[i], prev[i] = pair_of(md, i), state_of(md, i)
+    prefer = prev.copy()
+    if guard < ONSET0:
+        prefer[i_ev] = _SEPARATE
+    elif guard < STOP0:
+        lam = np.zeros((4, 2))
+        _mode_forces(P, X, md, phi, phid, phidd, lam)
+        prefer[i_ev] = _SLIP_DOWN if lam[i_ev, 1] > 0.0 else _SLIP_UP
+    else:
+        prefer[i_ev] = _STICK
+    states = np.empty(n, dtype=np.int64)
+    z = np.empty(5 + 2 * n)
+    forbid = np.full(n, -1, dtype=np.int64)
+    out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, False, states, z, I)
+    unchanged = out == cp.OK
+    for i in range(n):
+        if states[i] != prev[i]:
+            unchanged = False
+    wedged = walls_touched(md) == 3
+    if unchanged:
+        if wedged and guard < ONSET0:
+            # a wedge's wall forces are indeterminate: a squeeze along the line of its two
+            # corners keeps every normal force positive, so a least-norm force reaching zero
+            # is no lift-off while separating is inconsistent; the wedge holds (self-locking)
+            muted[i_ev] = True
+        else:
+            forbid[i_ev] = prev[i_ev]
+            out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, False, states, z, I)
+    if out != cp.OK:
+        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+        return EV, n_ev
+    new = new_mode()
+    for i in range(n):
+        if states[i] != _SEPARATE:
+            add_contact(new, pairs[i], states[i])
+    rest_tau, rest_loss = _enter(P, X, phi, phid, new)
+    X[WM] += rest_tau * phid
+    X[LOSS] += rest_loss
+    q, qd = _qvec(X, phi, phid)
+    gaps = np.empty(8)
+    _gaps(P, X[XW], X[TH], gaps)
+    for i in range(n):
+        if states[i] == _SEPARATE:
+            _release(off, pairs[i], gaps[pairs[i]])
+            EV, n_ev = _event(EV, n_ev, want, X, I, _KIND_LIFTOFF, pairs[i], q, qd, phi, phid, 0.0, 0.0,
+                              0.0, 0.0, new)
+    for i in range(n):
+        if states[i] != _SEPARATE and states[i] != prev[i]:
+            kind = _KIND_STICK if states[i] == _STICK else _KIND_SLIP
+            EV, n_ev = _event(EV, n_ev, want, X, I, kind, pairs[i], q, qd, phi, phid, 0.0, 0.0, 0.0, 0.0,
+                              new)
+    if not same_mode(new, md):
+        muted[:] = False
+    copy_mode(new, md)
+    return EV, n_ev
+
+
+@njit(cache=True)
+def _flight_samples(P, F, t0, t1, wm, wf, loss, SM, n):
+    """Dense samples of a flight from t0 to t1 (every tolerances.sample_dt, and both ends)."""
+    dt = P[SAMPLE_DT]
+    zero = np.zeros(8)
+    k1 = math.ceil(t1 / dt)
+    # a massless body carries no torque in flight: the motor does no work there, exactly
+    massless = P[MBODY] == 0.0 and P[IBODY] == 0.0
+    e0 = flight_energy(P, F, t0)
+    ts = t0
+    k = math.floor(t0 / dt)
+    while True:
+        x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, ts)
+        T_, V = energies(P, x, y, th, phi, xd, yd, thd, phid)
+        tau = 0.0 if massless else flight_tau(P, th, thd, phi, phid, phidd)
+        work = 0.0 if massless else T_ + V - e0
+        SM, n = push_sample(SM, n, ts, x, y, th, phi, xd, yd, thd, phid, -1.0, zero, tau, T_, V,
+                            wm + work, loss)
+        SM[n - 1, 22] = wf
+        if ts == t1 and k >= k1:
+            break
+        k += 1
+        ts = k * dt if k < k1 else t1
+    return SM, n
+
+
+@njit(cache=True)
+def _fly(P, X, I, t_stop, off, record, SM, n_sm):
+    """The flight to its first gap zero, the fall or top level, or t_stop: (guard, nfev, SM, n_sm)."""
+    t = X[T]
+    F = np.empty(FLIGHT_SIZE)
+    flight_init(P, t, X[XW], X[YW], X[TH], X[XD], X[YD], X[THD], F)
+    g = P[G]
+    tf = t + ballistic_root(F[2], F[4], g, X[YTHR], False)
+    tt = t + ballistic_root(F[2], F[4], g, P[HEIGHT], True) if P[HEIGHT] < math.inf else math.inf
+    t_lim = min(t_stop, tf, tt)
+    fcode, t_ev, kg = next_gap_event(P, F, t, t_lim, off, np.zeros(8, dtype=np.bool_))
+    if fcode == -1:
+        _stop(I, _R_GAP_GRAZES if t_ev > t else _R_GAP_STARTS_INSIDE)
+        return -1, 0, SM, n_sm
+    guard = kg
+    if fcode != 1:
+        t_ev = t_lim
+        guard = FALL if (t_lim == tf and tf < t_stop) else (TOP if (t_lim == tt and tt < t_stop) else -1)
+    if record:
+        SM, n_sm = _flight_samples(P, F, t, t_ev, X[WM], X[WF], X[LOSS], SM, n_sm)
+    if not (P[MBODY] == 0.0 and P[IBODY] == 0.0):
+        X[WM] += flight_energy(P, F, t_ev) - flight_energy(P, F, t)
+    x, y, th, xd, yd, thd, _, _, _ = flight_eval(P, F, t_ev)
+    X[T], X[XW], X[YW], X[TH], X[XD], X[YD], X[THD] = t_ev, x, y, th, xd, yd, thd
+    return guard, 0, SM, n_sm
+
+
+@njit(cache=True)
+def _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code):
+    """A STICK, SLIDE or GENERIC mode by the DOP853 driver: (guard, nfev, SM, n_sm)."""
+    chart = chart_of(md)
+    cf = np.zeros(2)
+    cx, cy, _, cvt = _corner(P, pair_of(md, 0), X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])
+    if chart == STICK:
+        cf[0], cf[1] = cx, cy
+        y0 = np.array([X[TH], X[THD], 0.0])
+    elif chart == SLIDE:
+        cf[0] = cx
+        y0 = np.array([X[TH], X[THD], 0.0, cy, cvt, 0.0])
+    else:
+        y0 = np.array([X[XW], X[YW], X[TH], X[XD], X[YD], X[THD], 0.0, 0.0])
+    outcome, t_ev, guard, y, nf, SM, n_sm = run_mode(P, chart, md, cf, y0, X[T], t_stop, off, muted,
+                                                     X[YTHR], record, SM, n_sm, X[WM], X[WF], X[LOSS],
+                                                     float(code))
+    if outcome == STEP_UNDERFLOW:
+        _stop(I, _R_STEP_UNDERFLOW)
+        return -1, nf, SM, n_sm
+    lam = np.zeros((4, 2))
+    vt = np.zeros(4)
+    r = evaluate(P, chart, md, cf, t_ev, y, lam, vt)
+    X[T], X[XW], X[YW], X[TH], X[XD], X[YD], X[THD] = t_ev, r[0], r[1], r[2], r[3], r[4], r[5]
+    if chart == GENERIC:
+        X[WM] += y[6]
+        X[WF] += y[7]
+    else:
+        X[WM] += y[2]
+        if chart == SLIDE:
+            X[WF] += y[5]
+    return guard if outcome == GUARD_FIRED else -1, nf, SM, n_sm
+
+
+@njit(cache=True)
+def _fixed(P, X, I, md, t_stop, muted, record, SM, n_sm, code):
+    """A FIXED mode (two sticking corners) by safe marching: (guard, nfev, SM, n_sm)."""
+    outcome, t_ev, guard, work, SM, n_sm = run_fixed(P, md, X[XW], X[YW], X[TH], X[T], t_stop, X[YTHR],
+                                                     muted, record, SM, n_sm, X[WM], X[WF], X[LOSS],
+                                                     float(code))
+    if outcome < 0:
+        _stop(I, _R_FORCE_GRAZES if outcome == -1 else _R_FORCE_TOO_CLOSE)
+        return -1, 0, SM, n_sm
+    X[T] = t_ev
+    X[XD] = X[YD] = X[THD] = 0.0
+    X[WM] += work
+    return guard if outcome == 1 else -1, 0, SM, n_sm
+
+
+@njit(cache=True)
+def _segment(P, X, I, md, t_stop, off, muted, record, SM, n_sm):
+    """Integrate the mode on its chart to its first guard zero or t_stop (guard -1)."""
+    chart = chart_of(md)
+    code = mode_code(md)
+    if chart == FLIGHT:
+        return _fly(P, X, I, t_stop, off, record, SM, n_sm)
+    if chart == FIXED:
+        return _fixed(P, X, I, md, t_stop, muted, record, SM, n_sm, code)
+    return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code)
+
+
+@njit(cache=True)
+def _start_contacts(P, X, I, md, off):
+    """The start's contacts (reference: corners within tolerances.penetration of a wall):
+    the impact problem, the force problem and the projection onto the mode."""
+    phi, phid, phidd = drive(P, X[T])
+    gaps = np.empty(8)
+    _gaps(P, X[XW], X[TH], gaps)
+    pairs = np.empty(8, dtype=np.int64)
+    n = 0
+    for k in range(8):
+        if abs(gaps[k]) <= P[PENETRATION]:
+            pairs[n] = k
+            n += 1
+        if abs(gaps[k]) <= 1e-9:
+            _release(off, k, gaps[k])
+    if n == 0:
+        return
+    if n > 4:
+        _stop(I, _R_TOO_MANY_CONTACTS)
+        return
+    none = np.full(n, -1, dtype=np.int64)
+    states = np.empty(n, dtype=np.int64)
+    z = np.empty(5 + 2 * n)
+    out = _solve(P, X, phi, phid, 0.0, pairs, n, none, none, True, states, z, I)
+    if out != cp.OK:
+        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+        return
+    X[XD] += z[0]
+    X[YD] += z[1]
+    X[THD] += z[2]
+    closed = np.empty(n, dtype=np.int64)
+    nc = 0
+    for i in range(n):
+        if states[i] != _SEPARATE:
+            closed[nc] = pairs[i]
+            nc += 1
+    if nc == 0:
+        return
+    st2 = np.empty(nc, dtype=np.int64)
+    z2 = np.empty(5 + 2 * nc)
+    out = _solve(P, X, phi, phid, phidd, closed, nc, none, none, False, st2, z2, I)
+    if out != cp.OK:
+        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+        return
+    for i in range(nc):
+        if st2[i] != _SEPARATE:
+            add_contact(md, closed[i], st2[i])
+    # the run's energy bookkeeping starts after this start-up projection
+    _enter(P, X, phi, phid, md)
+    mask = walls_touched(md)
+    if mask == 1 or mask == 2:
+        # starting on one wall: reaching the other one is a leap (return maps)
+        I[LAST_WALL] = 0 if mask == 1 else 1
+
+
+@njit(cache=True)
+def _accumulate(S, base, v):
+    """Welford's running count, mean and M2, with min, max and last, of the values v."""
+    if v != v:
+        return
+    n = S[base] + 1.0
+    d = v - S[base + 1]
+    S[base] = n
+    S[base + 1] += d / n
+    S[base + 2] += d * (v - S[base + 1])
+    if n == 1.0 or v < S[base + 3]:
+        S[base + 3] = v
+    if n == 1.0 or v > S[base + 4]:
+        S[base + 4] = v
+    S[base + 5] = v
+
+
+# the leap table's running state (metrics.leap_table, in one pass)
+(LT_WALL, LT_HAVE, LT_T, LT_Y, LT_LIFT, LT_LTH, LT_LY, LT_ROWS) = range(8)
+
+
+@njit(cache=True)
+def _leap_summary(P, X, S, LT, transient, true_impact, w_hit, lift_wall):
+    """Leaps start and end at impacts on alternate walls; theta_trans and the flight rise
+    come from the last moment before each that the robot took off (``lift_wall`` >= 0)."""
+    phi = drive(P, X[T])[0]
+    ycom = com_y(P, X[YW], X[TH], phi)
+    if true_impact:
+        if LT[LT_WALL] < 0 or w_hit != LT[LT_WALL]:
+            if LT[LT_HAVE] > 0:
+                LT[LT_ROWS] += 1
+                S[0] = LT[LT_ROWS]
+                if LT[LT_ROWS] > transient:
+                    lifted = LT[LT_LIFT] > 0
+                    _accumulate(S, 1, ycom - LT[LT_Y])
+                    _accumulate(S, 7, X[T] - LT[LT_T])
+                    _accumulate(S, 13, LT[LT_LTH] if lifted else math.nan)
+                    _accumulate(S, 19, (ycom - LT[LT_LY]) if lifted else math.nan)
+            LT[LT_HAVE] = 1.0
+            LT[LT_T] = X[T]
+            LT[LT_Y] = ycom
+            LT[LT_LIFT] = 0.0
+        LT[LT_WALL] = w_hit
+    if lift_wall >= 0:
+        LT[LT_LIFT] = 1.0
+        LT[LT_LTH] = (1.0 if lift_wall == 1 else -1.0) * X[TH]
+        LT[LT_LY] = ycom
+
+
+@njit(cache=True)
+def _bad_start(P, X, aux):
+    """True when a corner starts beyond a wall (aux: corner, wall, gap)."""
+    gaps = np.empty(8)
+    _gaps(P, X[XW], X[TH], gaps)
+    worst = 0
+    for k in range(8):
+        if gaps[k] < gaps[worst]:
+            worst = k
+    if gaps[worst] < -P[PENETRATION]:
+        aux[0], aux[1], aux[2] = worst // 2, worst % 2, gaps[worst]
+        return True
+    return False
+
+
+@njit(cache=True)
+def _missed(P, X, md, aux):
+    """A corner outside the channel that is not in contact: a missed event (aux as above)."""
+    gaps = np.empty(8)
+    _gaps(P, X[XW], X[TH], gaps)
+    for k in range(8):
+        if find_pair(md, k) < 0 and gaps[k] < -P[PENETRATION]:
+            aux[0], aux[1], aux[2] = k // 2, k % 2, gaps[k]
+            return True
+    return False
+
+
+@njit(cache=True)
+def _lift_wall(md_before, md, guard):
+    """The wall the robot took off from at this event (-1: it did not go into flight)."""
+    if n_contacts(md) > 0:
+        return -1
+    if guard < 8:
+        return guard % 2
+    last = -1
+    for i in range(n_contacts(md_before)):
+        last = pair_of(md_before, i) % 2
+    return last
+
+
+@njit(cache=True)
+def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events,
+        stop_at_left_landing=False):
+    """Simulate from ``start`` = (x, y, theta, x_dot, y_dot, theta_dot, t0).
+
+    ``leaps`` < 0 means no leap limit; ``max_events`` caps the event count (the reference's
+    tolerances.max_events; inf for streaming).  ``stop_at_left_landing`` ends the run right
+    after the first impact on the left wall that sticks (the return map's landing).  Returns
+    (status, reason, aux, t, q, qd, leaps, events, nfev, EV, n_events_kept, SM, n_samples,
+    modes (first-appearance order of the mode codes, padded with -9), S).
+    """
+    EV = np.empty((16 if want_events else 1, EVENT_COLS))
+    SM = np.empty((256 if want_samples else 1, SAMPLE_COLS))
+    n_ev = 0
+    n_sm = 0
+    S = np.zeros(SUMMARY_SIZE)
+    LT = np.zeros(8)
+    LT[LT_WALL] = -1.0
+    aux = np.zeros(5)
+    modes = np.full(64, -9, dtype=np.int64)
+    X = np.zeros(14)
+    I = np.zeros(8, dtype=np.int64)
+    I[LAST_WALL] = -1
+    X[XW], X[YW], X[TH], X[XD], X[YD], X[THD], X[T] = start[0], start[1], start[2], start[3], start[4], \
+        start[5], start[6]
+    X[WEDGED] = math.nan
+    X[YTHR] = com_y(P, X[YW], X[TH], drive(P, X[T])[0]) - P[FALL_D]
+    if _bad_start(P, X, aux):
+        q, qd = _qvec(X, 0.0, 0.0)
+        return (BAD_START, 0, aux, X[T], q, qd, 0, 0, 0, EV, 0, SM, 0, modes, S)
+    md = new_mode()
+    md_before = new_mode()
+    off = np.zeros(8)
+    muted = np.zeros(4, dtype=np.bool_)
+    _start_contacts(P, X, I, md, off)
+    n_window = int(P[CHATTER_N])
+    ring = np.empty(n_window)
+    nfev = 0
+    while I[STATUS_I] == OK and X[T] < t_end:
+        code = mode_code(md)
+        seen = False
+        for i in range(I[N_MODES]):
+            if modes[i] == code:
+                seen = True
+        if not seen and I[N_MODES] < modes.shape[0]:
+            modes[I[N_MODES]] = code
+            I[N_MODES] += 1
+        t_stop, jam = t_end, math.inf
+        if walls_touched(md) == 3:
+            if X[WEDGED] != X[WEDGED]:
+                X[WEDGED] = X[T]
+            jam = X[WEDGED] + P[JAMT]
+            t_stop = min(t_stop, jam)
+        else:
+            X[WEDGED] = math.nan
+        guard, nf, SM, n_sm = _segment(P, X, I, md, t_stop, off, muted, want_samples, SM, n_sm)
+        nfev += nf
+        if I[STATUS_I] != OK:
+            break
+        off[:] = 0.0
+        if _missed(P, X, md, aux):
+            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+            break
+        if guard == -1:
+            if jam < math.inf and X[T] >= jam - 1e-12:
+                I[STATUS_I] = JAMMED
+                aux[0] = X[WEDGED]
+            break
+        if guard == FALL:
+            I[STATUS_I] = FELL
+            break
+        if guard == TOP:
+            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 2
+            break
+        copy_mode(md, md_before)
+        true_impact = False
+        if guard < 8:
+            EV, n_ev, true_impact = _on_gap(P, X, I, md, guard, off, EV, n_ev, want_events)
+        else:
+            EV, n_ev = _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want_events)
+        if I[STATUS_I] != OK:
+            break
+        ring[I[N_RING] % n_window] = X[T]
+        I[N_RING] += 1
+        _leap_summary(P, X, S, LT, transient, true_impact, guard % 2, _lift_wall(md_before, md, guard))
+        if (stop_at_left_landing and true_impact and guard % 2 == 0 and n_contacts(md) == 1
+                and state_of(md, 0) == _STICK):
+            break
+        if I[N_RING] >= n_window:
+            span = ring[(I[N_RING] - 1) % n_window] - ring[(I[N_RING] - n_window) % n_window]
+            if span < P[CHATTER_WIN]:
+                I[STATUS_I] = CHATTERING
+                aux[0] = span
+                break
+        if I[N_EVENTS] >= max_events:
+            I[STATUS_I] = MAX_EVENTS
+            break
+        if leaps >= 0 and I[N_LEAPS] >= leaps:
+            break
+    phi, phid, _ = drive(P, X[T])
+    q, qd = _qvec(X, phi, phid)
+    aux[3] = n_window
+    aux[4] = I[N_PAINLEVE]
+    return (I[STATUS_I], I[REASON_I], aux, X[T], q, qd, I[N_LEAPS], I[N_EVENTS], nfev, EV, n_ev, SM, n_sm,
+            modes, S)

@@ -1,5 +1,6 @@
 """The MuJoCo export: the XML carries the params, and (with mujoco installed) loads and behaves."""
 
+import dataclasses
 import math
 import subprocess
 import sys
@@ -7,6 +8,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from dynaclimb import params
 from dynaclimb.export import mjcf
@@ -166,6 +168,113 @@ def test_short_run_stays_in_the_channel(name, tmp_path):
     assert np.all(np.isfinite(d.qpos))
     assert worst[0] < 2e-4  # soft contact: a corner goes at most 0.2 mm into a wall
     assert d.subtree_com[m.body("body").id][2] > -p.tolerances.fall_distance
+
+
+# the robot variants that benchmarks/bench_engines.py sets beside MuJoCo, and paper-experiment
+VARIANTS = [
+    ("paper-sim", ["I_p=6.8445e-5"]),
+    ("paper-sim", ["m_body=0.02", "body_com=0.0325", "I_body=9.70833e-6"]),
+    ("paper-sim", ["mu=1"]),
+    ("paper-sim", ["e=0.1"]),
+    ("paper-experiment", []),
+]
+
+
+@pytest.mark.parametrize("name, overrides", VARIANTS)
+def test_loaded_model_has_dynaclimbs_mass_matrix_and_forces(name, overrides, tmp_path):
+    """MuJoCo's M(q) and bias forces are dynaclimb's (inertias, body mass and CoM, incline)."""
+    p = params.with_overrides(params.preset(name), overrides)
+    mujoco, m, d = load(p, tmp_path)
+    r = p.robot
+    # the placeholder mass of a massless body sits at the hinge, as m_b does
+    extra = mjcf.PLACEHOLDER_MASS if r.m_body == 0 else 0.0
+    robot = dataclasses.replace(r, m_b=r.m_b + extra)
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = rng.uniform([-0.01, -0.05, -0.6, -1.0], [0.01, 0.05, 0.6, 1.0])
+        qd = rng.uniform(-3.0, 3.0, 4)
+        d.qpos[:], d.qvel[:] = q, qd
+        mujoco.mj_forward(m, d)
+        M = np.zeros((4, 4))
+        mujoco.mj_fullM(m, d, M)
+        M[3, 3] -= mjcf.phi_armature(p, mjcf.MjcfSettings())
+        # the point masses' 1e-10 kg m^2 placeholder inertias are all that may differ
+        assert M == pytest.approx(model.mass_matrix(q, robot), abs=5 * mjcf.POINT_INERTIA)
+        N = model.bias_forces(q, qd, robot, p.gravity.g_eff)
+        assert d.qfrc_bias == pytest.approx(N, rel=1e-9, abs=1e-9)
+    assert m.opt.gravity == pytest.approx([0.0, 0.0, -p.gravity.g_eff], rel=1e-15)
+    mu = p.contact.mu if math.isfinite(p.contact.mu) else mjcf.MjcfSettings().friction_unbounded
+    assert np.all(m.pair_friction[:, :2] == mu)
+
+
+def spring_damper_rebound(timeconst, zeta):
+    """Integrate r'' = -w^2 r - 2 zeta w r' from r = 0, r' = 1 until the force returns to 0."""
+    w = 1.0 / (timeconst * zeta)  # MuJoCo's stiffness 1 / (timeconst zeta)^2, damping 2 / timeconst
+
+    def rhs(t, y):
+        return [y[1], -w * w * y[0] - 2.0 * zeta * w * y[1]]
+
+    def released(t, y):  # the wall's push, w^2 r + 2 zeta w r', back to zero
+        return w * w * y[0] + 2.0 * zeta * w * y[1] if t > 0 else 1.0
+
+    released.terminal, released.direction = True, -1
+    sol = solve_ivp(rhs, (0.0, 200.0 / w), [0.0, 1.0], events=released, rtol=1e-12, atol=1e-14,
+                    method="DOP853")
+    assert sol.status == 1
+    return -sol.y_events[0][0][1]
+
+
+@pytest.mark.parametrize("e", [0.02, 0.1, 0.3, 0.8])
+def test_restitution_is_the_contacts_rebound(e, tmp_path):
+    p = params.with_overrides(params.preset("paper-sim"), [f"e={e}"])
+    _, m, _ = load(p, tmp_path)
+    timeconst, zeta = m.pair_solref[0]
+    assert np.all(m.pair_solref == m.pair_solref[0])
+    assert spring_damper_rebound(timeconst, zeta) == pytest.approx(e, rel=1e-6)
+    assert mjcf.contact_restitution(zeta) == pytest.approx(e, rel=1e-9)
+    # never a stiffer spring than solref's own (that would need a smaller step)
+    tc0, zeta0 = mjcf.MjcfSettings().solref
+    assert timeconst * zeta >= tc0 * zeta0 * (1 - 1e-12)
+
+
+def test_inelastic_export_keeps_solref_and_rebounds_by_its_ratio(tmp_path):
+    p = params.preset("paper-sim")
+    _, m, _ = load(p, tmp_path)
+    s = mjcf.MjcfSettings()
+    assert tuple(m.pair_solref[0]) == s.solref
+    assert spring_damper_rebound(*s.solref) == pytest.approx(mjcf.contact_restitution(s.solref[1]),
+                                                             rel=1e-6)
+    # the rebound falls monotonically with the ratio, through exp(-2) at critical damping
+    zetas = np.geomspace(1e-3, 1e2, 400)
+    rebounds = [mjcf.contact_restitution(z) for z in zetas]
+    assert np.all(np.diff(rebounds) < 0)
+    assert mjcf.contact_restitution(1.0) == pytest.approx(math.exp(-2.0), rel=1e-15)
+    assert mjcf.contact_restitution(1.0 + 1e-7) == pytest.approx(math.exp(-2.0), rel=1e-6)
+
+
+def probe_rebound(mujoco, p, timestep):
+    m = mujoco.MjModel.from_xml_string(mjcf.contact_probe(p, mjcf.MjcfSettings(timestep=timestep)))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
+    speed = float(d.qvel[0])
+    touched = False
+    for _ in range(int(0.02 / timestep)):
+        mujoco.mj_step(m, d)
+        touched = touched or d.ncon > 0
+        if touched and d.ncon == 0:
+            return -float(d.qvel[0]) / speed
+    raise AssertionError("the probe did not leave the wall")
+
+
+@pytest.mark.parametrize("e", [0.0, 0.1, 0.3])
+def test_mujoco_rebounds_by_e_at_small_steps(e):
+    mujoco = pytest.importorskip("mujoco")
+    p = params.with_overrides(params.preset("paper-sim"), [f"e={e}"])
+    expected = e if e > 0 else mjcf.contact_restitution(mjcf.MjcfSettings().solref[1])
+    # first order in the step: 2-4 % low at 1e-6 s, half that at 5e-7 s
+    coarse, fine = probe_rebound(mujoco, p, 1e-6), probe_rebound(mujoco, p, 5e-7)
+    assert fine == pytest.approx(expected, rel=0.03)
+    assert abs(fine - expected) < abs(coarse - expected)
 
 
 # --- the command line ---------------------------------------------------------------------

@@ -95,9 +95,22 @@ POINT_INERTIA          1e-10 kg m^2     the point masses m_b and m_p (and I_p = 
                                         rotational inertia, for the same reason
 =====================  ===============  ===================================================
 
-Restitution e > 0 has no exact MuJoCo counterpart: it is mapped to the damping ratio of
-solref, zeta = -ln(e) / sqrt(pi^2 + ln(e)^2) (a linear spring-damper's restitution),
-while e = 0 keeps solref's own (overdamped) ratio.  The mapping is approximate.
+Restitution.  A soft contact has no Newton restitution: every MuJoCo impact is a short
+stance on a spring-damper (solref's time constant and damping ratio zeta), which pushes but
+never pulls, so the corner leaves the wall when the force k r + b r_dot returns to zero,
+before the penetration r does.  In the limit of small steps such a contact rebounds with
+:func:`contact_restitution` (zeta) of the normal speed: exp(-2) = 0.135 at zeta = 1 and 0.048
+at solref's default zeta = 2, not the linear oscillator's exp(-zeta pi / sqrt(1 - zeta^2)).
+So e = 0 exports solref as set, which rebounds by about 0.048: no MuJoCo impact is
+perfectly inelastic (a larger ratio rebounds less, on a softer spring).  An e > 0 is exported as the ratio whose rebound is e
+(:func:`restitution_damping`); where that ratio is below solref's, the time constant grows
+by the same factor, so the spring (stiffness 1 / (timeconst zeta)^2) stays solref's and only
+its damping drops: a stiffer spring would need a smaller step.  Where it is above (e below
+0.048) the spring softens instead.  The rebound is e only while the step is small against
+the time constant; coarser steps damp it (and above 2.5e-5 s MuJoCo's safety rule lengthens
+the time constant itself).  :func:`contact_probe` is one corner against a wall with the
+exported contact, to measure the rebound MuJoCo gives at a step (``tests/test_mjcf.py``,
+``benchmarks/bench_engines.py``).
 """
 
 from __future__ import annotations
@@ -115,9 +128,12 @@ __all__ = [
     "PLACEHOLDER_INERTIA",
     "POINT_INERTIA",
     "JOINTS",
+    "contact_probe",
+    "contact_restitution",
     "corner_geom_name",
     "drive_ctrl",
     "phi_armature",
+    "restitution_damping",
     "servo_gains",
     "to_mjcf",
     "write_mjcf",
@@ -207,13 +223,49 @@ def drive_ctrl(A: float, omega: float, phase: float, armature: float, t: float
     return A * s, A * omega * c, -armature * A * omega * omega * s
 
 
-def _restitution_damping(e: float) -> float:
-    if e <= 0.0:
+def contact_restitution(zeta: float) -> float:
+    """Rebound (post / pre normal speed) of MuJoCo's contact with damping ratio ``zeta``.
+
+    The contact is the spring-damper r_ddot = -w^2 r - 2 zeta w r_dot on the penetration r
+    (w: its natural frequency, which drops out), entered at r = 0 and left when its force
+    -r_ddot returns to zero.  The exact solution gives, with s = sqrt(1 - zeta^2) or
+    sigma = sqrt(zeta^2 - 1): exp(-(zeta / s) atan2(2 zeta s, 2 zeta^2 - 1)) below critical
+    damping, exp(-2) at it, (zeta + sigma)^(-2 zeta / sigma) above.  It falls monotonically
+    from 1 (zeta -> 0) to 0 (zeta -> inf).  Time-continuous: a coarse step changes it.
+    """
+    if zeta <= 0.0:
         return 1.0
-    if e >= 1.0:
-        return 1e-6
-    ln = math.log(e)
-    return -ln / math.sqrt(math.pi**2 + ln * ln)
+    gap = 1.0 - zeta * zeta
+    if abs(gap) < 1e-12:
+        return math.exp(-2.0)
+    if gap > 0.0:
+        s = math.sqrt(gap)
+        return math.exp(-(zeta / s) * math.atan2(2.0 * zeta * s, 2.0 * zeta * zeta - 1.0))
+    sigma = math.sqrt(-gap)
+    return math.exp(-(2.0 * zeta / sigma) * math.log(zeta + sigma))
+
+
+ZETA_RANGE = (1e-6, 1e3)
+"""Damping ratios the export uses for e > 0: e = 1 gets the smallest, e below the largest's
+rebound (2.5e-7) the largest."""
+
+
+def restitution_damping(e: float) -> float:
+    """The damping ratio zeta whose :func:`contact_restitution` is ``e`` (0 < e <= 1)."""
+    lo, hi = math.log(ZETA_RANGE[0]), math.log(ZETA_RANGE[1])
+    if e >= contact_restitution(ZETA_RANGE[0]):
+        return ZETA_RANGE[0]
+    if e <= contact_restitution(ZETA_RANGE[1]):
+        return ZETA_RANGE[1]
+    for _ in range(200):  # bisection in log(zeta); the rebound falls with zeta
+        mid = 0.5 * (lo + hi)
+        if contact_restitution(math.exp(mid)) > e:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-15:
+            break
+    return math.exp(0.5 * (lo + hi))
 
 
 def _f(x: float) -> str:
@@ -225,6 +277,28 @@ def _v(*xs: float) -> str:
     return " ".join(_f(x) for x in xs)
 
 
+def _options(root: ET.Element, s: MjcfSettings, g_eff: float) -> None:
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
+    ET.SubElement(root, "option", timestep=_f(s.timestep), integrator=s.integrator,
+                  gravity=_v(0.0, 0.0, -g_eff), cone=s.cone, impratio=_f(s.impratio),
+                  noslip_iterations=str(s.noslip_iterations), **s.extra_options)
+
+
+def _pair_attributes(params: ClimberParams, s: MjcfSettings) -> dict[str, str]:
+    """The contact law of every corner-wall pair: condim, friction, solref, solimp."""
+    mu = params.contact.mu if math.isfinite(params.contact.mu) else s.friction_unbounded
+    if mu <= 0.0:
+        mu = 1e-5  # MuJoCo's smallest friction (mjMINMU): frictionless walls
+    timeconst, zeta = s.solref
+    if params.contact.e > 0:
+        zeta_e = restitution_damping(params.contact.e)
+        # MuJoCo's stiffness is 1 / (timeconst zeta)^2: a smaller ratio gets a longer time
+        # constant, not a stiffer spring that a step fit for solref's contact cannot follow
+        timeconst, zeta = timeconst * max(1.0, zeta / zeta_e), zeta_e
+    return dict(condim=str(s.condim), friction=_v(mu, mu, 0.0, 0.0, 0.0),
+                solref=_v(timeconst, zeta), solimp=_v(*s.solimp))
+
+
 def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     """The MJCF XML text of ``params`` (a validated :class:`ClimberParams`)."""
     s = settings or MjcfSettings()
@@ -233,18 +307,9 @@ def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     rc = s.corner_radius
     kp, kv = servo_gains(params, s)
     arm = phi_armature(params, s)
-    mu = params.contact.mu if math.isfinite(params.contact.mu) else s.friction_unbounded
-    if mu <= 0.0:
-        mu = 1e-5  # MuJoCo's smallest friction (mjMINMU): frictionless walls
-    solref = (s.solref[0], s.solref[1] if params.contact.e <= 0 else
-              _restitution_damping(params.contact.e))
 
     root = ET.Element("mujoco", model=f"dynaclimb {params.name}")
-    ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
-    opt = ET.SubElement(root, "option", timestep=_f(s.timestep), integrator=s.integrator,
-                        gravity=_v(0.0, 0.0, -g_eff), cone=s.cone, impratio=_f(s.impratio),
-                        noslip_iterations=str(s.noslip_iterations), **s.extra_options)
-    del opt
+    _options(root, s, g_eff)
     custom = ET.SubElement(root, "custom")
     for name, value in (("A", dr.A), ("omega", dr.omega), ("phase", dr.phase), ("d", c.d),
                         ("corner_radius", rc), ("kp", kp), ("kv", kv), ("armature", arm)):
@@ -297,9 +362,7 @@ def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     for name in model.CORNERS:
         for wall in ("wall_left", "wall_right"):
             ET.SubElement(contact, "pair", name=f"{corner_geom_name(name)}@{wall}",
-                          geom1=corner_geom_name(name), geom2=wall, condim=str(s.condim),
-                          friction=_v(mu, mu, 0.0, 0.0, 0.0), solref=_v(*solref),
-                          solimp=_v(*s.solimp))
+                          geom1=corner_geom_name(name), geom2=wall, **_pair_attributes(params, s))
 
     act = ET.SubElement(root, "actuator")
     ET.SubElement(act, "position", name="phi_servo", joint="phi", kp=_f(kp))
@@ -318,6 +381,40 @@ def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     header = (f"<!-- dynaclimb {params.name}: the climber as a MuJoCo model (dynaclimb.export.mjcf). "
               "dynaclimb (x, y) is MuJoCo (x, z); joints x, y, theta, phi as in dynaclimb. -->\n")
     return header + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def contact_probe(params: ClimberParams, settings: MjcfSettings | None = None,
+                  speed: float = 0.5) -> str:
+    """MJCF text of one corner striking the right wall head-on, with the exported contact.
+
+    A sphere of ``corner_radius`` and the robot's total mass on a slide joint along x, no
+    gravity, its pair with the wall carrying exactly :func:`to_mjcf`'s contact attributes.
+    Its key "start" has it 1 mm clear of the wall, moving toward it at ``speed`` (m/s).
+    Stepped until it moves away, -qvel / speed is MuJoCo's rebound of that contact at that
+    step (the robot's contact scales with its effective mass, so the mass drops out).
+    """
+    s = settings or MjcfSettings()
+    if not (speed > 0 and math.isfinite(speed)):
+        raise ParameterError(f"contact_probe speed = {speed!r} is out of range; allowed: > 0 m/s")
+    half = 0.5 * params.channel.d + s.corner_radius
+    root = ET.Element("mujoco", model=f"dynaclimb {params.name} contact probe")
+    _options(root, s, 0.0)
+    world = ET.SubElement(root, "worldbody")
+    ET.SubElement(world, "geom", name="wall_right", type="plane", pos=_v(half, 0.0, 0.0),
+                  zaxis=_v(-1.0, 0.0, 0.0), size=_v(1.0, 0.05, 0.01), contype="0", conaffinity="0")
+    corner = ET.SubElement(world, "body", name="corner")
+    ET.SubElement(corner, "inertial", pos=_v(0.0, 0.0, 0.0), mass=_f(params.robot.m_total),
+                  diaginertia=_v(POINT_INERTIA, POINT_INERTIA, POINT_INERTIA))
+    ET.SubElement(corner, "joint", name="x", type="slide", axis="1 0 0")
+    ET.SubElement(corner, "geom", name="corner", type="sphere", size=_f(s.corner_radius),
+                  contype="0", conaffinity="0")
+    contact = ET.SubElement(root, "contact")
+    ET.SubElement(contact, "pair", name="corner@wall_right", geom1="corner", geom2="wall_right",
+                  **_pair_attributes(params, s))
+    keys = ET.SubElement(root, "keyframe")
+    ET.SubElement(keys, "key", name="start", qpos=_f(0.5 * params.channel.d - 1e-3), qvel=_f(speed))
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 def write_mjcf(params: ClimberParams, path, settings: MjcfSettings | None = None) -> None:

@@ -215,13 +215,18 @@ def run_dynaclimb(params: ClimberParams, leaps: int, engine: str | None, repeat:
                 status=traj.status.value, gait=s.gait, leap_time=s.leap_time)
 
 
-def print_table(header: list[str], table: list[list[str]], text_columns: int = 2) -> None:
+def print_table(header: list[str], table: list[list[str]], text_columns: int = 2,
+                trailing_text: int = 0) -> None:
+    """Columns padded to width: the first ``text_columns`` and the last ``trailing_text``
+    left-aligned (text), the others right-aligned (numbers)."""
     widths = [max(len(h), *(len(r[i]) for r in table)) for i, h in enumerate(header)]
-    print("  ".join(h.ljust(w) for h, w in zip(header, widths)))
+    left = set(range(text_columns)) | set(range(len(header) - trailing_text, len(header)))
+    print("  ".join(h.ljust(w) if i in left else h.rjust(w)
+                    for i, (h, w) in enumerate(zip(header, widths))).rstrip())
     print("  ".join("-" * w for w in widths))
     for r in table:
-        print("  ".join(c.ljust(w) if i < text_columns else c.rjust(w)
-                        for i, (c, w) in enumerate(zip(r, widths))))
+        print("  ".join(c.ljust(w) if i in left else c.rjust(w)
+                        for i, (c, w) in enumerate(zip(r, widths))).rstrip())
     print()
 
 
@@ -266,7 +271,7 @@ def main(argv: list[str] | None = None) -> None:
     simulate(params, leaps=1, record=False)  # warm-up: imports, first calls
     engines: list[str | None] = [None]
     if "engine" in inspect.signature(simulate).parameters:
-        engines = ["general", "auto"]
+        engines = ["reference", "auto"]
     rows = [run_dynaclimb(params, args.leaps, e, args.repeat) for e in engines]
     ref = rows[0]
     for r in rows:

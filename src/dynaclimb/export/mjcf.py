@@ -107,10 +107,11 @@ perfectly inelastic (a larger ratio rebounds less, on a softer spring).  An e > 
 by the same factor, so the spring (stiffness 1 / (timeconst zeta)^2) stays solref's and only
 its damping drops: a stiffer spring would need a smaller step.  Where it is above (e below
 0.048) the spring softens instead.  The rebound is e only while the step is small against
-the time constant; coarser steps damp it (and above 2.5e-5 s MuJoCo's safety rule lengthens
-the time constant itself).  :func:`contact_probe` is one corner against a wall with the
-exported contact, to measure the rebound MuJoCo gives at a step (``tests/test_mjcf.py``,
-``benchmarks/bench_engines.py``).
+the time constant (to 2-4 % at 1e-6 s, first order in the step).  At coarser steps it
+depends on where within a step the contact starts, and is lower on average; above 2.5e-5 s
+MuJoCo's safety rule also lengthens the time constant.  :func:`contact_probe` is one corner
+against a wall with the exported contact, to measure the rebound MuJoCo gives at a step
+(``tests/test_mjcf.py``; ``benchmarks/bench_engines.py`` prints it for its cases).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast figures bench bench-mujoco study clean
+.PHONY: demo test test-fast figures bench bench-mujoco bench-engines study clean
 
 $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +49,10 @@ bench: $(STAMP)
 bench-mujoco: $(STAMP)
 	$(VENV)/bin/pip install -q -e '.[bench]'
 	$(VENV)/bin/python benchmarks/bench_mujoco.py --contact-study
+
+## bench-engines: MuJoCo, the compiled engine and the reference on six cases, one table, ~15 min
+bench-engines: $(STAMP)
+	$(VENV)/bin/python benchmarks/bench_engines.py
 
 ## study: regenerate the numbers of docs/closed-form-vs-full-model.md
 study: $(STAMP)

@@ -301,7 +301,7 @@ def main(argv: list[str] | None = None) -> None:
                  "dy off exact", f"x {ref['engine']}", f"x {fastest['engine']}"], table)
     done = [r for r in runs if r.status == "completed"]
     if done:
-        # MuJoCo's cost at the step the issue quotes (2e-5 s), interpolated in log-log
+        # MuJoCo's cost at a 2e-5 s step, the usual comparison, interpolated in log-log
         steps = np.log([r.timestep for r in done])
         cost = np.log([r.per_leap for r in done])
         order = np.argsort(steps)

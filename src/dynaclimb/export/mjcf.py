@@ -2,7 +2,8 @@
 
 The model is the same robot as :mod:`dynaclimb.model.kinematics`, built from the same validated
 :class:`~dynaclimb.params.ClimberParams`, so that MuJoCo's soft-contact, time-stepping
-simulation can be set beside dynaclimb's exact hybrid one (``benchmarks/bench_mujoco.py``).
+simulation can be set beside dynaclimb's exact hybrid one (``benchmarks/bench_mujoco.py``,
+``benchmarks/bench_engines.py``).
 
 Frame.  dynaclimb's plane (x, y) is MuJoCo's x-z plane: dynaclimb x -> MuJoCo x,
 dynaclimb y -> MuJoCo z (MuJoCo's gravity is along -z).  MuJoCo y is the out-of-plane

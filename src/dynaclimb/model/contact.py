@@ -38,16 +38,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynaclimb.model import kinematics as model
+from dynaclimb.model import rules
 from dynaclimb.params import Robot
 
 __all__ = ["ContactPoint", "ContactSolution", "STICK", "SLIP_UP", "SLIP_DOWN", "SEPARATE",
            "solve_contacts", "mode_dynamics", "project_velocities", "world_force", "wall_jacobian",
            "contact_kinematics", "gap"]
 
-STICK, SLIP_UP, SLIP_DOWN, SEPARATE = "stick", "slip+", "slip-", "separate"
+STICK, SLIP_UP, SLIP_DOWN, SEPARATE = (rules.ContactState(k).label for k in range(4))
 
-MU_LIMIT = 1e4
-"""Friction coefficient standing in for mu = inf where no-slip has no consistent answer."""
+MU_LIMIT = rules.MU_LIMIT
+"""Friction coefficient standing in for mu = inf where no-slip has no consistent answer
+(:data:`dynaclimb.model.rules.MU_LIMIT`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,7 +127,7 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
                    pairs: list[tuple[int, int]], *, mu: float, e: float = 0.0,
                    level: str = "force", previous: dict[tuple[int, int], str] | None = None,
                    forbid: dict[tuple[int, int], str] | None = None,
-                   slip_tol: float = 1e-9, rel_tol: float = 1e-9,
+                   slip_tol: float = rules.SLIP_TOL, rel_tol: float = rules.REL_TOL,
                    force_scale: float = 1.0, accel_scale: float = 1.0) -> ContactSolution:
     """Solve the contact complementarity problem for the candidate ``pairs``.
 
@@ -179,7 +181,7 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         if sol is None:
             continue
         z, residual = sol
-        if residual > 1e-9 * max(1.0, force_scale):
+        if residual > rules.RESIDUAL_TOL * max(1.0, force_scale):
             continue
         dq = z[:4]
         lam = z[5:].reshape(k, 2) if k else np.zeros((0, 2))
@@ -270,12 +272,12 @@ def _solve_combo(M, N, kin, targets, combo, mu, phi_rhs):
             A[r + 1, col] = sigma * mu
     if k >= 2:
         # two pinned corners fix the body: the force split is indeterminate, take least norm
-        z = np.linalg.lstsq(A, b, rcond=1e-10)[0]
+        z = np.linalg.lstsq(A, b, rcond=rules.LSTSQ_RCOND)[0]
     else:
         try:
             z = np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
-            z = np.linalg.lstsq(A, b, rcond=1e-10)[0]
+            z = np.linalg.lstsq(A, b, rcond=rules.LSTSQ_RCOND)[0]
     residual = float(np.max(np.abs(A @ z - b))) if n else 0.0
     if not np.all(np.isfinite(z)):
         return None

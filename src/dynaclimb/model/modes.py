@@ -32,16 +32,14 @@ import numpy as np
 
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
+from dynaclimb.model import rules
 from dynaclimb.params import ClimberParams
 
 __all__ = ["Guard", "ModeSystem", "mode_label", "GAP_MARGIN", "TOUCH_GAP", "SLIP_MARGIN"]
 
-GAP_MARGIN = 1e-12
-"""m: a just-released corner must re-penetrate this far (beyond its release gap) to touch."""
-TOUCH_GAP = 1e-9
-"""m: at an impact, other corners this close to a wall join the impact problem."""
-SLIP_MARGIN = 1e-9
-"""m/s: overshoot of a slip reversal before it counts (and the 'not sliding' speed / 10)."""
+GAP_MARGIN = rules.GAP_MARGIN
+TOUCH_GAP = rules.TOUCH_GAP
+SLIP_MARGIN = rules.SLIP_MARGIN
 
 
 
@@ -92,9 +90,8 @@ class ModeSystem:
         self.e = params.contact.e
         self.tol = params.tolerances
         r = self.robot
-        accel = self.g + r.l_p * self.drive.A * self.drive.omega**2 + 1e-3
-        self.accel_scale = accel
-        self.force_scale = r.m_total * accel
+        self.force_scale, self.accel_scale, self.impulse_scale, self.velocity_scale = rules.scales(
+            r, self.drive, self.g)
         self.period = 2 * math.pi / self.drive.omega
         self.painleve = 0  # contact solves that needed the large-mu limit
 
@@ -213,18 +210,17 @@ class ModeSystem:
         """Force-level contact problem (which contacts stay closed, in which state)."""
         sol = ct.solve_contacts(q, qd, self.robot, self.g, phi_ddot, pairs, mu=self.mu,
                                 level="force", previous=previous, forbid=forbid,
-                                slip_tol=SLIP_MARGIN * 10, force_scale=self.force_scale,
+                                slip_tol=rules.SLIP_TOL, force_scale=self.force_scale,
                                 accel_scale=self.accel_scale)
         self._note(sol)
         return sol
 
     def solve_impulse(self, q, qd, pairs, previous, e: float | None = None):
         """Impulse-level contact problem: the impact map (restitution ``e``, default the run's)."""
-        v_scale = self.robot.l_p * self.drive.A * self.drive.omega + 1e-3
         e = self.e if e is None else e
         sol = ct.solve_contacts(q, qd, self.robot, self.g, 0.0, pairs, mu=self.mu, e=e,
-                                level="impulse", previous=previous, slip_tol=SLIP_MARGIN * 10,
-                                force_scale=self.robot.m_total * v_scale, accel_scale=v_scale)
+                                level="impulse", previous=previous, slip_tol=rules.SLIP_TOL,
+                                force_scale=self.impulse_scale, accel_scale=self.velocity_scale)
         self._note(sol)
         return sol
 

@@ -22,6 +22,7 @@ from scipy.optimize import brentq
 
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
+from dynaclimb.model import rules
 from dynaclimb.model.modes import TOUCH_GAP, ModeSystem, mode_label
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.trajectory import Event, Status, Trajectory
@@ -31,11 +32,8 @@ __all__ = ["simulate", "initial_state"]
 
 
 def initial_state(params: ClimberParams) -> tuple[float, np.ndarray, np.ndarray]:
-    """(t0, q, q_dot) of the start; ``start.theta_dot`` unset means -phi_dot(t0)."""
-    s = params.start
-    phi, phi_dot, _ = params.drive.phi(s.t0)
-    theta_dot = -phi_dot if s.theta_dot is None else s.theta_dot
-    return s.t0, np.array([s.x, s.y, s.theta, phi]), np.array([s.x_dot, s.y_dot, theta_dot, phi_dot])
+    """(t0, q, q_dot) of the start (:func:`dynaclimb.model.rules.start_state`)."""
+    return rules.start_state(params)
 
 
 @dataclass
@@ -83,7 +81,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
             f"start: corner {model.CORNERS[c]} is {-gaps0[c, w]:.3g} m beyond the {model.WALLS[w]} "
             f"wall; allowed: every corner inside the channel |x| <= d/2 = {sim.d / 2:g} m")
     if t_end is None:
-        t_end = t + ((leaps + 10) if leaps is not None else 20) * sim.period
+        t_end = rules.default_t_end(params, leaps)
     wall_clock = _time.perf_counter()
 
     rec = _Recorder(record)
@@ -198,39 +196,36 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
             for w in range(2):
                 if (c, w) not in closed and gaps[c, w] < -tol.penetration:
                     status = Status.LEFT_CHANNEL
-                    message = (f"corner {model.CORNERS[c]} passed through the {model.WALLS[w]} wall "
-                               f"by {-gaps[c, w]:.3g} m at t={t:.6g} s (a missed contact event)")
+                    message = rules.message_missed_contact(model.CORNERS[c], model.WALLS[w], -gaps[c, w], t)
         if status is not Status.COMPLETED:
             break
 
         if j is None:
             if jam_deadline is not None and t >= jam_deadline - 1e-12:
                 status = Status.JAMMED
-                message = (f"wedged in {label} from t={wedged_since:.6g} s for "
-                           f"{tol.jam_time:g} forcing periods")
+                message = rules.message_jammed(label, wedged_since, tol.jam_time)
             break
 
         kind = kinds[j]
         q_before, qd_before = q.copy(), qd.copy()
         if kind[0] == "fall":
             status = Status.FELL
-            message = f"the CoM fell {tol.fall_distance:g} m below its start at t={t:.6g} s"
+            message = rules.message_fell(tol.fall_distance, t)
             break
         if kind[0] == "top":
             status = Status.LEFT_CHANNEL
-            message = f"the CoM climbed over the channel top ({params.channel.height:g} m) at t={t:.6g} s"
+            message = rules.message_left_top(params.channel.height, t)
             break
 
         previous = {(c.corner, c.wall): c.state for c in contacts}
         if kind[0] == "gap":
             _, c, w = kind
             # every corner already touching takes part: a flat landing closes two gaps at once
-            pairs = [(cp.corner, cp.wall) for cp in contacts] + [(c, w)]
-            gaps_now = ct.gap(q, sim.robot, sim.d)
-            for cc in range(4):
-                for ww in range(2):
-                    if (cc, ww) not in pairs and gaps_now[cc, ww] <= TOUCH_GAP:
-                        pairs.append((cc, ww))
+            closed_k = np.array([2 * cp.corner + cp.wall for cp in contacts] + [-1] * (4 - len(contacts)))
+            joined = np.empty(9, dtype=np.int64)
+            n_join = rules.joining_pairs(ct.gap(q, sim.robot, sim.d).ravel(), closed_k, 2 * c + w,
+                                         TOUCH_GAP, TOUCH_GAP, joined)
+            pairs = [(int(k) // 2, int(k) % 2) for k in joined[:n_join]]
             vn = ct.contact_kinematics(q, qd, sim.robot, c, w)[1][0]
             imp = sim.solve_impulse(q, qd, pairs, previous)
             if not imp.ok:
@@ -345,18 +340,17 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         n_window = int(tol.chatter_impacts)
         if len(event_times) >= n_window and event_times[-1] - event_times[-n_window] < tol.chatter_window:
             status = Status.CHATTERING
-            message = (f"{n_window} events within {event_times[-1] - event_times[-n_window]:.3g} s "
-                       f"ending at t={t:.6g} s in {mode_label(contacts)}")
+            message = rules.message_chattering(n_window, event_times[-1] - event_times[-n_window], t,
+                                               mode_label(contacts))
             break
         if len(events) >= tol.max_events:
-            status, message = Status.MAX_EVENTS, f"{len(events)} events by t={t:.6g} s"
+            status, message = Status.MAX_EVENTS, rules.message_max_events(len(events), t)
             break
         if leaps is not None and n_leaps >= leaps:
             break
 
     if status is Status.COMPLETED and not message:
-        message = (f"{n_leaps} leaps in {t - params.start.t0:.4g} s"
-                   + ("" if leaps is None or n_leaps >= leaps else f" (fewer than the {leaps} requested)"))
+        message = rules.message_completed(n_leaps, t - params.start.t0, leaps)
     events.append(Event(t, "end", None, None, tuple(q), tuple(qd), tuple(q), tuple(qd),
                         mode_after=status.value))
     painleve_marks.extend([sim.painleve] * (len(events) - len(painleve_marks)))

@@ -66,16 +66,12 @@ def _reason(reason: int) -> str:
 
 
 def start_vector(params: ClimberParams) -> np.ndarray:
-    """(x, y, theta, x_dot, y_dot, theta_dot, t0) of params.start (theta_dot unset: -phi_dot(t0))."""
-    s = params.start
-    theta_dot = -params.drive.phi(s.t0)[1] if s.theta_dot is None else s.theta_dot
-    return np.array([s.x, s.y, s.theta, s.x_dot, s.y_dot, theta_dot, s.t0])
+    """(x, y, theta, x_dot, y_dot, theta_dot, t0) of the start (:func:`rules.start_state`)."""
+    t0, q, qd = rules.start_state(params)
+    return np.array([q[0], q[1], q[2], qd[0], qd[1], qd[2], t0])
 
 
-def default_t_end(params: ClimberParams, leaps: int | None) -> float:
-    """The reference's default: (leaps + 10) forcing periods after t0, or 20 periods."""
-    period = 2 * math.pi / params.drive.omega
-    return params.start.t0 + ((leaps + 10) if leaps is not None else 20) * period
+default_t_end = rules.default_t_end
 
 
 def _bad_start(params: ClimberParams, aux: np.ndarray) -> ParameterError:
@@ -86,22 +82,19 @@ def _bad_start(params: ClimberParams, aux: np.ndarray) -> ParameterError:
 
 
 def _message(params, status: str, reason: int, aux, t, n_leaps, leaps, n_events, modes_code) -> str:
+    """The reference's status message (:mod:`dynaclimb.model.rules`) of a compiled run."""
     if status == "completed":
-        return (f"{n_leaps} leaps in {t - params.start.t0:.4g} s"
-                + ("" if leaps is None or n_leaps >= leaps else f" (fewer than the {leaps} requested)"))
+        return rules.message_completed(n_leaps, t - params.start.t0, leaps)
     if status == "fell":
-        return f"the CoM fell {params.tolerances.fall_distance:g} m below its start at t={t:.6g} s"
+        return rules.message_fell(params.tolerances.fall_distance, t)
     if status == "left_channel":
         if reason == 2:
-            return f"the CoM climbed over the channel top ({params.channel.height:g} m) at t={t:.6g} s"
-        c, w = int(aux[0]), int(aux[1])
-        return (f"corner {model.CORNERS[c]} passed through the {model.WALLS[w]} wall by {-aux[2]:.3g} m "
-                f"at t={t:.6g} s (a missed contact event)")
+            return rules.message_left_top(params.channel.height, t)
+        return rules.message_missed_contact(model.CORNERS[int(aux[0])], model.WALLS[int(aux[1])], -aux[2], t)
     if status == "chattering":
-        return (f"{int(aux[3])} events within {aux[0]:.3g} s ending at t={t:.6g} s in "
-                f"{mode_label(modes_code)}")
+        return rules.message_chattering(int(aux[3]), aux[0], t, mode_label(modes_code))
     if status == "max_events":
-        return f"{n_events} events by t={t:.6g} s"
+        return rules.message_max_events(n_events, t)
     if status == "jammed":
         return rules.message_jammed(mode_label(modes_code), aux[0], params.tolerances.jam_time)
     return status

@@ -40,12 +40,12 @@ from dynaclimb.model import rules
 from dynaclimb.simulation.compiled.complementarity import mode_dynamics
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import D, FSCALE, HEIGHT, MU
-from dynaclimb.simulation.compiled.modeset import SLIDE, STICK, n_contacts, pair_of, state_of
+from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, STICK, n_contacts, pair_of, state_of
 from dynaclimb.simulation.compiled.slide import slide_eval
 from dynaclimb.simulation.compiled.stance import stance_eval
 
 __all__ = ["N_GUARDS", "GAP0", "LIFT0", "ONSET0", "STOP0", "FALL", "TOP", "evaluate", "rhs", "guards",
-           "state_size"]
+           "gap", "state_size"]
 
 N_GUARDS = 22
 GAP0, LIFT0, ONSET0, STOP0, FALL, TOP = 0, 8, 12, 16, 20, 21
@@ -110,6 +110,12 @@ def evaluate(P, chart, md, cf, t, yv, lam, vt):
 @njit(cache=True)
 def rhs(P, chart, md, cf, t, yv, out, lam, vt):
     """d/dt of the chart's state into ``out``."""
+    if chart == STICK:
+        # the hot path: the stance's own reduced equation, nothing else
+        k = pair_of(md, 0)
+        r = stance_eval(P, k // 2, k % 2, cf[0], cf[1], t, yv[0], yv[1])
+        out[0], out[1], out[2] = yv[1], r[4], r[5] * r[9]
+        return
     r = evaluate(P, chart, md, cf, t, yv, lam, vt)
     power = r[8] * r[7]
     if chart == STICK:
@@ -126,6 +132,22 @@ def rhs(P, chart, md, cf, t, yv, out, lam, vt):
     out[0], out[1], out[2] = yv[3], yv[4], yv[5]
     out[3], out[4], out[5] = r[9], r[10], r[11]
     out[6], out[7] = power, friction
+
+
+@njit(cache=True)
+def gap(P, chart, md, cf, yv, k, off):
+    """The gap guard of pair k alone, from the chart's positions (no dynamics): the dense
+    output's scans for dips and its root finding evaluate only this."""
+    a0, b0 = corner_ab(P, k // 2)
+    s, c = math.sin(yv[2] if chart == GENERIC else yv[0]), math.cos(yv[2] if chart == GENERIC else yv[0])
+    if chart == GENERIC:
+        x = yv[0]
+    else:
+        ac, bc = corner_ab(P, pair_of(md, 0) // 2)
+        x = cf[0] - (ac * s + bc * c)
+    xc = x + a0 * s + b0 * c
+    sw = 1.0 if k % 2 == 0 else -1.0
+    return sw * xc + 0.5 * P[D] + off[k]
 
 
 @njit(cache=True)

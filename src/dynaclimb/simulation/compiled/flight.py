@@ -59,9 +59,12 @@ FLIGHT_SIZE = 9
 
 @njit(cache=True)
 def _k(P, phi):
-    """(K22, K23, dK22/dphi, dK23/dphi) at phi (kg m^2, kg m^2 per rad)."""
-    c, s = math.cos(phi), math.sin(phi)
+    """(K22, K23, dK22/dphi, dK23/dphi) at phi (kg m^2, kg m^2 per rad); constants, with no
+    sine to take, when no body mass lies off the hinge (KB = 0)."""
     kb = P[KB]
+    if kb == 0.0:
+        return P[KA], P[KG], 0.0, 0.0
+    c, s = math.cos(phi), math.sin(phi)
     return P[KA] - kb * c, P[KG] - 0.5 * kb * c, kb * s, 0.5 * kb * s
 
 
@@ -114,32 +117,44 @@ def flight_init(P, t, x, y, theta, xd, yd, thd, F):
 
 
 @njit(cache=True)
-def flight_eval(P, F, t):
-    """(x, y, theta, x_dot, y_dot, theta_dot, phi, phi_dot, phi_ddot) at time t of flight F."""
+def _state(P, F, t):
+    """The flight's state at t with the sines the hot loops reuse: (x, y, theta, x_dot,
+    y_dot, theta_dot, phi, phi_dot, phi_ddot, sin theta, cos theta, sin psi, cos psi,
+    theta_ddot, x_ddot of the hinge)."""
     tau = t - F[0]
     g = P[G]
     phi, phid, phidd = drive(P, t)
     L = F[6]
     th = F[5] + L * (P[FOURIER] * tau + (_series(P, t) - F[7]) / P[OMEGA]) - (_g_phi(P, phi) - F[8])
-    k22, k23, _, _ = _k(P, phi)
+    k22, k23, k22p, k23p = _k(P, phi)
     thd = (L - k23 * phid) / k22
+    # dL/dt = 0: theta_ddot = -(K22' phi_dot theta_dot + K23' phi_dot^2 + K23 phi_ddot) / K22
+    thdd = -(k22p * phid * thd + k23p * phid * phid + k23 * phidd) / k22
     psi = th + phi
-    psid = thd + phid
-    ox, oy = com_offset(P, th, psi)
+    psid, psidd = thd + phid, thdd + phidd
+    s, c = math.sin(th), math.cos(th)
+    sp, cp = math.sin(psi), math.cos(psi)
     m = P[MT]
     mc, mpl = P[MC], P[MPL]
-    x = F[1] + F[3] * tau - ox
-    y = F[2] + F[4] * tau - 0.5 * g * tau * tau - oy
-    xd = F[3] - (mc * thd * math.cos(th) + mpl * psid * math.cos(psi)) / m
-    yd = F[4] - g * tau + (mc * thd * math.sin(th) + mpl * psid * math.sin(psi)) / m
-    return x, y, th, xd, yd, thd, phi, phid, phidd
+    x = F[1] + F[3] * tau - (mc * s + mpl * sp) / m
+    y = F[2] + F[4] * tau - 0.5 * g * tau * tau - (mc * c + mpl * cp) / m
+    xd = F[3] - (mc * thd * c + mpl * psid * cp) / m
+    yd = F[4] - g * tau + (mc * thd * s + mpl * psid * sp) / m
+    # the CoM does not accelerate in x: the hinge's x acceleration is minus the offset's
+    xdd = -(mc * (c * thdd - s * thd * thd) + mpl * (cp * psidd - sp * psid * psid)) / m
+    return x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, xdd
+
+
+@njit(cache=True)
+def flight_eval(P, F, t):
+    """(x, y, theta, x_dot, y_dot, theta_dot, phi, phi_dot, phi_ddot) at time t of flight F."""
+    r = _state(P, F, t)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]
 
 
 @njit(cache=True)
 def flight_accel(P, th, thd, phi, phid, phidd):
-    """(theta_ddot, x_ddot of the hinge) in flight: dL/dt = 0 gives theta_ddot =
-    -(K22' phi_dot theta_dot + K23' phi_dot^2 + K23 phi_ddot) / K22, and the hinge's x
-    acceleration is minus that of the CoM offset (the CoM does not accelerate in x)."""
+    """(theta_ddot, x_ddot of the hinge) in flight at the given state (see :func:`_state`)."""
     k22, k23, k22p, k23p = _k(P, phi)
     thdd = -(k22p * phid * thd + k23p * phid * phid + k23 * phidd) / k22
     psi = th + phi
@@ -190,10 +205,8 @@ def _bounds(P, F, corner):
 @njit(cache=True)
 def _all_gaps(P, F, t, off, vals, ders, curv):
     """Gap guard values (offsets included), rates and second derivatives of all eight pairs."""
-    x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t)
-    s, c = math.sin(th), math.cos(th)
+    x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, hxdd = _state(P, F, t)
     half = 0.5 * P[D]
-    thdd, hxdd = flight_accel(P, th, thd, phi, phid, phidd)
     for corner in range(4):
         a, b = corner_ab(P, corner)
         xc = x + a * s + b * c
@@ -209,10 +222,9 @@ def _all_gaps(P, F, t, off, vals, ders, curv):
 
 @njit(cache=True)
 def _one_gap(P, F, t, k, off):
-    x, y, th, xd, yd, thd, phi, phid, phidd = flight_eval(P, F, t)
+    x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, hxdd = _state(P, F, t)
     corner, wall = k // 2, k % 2
     a, b = corner_ab(P, corner)
-    s, c = math.sin(th), math.cos(th)
     sw = wall_sign(wall)
     xc = x + a * s + b * c
     xcd = xd + (a * c - b * s) * thd

@@ -19,7 +19,7 @@ from numba import njit
 
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
-from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, guards, rhs, state_size
+from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, gap, guards, rhs, state_size
 from dynaclimb.simulation.compiled.kin import corner_ab, energies
 from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, n_contacts, pair_of
@@ -56,6 +56,8 @@ def record_sample(P, chart, md, cf, t, yv, wm0, wf0, loss, code, SM, n, lam, vt)
 @njit(cache=True)
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
+    if k < 8:
+        return gap(P, chart, md, cf, yw, k, off)
     guards(P, chart, md, cf, t, yw, off, muted, y_thr, gv, gd, lam, vt)
     return gv[k]
 

@@ -27,7 +27,7 @@ from dynaclimb.simulation.compiled.layout import (AMP, HH, IBH, IPH, MC, MPL, MT
                                                    L, W, G)
 
 __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y", "energies",
-           "inertia3", "bias4"]
+           "inertia3", "inertia3_t", "bias4", "bias4_t"]
 
 
 @njit(cache=True)
@@ -76,25 +76,34 @@ def com_y(P, y, theta, phi):
 
 
 @njit(cache=True)
-def inertia3(P, theta, psi):
+def inertia3_t(P, s, c, sp, cp):
     """(M02, M12, M22, M03, M13): the entries of M (module docstring) that depend on the
-    pose; M00 = M11 = m, M01 = 0 and M23 = M33 = I_ph are constants."""
+    pose, from s, c = sin, cos theta and sp, cp = sin, cos psi (the hot loops take each
+    sine once); M00 = M11 = m, M01 = 0 and M23 = M33 = I_ph are constants."""
     mc, mpl = P[MC], P[MPL]
-    s, c = math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
     return mc * c + mpl * cp, -(mc * s + mpl * sp), P[IBH] + P[IPH], mpl * cp, -mpl * sp
 
 
 @njit(cache=True)
-def bias4(P, theta, psi, thd, psid):
+def inertia3(P, theta, psi):
+    """:func:`inertia3_t` at the angles theta and psi."""
+    return inertia3_t(P, math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi))
+
+
+@njit(cache=True)
+def bias4_t(P, s, c, sp, cp, thd, psid):
     """N(q, q_dot) of eq. (1): (N0, N1, N2, N3), Coriolis, centrifugal and gravity terms
-    (:func:`dynaclimb.model.kinematics.bias_forces`)."""
+    (:func:`dynaclimb.model.kinematics.bias_forces`), from the sines as :func:`inertia3_t`."""
     mc, mpl, g = P[MC], P[MPL], P[G]
-    s, c = math.sin(theta), math.cos(theta)
-    sp, cp = math.sin(psi), math.cos(psi)
     w2, p2 = thd * thd, psid * psid
     return (-mc * s * w2 - mpl * sp * p2, -mc * c * w2 - mpl * cp * p2 + P[MT] * g,
             -g * (mc * s + mpl * sp), -g * mpl * sp)
+
+
+@njit(cache=True)
+def bias4(P, theta, psi, thd, psid):
+    """:func:`bias4_t` at the angles theta and psi."""
+    return bias4_t(P, math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi), thd, psid)
 
 
 @njit(cache=True)

@@ -40,6 +40,7 @@ import math
 
 import numpy as np
 
+from dynaclimb.model import rules
 from dynaclimb.params import ClimberParams
 
 __all__ = ["pack", "applicable", "NPARAM"]
@@ -52,8 +53,7 @@ FOURIER = 42
 NF_MAX = 64
 NPARAM = FOURIER + NF_MAX
 
-REL_TOL = 1e-9
-"""The relative sign tolerance of contact.solve_contacts (its ``rel_tol``)."""
+
 
 
 def pack(params: ClimberParams) -> np.ndarray:
@@ -61,8 +61,7 @@ def pack(params: ClimberParams) -> np.ndarray:
     r, c, dr, tol = params.robot, params.channel, params.drive, params.tolerances
     g = params.gravity.g_eff
     period = 2 * math.pi / dr.omega
-    accel = g + r.l_p * dr.A * dr.omega**2 + 1e-3      # as modes.ModeSystem
-    v_scale = r.l_p * dr.A * dr.omega + 1e-3             # as modes.ModeSystem.solve_impulse
+    fscale, ascale, ifscale, ivscale = rules.scales(r, dr, g)
     v = np.empty(NPARAM)
     v[W], v[L], v[LP], v[MB], v[MP], v[HH] = r.W, r.L, r.l_p, r.m_b, r.m_p, r.hinge_height
     v[D], v[HEIGHT], v[G] = c.d, c.height, g
@@ -70,8 +69,8 @@ def pack(params: ClimberParams) -> np.ndarray:
     v[RTOL], v[ATOL], v[MAX_STEP], v[SAMPLE_DT] = tol.rtol, tol.atol, period * tol.max_step, tol.sample_dt
     v[ZENO], v[CHATTER_N], v[CHATTER_WIN] = tol.zeno_velocity, tol.chatter_impacts, tol.chatter_window
     v[MAX_EVENTS], v[FALL], v[PENETRATION] = tol.max_events, tol.fall_distance, tol.penetration
-    v[FSCALE], v[ASCALE] = r.m_total * accel, accel
-    v[IFSCALE], v[IVSCALE] = r.m_total * v_scale, v_scale
+    v[FSCALE], v[ASCALE] = fscale, ascale
+    v[IFSCALE], v[IVSCALE] = ifscale, ivscale
     v[MBODY], v[BCOM], v[IBODY], v[IP] = r.m_body, r.body_com, r.I_body, r.I_p
     m = r.m_total
     mc, mpl = r.m_body * r.body_com, r.m_p * r.l_p

@@ -22,7 +22,7 @@ import math
 from numba import njit
 
 from dynaclimb.model import rules
-from dynaclimb.simulation.compiled.kin import bias4, corner_ab, drive, inertia3, wall_sign
+from dynaclimb.simulation.compiled.kin import bias4_t, corner_ab, drive, inertia3_t, wall_sign
 from dynaclimb.simulation.compiled.layout import IPH, MT, MU
 
 __all__ = ["slide_eval"]
@@ -58,11 +58,12 @@ def slide_eval(P, corner, wall, sigma, px, t, th, thd, vt):
     s, c = math.sin(th), math.cos(th)
     phi, phid, phidd = drive(P, t)
     psi = th + phi
+    sp, cp = math.sin(psi), math.cos(psi)
     rx = a * s + b * c
     ry = a * c - b * s
     m, iph = P[MT], P[IPH]
-    m02, m12, m22, m03, m13 = inertia3(P, th, psi)
-    n0, n1, n2, n3 = bias4(P, th, psi, thd, thd + phid)
+    m02, m12, m22, m03, m13 = inertia3_t(P, s, c, sp, cp)
+    n0, n1, n2, n3 = bias4_t(P, s, c, sp, cp, thd, thd + phid)
     mu = P[MU] if math.isfinite(P[MU]) else MU_LIMIT
     k = -sigma * mu * wall_sign(wall)      # F_y = k F_x
     w2 = thd * thd

@@ -23,7 +23,7 @@ import math
 
 from numba import njit
 
-from dynaclimb.simulation.compiled.kin import bias4, corner_ab, drive, inertia3, wall_sign
+from dynaclimb.simulation.compiled.kin import bias4_t, corner_ab, drive, inertia3_t, wall_sign
 from dynaclimb.simulation.compiled.layout import IPH, MT
 
 __all__ = ["stance_eval"]
@@ -41,11 +41,12 @@ def stance_eval(P, corner, wall, px, py, t, th, thd):
     s, c = math.sin(th), math.cos(th)
     phi, phid, phidd = drive(P, t)
     psi = th + phi
+    sp, cp = math.sin(psi), math.cos(psi)
     rx = a * s + b * c
     ry = a * c - b * s
     m, iph = P[MT], P[IPH]
-    m02, m12, m22, m03, m13 = inertia3(P, th, psi)
-    n0, n1, n2, n3 = bias4(P, th, psi, thd, thd + phid)
+    m02, m12, m22, m03, m13 = inertia3_t(P, s, c, sp, cp)
+    n0, n1, n2, n3 = bias4_t(P, s, c, sp, cp, thd, thd + phid)
     w2 = thd * thd
     # v = j theta_dot with j = (-r_y, r_x, 1); v_dot = j theta_ddot + (r_x, r_y, 0) theta_dot^2.
     # The (x, y, theta) rows of eq. (1) projected on j (the wall force does no work on j)

@@ -28,7 +28,7 @@ from dynaclimb.analysis import bifurcation as bf
 from dynaclimb.model import kinematics as model
 from dynaclimb import params as P
 from dynaclimb.plot.bifurcation import plot_bifurcation
-from dynaclimb.plot.plots import save_figure
+from dynaclimb.plot.style import save_figure
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,7 +15,7 @@ from dynaclimb.plot import figures
 from dynaclimb.model import kinematics as model
 from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
-from dynaclimb.plot.plots import RECTANGLE_ORDER
+from dynaclimb.plot.robot import RECTANGLE_ORDER
 
 
 @pytest.fixture(scope="module")

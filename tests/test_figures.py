@@ -21,7 +21,7 @@ from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
 from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
-from dynaclimb.plot.plots import RECTANGLE_ORDER
+from dynaclimb.plot.robot import RECTANGLE_ORDER
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""plots.py: the figures show the trajectory's data and save as valid files."""
+"""plot_climb: the figure shows the trajectory's data and saves as valid files."""
 
 from __future__ import annotations
 
@@ -15,7 +15,9 @@ from matplotlib.image import imread  # noqa: E402
 from dynaclimb.model import kinematics as model  # noqa: E402
 from dynaclimb.simulation import simulate  # noqa: E402
 from dynaclimb.params import preset  # noqa: E402
-from dynaclimb.plot.plots import RECTANGLE_ORDER, plot_climb, save_figure  # noqa: E402
+from dynaclimb.plot.climb import plot_climb  # noqa: E402
+from dynaclimb.plot.robot import RECTANGLE_ORDER  # noqa: E402
+from dynaclimb.plot.style import save_figure  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -146,6 +148,6 @@ def test_plots_is_not_imported_by_the_physics():
     import sys
 
     code = ("import sys, dynaclimb.simulation.reference, dynaclimb.analysis.metrics; "
-            "print('dynaclimb.plot.plots' in sys.modules, 'matplotlib' in sys.modules)")
+            "print('dynaclimb.plot.climb' in sys.modules, 'matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]

@@ -11,7 +11,7 @@ import pytest
 
 from dynaclimb.model import analytic
 from dynaclimb.plot import animate
-from dynaclimb.analysis import metrics
+from dynaclimb.analysis import metrics, tables
 from dynaclimb.plot import report
 from dynaclimb.simulation import simulate
 from dynaclimb.params import preset
@@ -39,10 +39,10 @@ def page(traj, tmp_path_factory):
 def test_the_summary_is_the_simulate_table(traj):
     """The report's table and `dynaclimb simulate`'s are the same rows (one copy of the code)."""
     s = metrics.summarize(traj)
-    rows = report.comparison_rows(traj.params, s, analytic.closed_form(traj.params))
+    rows = tables.comparison_rows(traj.params, s, analytic.closed_form(traj.params))
     assert rows[0][0] == "dy_leap" and rows[0][3] == "0.012 m (Working Model 2D)"
-    assert rows[0][1] == report.format_value(s.dy_leap, "m")
-    assert ("theta_trans", report.format_value(s.theta_trans, "rad"), "0.3303 rad (eq. 10)",
+    assert rows[0][1] == tables.format_value(s.dy_leap, "m")
+    assert ("theta_trans", tables.format_value(s.theta_trans, "rad"), "0.3303 rad (eq. 10)",
             "0.33 rad") in rows
     import inspect
 
@@ -60,7 +60,7 @@ def test_the_page_is_self_contained(page, traj):
     assert len(srcs) == 7  # six figures and the animation
     assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert sum(s.startswith("data:image/gif") for s in srcs) == 1
-    for name, *_ in report.parameter_rows(traj.params):
+    for name, *_ in tables.parameter_rows(traj.params):
         assert f"<td>{name}</td>" in text
     assert "full simulation" in text and "Working Model 2D" in text
 

@@ -6,7 +6,7 @@ import pytest
 
 from dynaclimb import params
 from dynaclimb.simulation import compiled as fast
-from dynaclimb.plot import plots
+from dynaclimb.plot import maps, style
 from dynaclimb.sweep import stability
 from dynaclimb.params import preset, with_overrides
 
@@ -57,12 +57,12 @@ def test_save_load_and_plot(small_map, tmp_path):
     back = stability.load_map(tmp_path / "m.nc")
     np.testing.assert_array_equal(back["gait"].values, ds["gait"].values)
     np.testing.assert_allclose(back["dy_leap"].values, ds["dy_leap"].values, equal_nan=True)
-    fig = plots.plot_stability_map(ds)
+    fig = maps.plot_stability_map(ds)
     ax = fig.axes[0]
     outline = [c for c in ax.collections if c.get_gid() == "stable_outline"][0]
     # each stable cell that borders an unstable cell or the grid edge contributes its edges
     assert len(outline.get_segments()) == 4 * int(ds["stable"].values.sum()) - 2 * _shared(ds)
-    plots.save_figure(fig, tmp_path / "m.png")
+    style.save_figure(fig, tmp_path / "m.png")
     assert (tmp_path / "m.png").stat().st_size > 10_000
 
 

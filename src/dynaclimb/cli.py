@@ -60,7 +60,7 @@ def _clean(obj: Any) -> Any:
 
 
 def _fmt(value: Any, unit: str = "", digits: int = 4) -> str:
-    from dynaclimb.plot.report import format_value  # one number format for the tables and the report
+    from dynaclimb.analysis.tables import format_value  # one number format for the tables and the report
 
     return format_value(value, unit, digits)
 
@@ -117,7 +117,7 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
     from dynaclimb.simulation import simulate
     from dynaclimb.analysis.metrics import summarize
-    from dynaclimb.plot.report import comparison_rows
+    from dynaclimb.analysis.tables import comparison_rows
 
     if stream:
         if out is not None:
@@ -187,7 +187,8 @@ def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
     traj.save(out / "trajectory.npz")
     P.save_toml(p, out / "params.toml")
     (out / "summary.json").write_text(json.dumps(_clean(summary.to_dict()), indent=2))
-    from dynaclimb.plot.plots import plot_climb, save_figure
+    from dynaclimb.plot.climb import plot_climb
+    from dynaclimb.plot.style import save_figure
 
     save_figure(plot_climb(traj), out / "climb.png")
 
@@ -282,7 +283,8 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
     from dynaclimb.sweep import stability
-    from dynaclimb.plot.plots import plot_stability_map, save_figure
+    from dynaclimb.plot.maps import plot_stability_map
+    from dynaclimb.plot.style import save_figure
 
     try:
         p = _load(preset, config, set_)
@@ -353,7 +355,7 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     from dynaclimb.analysis import bifurcation as bf
     from dynaclimb.analysis.limitcycle import has_section
     from dynaclimb.plot.bifurcation import plot_bifurcation
-    from dynaclimb.plot.plots import save_figure
+    from dynaclimb.plot.style import save_figure
 
     try:
         p = _load(preset, config, set_)

@@ -96,8 +96,8 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         _fail(str(exc))
     figure = None
     if plot not in (None, "none") and space.kind == "grid" and len(space.names) >= 1:
-        from dynaclimb.plot.plots import save_figure
-        from dynaclimb.plot.sweep import plot_sweep
+        from dynaclimb.plot.maps import plot_sweep
+        from dynaclimb.plot.style import save_figure
 
         figure = out.with_suffix(f".{plot}.png")
         save_figure(plot_sweep(store.load(out), plot), figure)
@@ -212,7 +212,8 @@ def _write_optimize_outputs(out: Path, result) -> list[Path]:
     from dynaclimb import params as P
     from dynaclimb.simulation import simulate
     from dynaclimb.plot.optimize import plot_convergence, plot_search
-    from dynaclimb.plot.plots import plot_climb, save_figure
+    from dynaclimb.plot.climb import plot_climb
+    from dynaclimb.plot.style import save_figure
 
     out.mkdir(parents=True, exist_ok=True)
     files = []

@@ -5,7 +5,7 @@ The animation never simulates: :func:`animate` takes a
 
     t_k = t0 + k * speed / fps,   k = 0, 1, ..., floor((t1 - t0) * fps / speed),
 
-interpolating the dense samples (:func:`dynaclimb.plot.figures.interpolate`).  ``speed`` is
+interpolating the dense samples (:func:`dynaclimb.plot.samples.interpolate`).  ``speed`` is
 simulated seconds per second of video: 1 is real time, 0.1 ten times slowed down.  Each
 frame shows the walls, the body, the pendulum, the CoM's trail so far, the time and the
 CoM height; the view follows the robot up the channel.
@@ -30,8 +30,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from dynaclimb.plot import figures
 from dynaclimb.model import kinematics as model
+from dynaclimb.plot.robot import RobotArtist, walls
+from dynaclimb.plot.samples import interpolate, require_samples
+from dynaclimb.plot.style import STYLE
 from dynaclimb.trajectory import Trajectory
 
 __all__ = ["FORMATS", "AnimationInfo", "frame_times", "Animator", "animate", "gif_bytes"]
@@ -91,13 +93,13 @@ class Animator:
 
     ``size`` (width, height) is in pixels; both are rounded up to multiples of 16 (what
     H.264 encoders want).  The view shows the channel at equal x and y scales and
-    follows the CoM up.  Artists: walls, :class:`dynaclimb.plot.figures.RobotArtist`,
+    follows the CoM up.  Artists: walls, :class:`dynaclimb.plot.robot.RobotArtist`,
     the CoM trail (gid ``com_trail``) and a text line with time and height (gid ``clock``).
     """
 
     def __init__(self, traj: Trajectory, *, size: tuple[int, int] = (384, 480), dpi: int = 96
                  ) -> None:
-        figures._require_samples(traj)
+        require_samples(traj)
         self.traj = traj
         self.com = traj.com()
         p = traj.params
@@ -113,16 +115,16 @@ class Animator:
         self.view_height = 2 * self.half_width * (box[3] * h) / (box[2] * w)
         import matplotlib
 
-        with matplotlib.rc_context(figures.STYLE):
+        with matplotlib.rc_context(STYLE):
             self.fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi)
             self.canvas = FigureCanvasAgg(self.fig)
             ax = self.ax = self.fig.add_axes(box)
             y_lo = float(np.min(self.com[:, 1])) - 2 * d
             y_hi = float(np.max(self.com[:, 1])) + 2 * d
-            figures._walls(ax, d, y_lo, y_hi, width=self.half_width - d / 2)
+            walls(ax, d, y_lo, y_hi, width=self.half_width - d / 2)
             (self.trail,) = ax.plot([], [], color="0.35", linewidth=1.0, linestyle=(0, (3.0, 1.5)),
                                     gid="com_trail", zorder=4)
-            self.robot = figures.RobotArtist(ax, robot, traj.q[0])
+            self.robot = RobotArtist(ax, robot, traj.q[0])
             self.clock = ax.text(0.02, 1.015, "", transform=ax.transAxes, fontsize=8,
                                  ha="left", va="bottom", gid="clock", family="monospace")
             ax.set_xlim(-self.half_width, self.half_width)
@@ -133,7 +135,7 @@ class Animator:
 
     def update(self, t: float) -> None:
         """Move every artist to trajectory time ``t``."""
-        q, _ = figures.interpolate(self.traj, [t])
+        q, _ = interpolate(self.traj, [t])
         q = q[0]
         self.robot.update(q)
         k = int(np.searchsorted(self._t, t, side="right"))

@@ -5,29 +5,26 @@ two-point gait); it never simulates.  Everything is embedded in the one file: th
 figures as base64 PNG, the animation as a base64 GIF, the style sheet inline.  It links
 to nothing outside itself.
 
-:func:`comparison_rows` is the table ``dynaclimb simulate`` prints (full simulation vs
-the closed form vs the paper); the report shows the same rows.  This module imports
-matplotlib only inside the functions that draw.
+:func:`dynaclimb.analysis.tables.comparison_rows` is the table ``dynaclimb simulate``
+prints (full simulation vs the closed form vs the paper); the report shows the same rows.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import io
-import math
-from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-from dynaclimb.model import analytic
 from dynaclimb import params as P
-from dynaclimb.analysis.metrics import Summary
-from dynaclimb.params import ClimberParams
+from dynaclimb.analysis.metrics import summarize
+from dynaclimb.analysis.tables import comparison_rows, parameter_rows
+from dynaclimb.model import analytic
+from dynaclimb.plot import figures
+from dynaclimb.plot.style import png_bytes
 from dynaclimb.trajectory import Trajectory
 
-__all__ = ["format_value", "comparison_rows", "parameter_rows", "html_report", "write_report",
-           "FIGURE_CAPTIONS"]
+__all__ = ["html_report", "write_report", "FIGURE_CAPTIONS"]
 
 FIGURE_CAPTIONS: dict[str, str] = {
     "fig3_gaits": "Fig. 3 style: the main body traced over two steady cycles, (a) this run, "
@@ -44,69 +41,6 @@ FIGURE_CAPTIONS: dict[str, str] = {
                   "shaded, two-point contact hatched, impacts dotted.",
 }
 """Caption of each figure of :func:`dynaclimb.plot.figures.paper_figures`, by key."""
-
-
-def format_value(value: Any, unit: str = "", digits: int = 4) -> str:
-    """A number as the tables print it: 4 significant digits and its unit; '-' for None/NaN."""
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "-"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return f"{value:.{digits}g}{(' ' + unit) if unit else ''}"
-    return str(value)
-
-
-def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
-                    ) -> list[tuple[str, str, str, str]]:
-    """(quantity, full simulation, closed form, paper) rows: what ``dynaclimb simulate`` prints."""
-    f = format_value
-    paper = analytic.PAPER_FIGURES.get(p.name, {})
-    paper_dy = (f"{paper['dy_working_model']:g} m (Working Model 2D)" if "dy_working_model" in paper
-                else f"{paper['dy_measured']:g} m (measured)" if "dy_measured" in paper else "-")
-    rows = [
-        ("dy_leap", f(s.dy_leap, "m"), f(cf.dy if cf else None, "m") + " (eq. 9)", paper_dy),
-        ("theta_trans", f(s.theta_trans, "rad"), f(cf.theta_trans if cf else None, "rad") + " (eq. 10)",
-         f(paper.get("theta_trans"), "rad")),
-        ("flight_rise", f(s.flight_rise, "m"), f(cf.dy if cf else None, "m") + " (eq. 9)", "-"),
-        ("leap_time", f(s.leap_time, "s"),
-         f(cf.flight_time if cf else None, "s") + " (eq. 8, flight only)", "-"),
-        ("lift-off phi", f(s.liftoff_phi, "rad"), "0 (assumed)", "-"),
-        ("climb_rate", f(s.climb_rate, "m/s"),
-         f(cf.dy / p.drive.half_period if cf else None, "m/s") + " (eq. 9 per pi/omega)", "-"),
-        ("mu_required", f(s.mu_required), "inf (no slip assumed)", "-"),
-        ("  while F_n > 5% of peak", f(s.mu_required_held), "-", "-"),
-        ("  at impacts", f(s.mu_required_impact), "-", "-"),
-        ("tau_peak", f(s.tau_peak, "N m"), "-", "-"),
-        ("power_peak", f(s.power_peak, "W"), "-", "-"),
-        ("energy_per_metre", f(s.energy_per_metre, "J/m"), "-", "-"),
-    ]
-    paper_gait = {"paper-sim": "period-1 (Fig. 6)", "paper-experiment": "periodic"}.get(p.name, "-")
-    rows += [
-        ("gait", s.gait, "period-1 (assumed)", paper_gait),
-        ("leaps (steady)", f"{s.leaps} ({s.steady_leaps})", "-", "-"),
-        ("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-"),
-        ("status", f"{s.status}: {s.message}", "-", "-"),
-    ]
-    return rows
-
-
-def parameter_rows(p: ClimberParams) -> list[tuple[str, str, str, str, str]]:
-    """(section, name, value, unit, meaning) of every parameter of ``p``."""
-    docs = {(sec, name): (unit, doc) for sec, name, unit, _, doc in P.describe_fields()}
-    rows = []
-    for section in p.to_dict():
-        if section == "name":
-            continue
-        obj = getattr(p, section)
-        for fld in fields(obj):
-            value = getattr(obj, fld.name)
-            unit, doc = docs[(section, fld.name)]
-            text = "unset" if value is None else format_value(float(value), digits=6)
-            rows.append((section, fld.name, text, unit, doc))
-    return rows
 
 
 _CSS = """
@@ -136,17 +70,6 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]], num_cols: tuple
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
-def _png(fig, dpi: int) -> bytes:
-    import matplotlib
-
-    from dynaclimb.plot.figures import STYLE
-
-    buf = io.BytesIO()
-    with matplotlib.rc_context(STYLE):
-        fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
-    return buf.getvalue()
-
-
 def _data_uri(mime: str, data: bytes) -> str:
     return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
 
@@ -158,9 +81,6 @@ def html_report(traj: Trajectory, *, two_point: Trajectory | None = None,
     ``two_point`` adds Fig. 3 (panel b); ``gif`` is the animation
     (:func:`dynaclimb.plot.animate.gif_bytes`); without it the report has no animation.
     """
-    from dynaclimb.plot import figures
-    from dynaclimb.analysis.metrics import summarize
-
     p = traj.params
     s = summarize(traj)
     try:
@@ -196,7 +116,7 @@ def html_report(traj: Trajectory, *, two_point: Trajectory | None = None,
     for key, fig in figs.items():
         caption = FIGURE_CAPTIONS.get(key, key)
         parts.append(f'<figure><img id="{key}" alt="{html.escape(caption)}" '
-                     f'src="{_data_uri("image/png", _png(fig, dpi))}">'
+                     f'src="{_data_uri("image/png", png_bytes(fig, dpi=dpi))}">'
                      f"<figcaption>{html.escape(caption)}</figcaption></figure>")
     parts += ["<h2>Parameters</h2>",
               _table(("section", "name", "value", "unit", "meaning"), parameter_rows(p),

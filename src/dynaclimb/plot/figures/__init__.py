@@ -3,10 +3,10 @@
 Every function takes one or two :class:`~dynaclimb.trajectory.Trajectory` objects (it
 never runs a simulation) and returns a :class:`matplotlib.figure.Figure`, built without
 ``pyplot`` so it works headless and never touches the caller's backend.  All figures
-share one look: :data:`STYLE` (a small rcParams dict applied with
-``matplotlib.rc_context`` while a figure is built, never globally) and the phase
-encodings of :data:`PHASE_LINES` / :data:`PHASE_SHADING`, which tell the phases apart by
-line style, width and hatching, so the figures read in black and white.
+share one look, that of :mod:`dynaclimb.plot.style`: :data:`STYLE` (a small rcParams
+dict applied with ``matplotlib.rc_context`` while a figure is built and written, never
+globally) and the phase encodings :data:`PHASE_LINES` / :data:`PHASE_SHADING`, which tell
+the phases apart by line style, width and hatching, so the figures read in black and white.
 
 ==================  ==========================================================================
 function            figure
@@ -33,31 +33,17 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-import matplotlib
 from matplotlib.figure import Figure
 
-from dynaclimb.plot.plots import save_figure
-from dynaclimb.trajectory import Trajectory
 from dynaclimb.plot.figures.com import closed_form_leaps, fig7_com
-from dynaclimb.plot.figures.common import (  # _require_samples and _walls are shared with animate.py
-    _FORMATS,
-    PHASE_LINES,
-    PHASE_SHADING,
-    STYLE,
-    RobotArtist,
-    _require_samples,
-    _walls,
-    cycle_window,
-    interpolate,
-    leaps_per_cycle,
-    phase_of,
-    robot_extent,
-    tick_times,
-)
 from dynaclimb.plot.figures.filmstrip import fig9_filmstrip
 from dynaclimb.plot.figures.gaits import fig3_gaits
 from dynaclimb.plot.figures.phase import fig5_phase, fig6_phases
 from dynaclimb.plot.figures.timeseries import fig_timeseries
+from dynaclimb.plot.robot import RobotArtist, robot_extent
+from dynaclimb.plot.samples import cycle_window, interpolate, leaps_per_cycle, phase_of, tick_times
+from dynaclimb.plot.style import PHASE_LINES, PHASE_SHADING, STYLE, save_figure
+from dynaclimb.trajectory import Trajectory
 
 __all__ = [
     "STYLE",
@@ -79,9 +65,11 @@ __all__ = [
     "fig_timeseries",
     "paper_figures",
     "write_figures",
-    "_require_samples",
-    "_walls",
+    "FORMATS",
 ]
+
+FORMATS: tuple[str, ...] = ("png", "svg")
+"""The formats :func:`write_figures` writes by default."""
 
 
 # -- all of them --------------------------------------------------------------------------------
@@ -103,13 +91,9 @@ def paper_figures(traj: Trajectory, two_point: Trajectory | None = None) -> dict
     return figs
 
 
-def write_figures(figs: dict[str, Figure], out: str | Path, formats: Iterable[str] = _FORMATS,
+def write_figures(figs: dict[str, Figure], out: str | Path, formats: Iterable[str] = FORMATS,
                   *, dpi: int = 150) -> list[Path]:
     """Save each figure as ``out/<name>.<format>`` for every format; returns the paths."""
     out = Path(out)
-    paths = []
-    for name, fig in figs.items():
-        for fmt in formats:
-            with matplotlib.rc_context(STYLE):
-                paths.append(save_figure(fig, out / f"{name}.{fmt}", dpi=dpi))
-    return paths
+    return [save_figure(fig, out / f"{name}.{fmt}", dpi=dpi) for name, fig in figs.items()
+            for fmt in formats]

@@ -12,11 +12,8 @@ from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ParameterError
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.figures.common import (
-    _require_samples,
-    _styled,
-    _window_indices,
-)
+from dynaclimb.plot.samples import require_samples, window_indices
+from dynaclimb.plot.style import styled
 
 # -- Fig. 7 -------------------------------------------------------------------------------------
 
@@ -47,7 +44,7 @@ def closed_form_leaps(traj: Trajectory, window: tuple[float, float], samples: in
     return out
 
 
-@_styled
+@styled
 def fig7_com(traj: Trajectory, *, leaps: int = 2, window: tuple[float, float] | None = None) -> Figure:
     """Fig. 7: the CoM during ``leaps`` leaps, full simulation beside the closed form.
 
@@ -57,14 +54,14 @@ def fig7_com(traj: Trajectory, *, leaps: int = 2, window: tuple[float, float] | 
     ``com_closed_form``, :func:`closed_form_leaps`).  Lift-offs (gid ``liftoff``) and
     impacts (gid ``impact``) are marked.  Axes label ``com``.
     """
-    _require_samples(traj)
+    require_samples(traj)
     if window is None:
         rows = metrics.leap_table(traj)
         if not rows:
             raise ValueError("the trajectory has no completed leap to show")
         first = rows[max(len(rows) - leaps, 0)]
         window = (float(first["t_start"]), float(rows[-1]["t_end"]))
-    idx = _window_indices(traj, window)
+    idx = window_indices(traj, window)
     robot, d = traj.params.robot, traj.params.channel.d
     com = traj.com()[idx]
     fig = Figure(figsize=(7.0, 4.6), layout="constrained")

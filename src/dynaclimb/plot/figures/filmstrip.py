@@ -7,21 +7,15 @@ from matplotlib.figure import Figure
 
 from dynaclimb.analysis import metrics
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.figures.common import (
-    RobotArtist,
-    _require_samples,
-    _styled,
-    _walls,
-    interpolate,
-    leaps_per_cycle,
-    robot_extent,
-)
+from dynaclimb.plot.robot import RobotArtist, robot_extent, walls
+from dynaclimb.plot.samples import interpolate, leaps_per_cycle, require_samples
+from dynaclimb.plot.style import styled
 
 # -- Fig. 9 -------------------------------------------------------------------------------------
 
 def _frame_panel(ax, traj: Trajectory, q: np.ndarray, xlim, ylim, title: str, show_y: bool) -> None:
     d = traj.params.channel.d
-    _walls(ax, d, ylim[0], ylim[1], width=xlim[1] - d / 2)
+    walls(ax, d, ylim[0], ylim[1], width=xlim[1] - d / 2)
     RobotArtist(ax, traj.params.robot, q)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
@@ -36,7 +30,7 @@ def _frame_panel(ax, traj: Trajectory, q: np.ndarray, xlim, ylim, title: str, sh
         ax.tick_params(labelleft=False)
 
 
-@_styled
+@styled
 def fig9_filmstrip(traj: Trajectory, *, frames: int = 8, cycles: int = 9) -> Figure:
     """Fig. 9 style: one full cycle in ``frames`` frames (top row), and the configuration
     at the end of each of ``cycles`` consecutive cycles (bottom row).
@@ -46,7 +40,7 @@ def fig9_filmstrip(traj: Trajectory, *, frames: int = 8, cycles: int = 9) -> Fig
     shows.  Axes labels ``cycle-k`` (top) and ``end-k`` (bottom); robot gids as in
     :class:`RobotArtist`.  Frame times are written in the panel titles.
     """
-    _require_samples(traj)
+    require_samples(traj)
     rows = metrics.leap_table(traj)
     if not rows:
         raise ValueError("the trajectory has no completed leap to show")

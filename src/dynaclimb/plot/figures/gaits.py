@@ -10,21 +10,14 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.figures.common import (
-    _labels,
-    _outline,
-    _require_samples,
-    _styled,
-    _walls,
-    _window_indices,
-    cycle_window,
-    interpolate,
-)
+from dynaclimb.plot.robot import body_outline, walls
+from dynaclimb.plot.samples import cycle_window, interpolate, phase_labels, require_samples, window_indices
+from dynaclimb.plot.style import styled
 
 # -- Fig. 3 -------------------------------------------------------------------------------------
 
 def _gait_name(traj: Trajectory, idx: np.ndarray) -> str:
-    phases = set(_labels(traj)[idx])
+    phases = set(phase_labels(traj)[idx])
     if "two-point" in phases:
         return "double support (two-point)"
     if "wedged" in phases:
@@ -35,11 +28,11 @@ def _gait_name(traj: Trajectory, idx: np.ndarray) -> str:
 def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float, title: str) -> None:
     p = traj.params
     robot, d = p.robot, p.channel.d
-    idx = _window_indices(traj, window)
+    idx = window_indices(traj, window)
     t = traj.t[idx]
     times = np.arange(t[0], t[-1] + 1e-12, every)
     q_at, _ = interpolate(traj, times)
-    outlines = np.array([_outline(qi, robot) for qi in q_at])
+    outlines = np.array([body_outline(qi, robot) for qi in q_at])
     shade = np.linspace(0.75, 0.0, len(times)) if len(times) > 1 else np.array([0.0])
     ax.add_collection(LineCollection(list(outlines), colors=[str(s) for s in shade],
                                      linewidths=0.6, gid="body_outlines", zorder=2))
@@ -49,7 +42,7 @@ def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float
     pts = np.concatenate([outlines.reshape(-1, 2), com])
     y_lo, y_hi = float(pts[:, 1].min()), float(pts[:, 1].max())
     pad = 0.04 * max(y_hi - y_lo, d)
-    _walls(ax, d, y_lo - pad, y_hi + pad, width=0.15 * d)
+    walls(ax, d, y_lo - pad, y_hi + pad, width=0.15 * d)
     ax.set_xlim(-d / 2 - 0.15 * d, d / 2 + 0.15 * d)
     ax.set_ylim(y_lo - pad, y_hi + pad)
     ax.set_aspect("equal", adjustable="box")
@@ -58,7 +51,7 @@ def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float
     ax.set_title(title)
 
 
-@_styled
+@styled
 def fig3_gaits(dynamic: Trajectory, two_point: Trajectory, *, cycles: int = 2,
                trace_every: float | None = None) -> Figure:
     """Fig. 3 style: the main body traced over ``cycles`` steady cycles of two gaits.
@@ -73,11 +66,11 @@ def fig3_gaits(dynamic: Trajectory, two_point: Trajectory, *, cycles: int = 2,
     fig = Figure(figsize=(8.0, 5.4), layout="constrained")
     axes = fig.subplots(1, 2)
     for ax, traj, tag in zip(axes, (dynamic, two_point), "ab"):
-        _require_samples(traj)
+        require_samples(traj)
         ax.set_label(f"fig3{tag}")
         window = cycle_window(traj, cycles)
         every = trace_every or (2 * math.pi / traj.params.drive.omega) / 12
-        idx = _window_indices(traj, window)
+        idx = window_indices(traj, window)
         r = traj.params.robot
         title = (f"({tag}) {traj.params.name}: {_gait_name(traj, idx)}\n"
                  f"W = {r.W:g} m, l_p = {r.l_p:g} m, d = {traj.params.channel.d:g} m")

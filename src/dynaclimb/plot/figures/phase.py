@@ -9,17 +9,9 @@ from matplotlib.lines import Line2D
 
 from dynaclimb.analysis import metrics
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.figures.common import (
-    PHASE_LINES,
-    _labels,
-    _require_samples,
-    _runs,
-    _styled,
-    _window_indices,
-    cycle_window,
-    interpolate,
-    tick_times,
-)
+from dynaclimb.plot.samples import (cycle_window, interpolate, phase_labels, require_samples, runs,
+                                    tick_times, window_indices)
+from dynaclimb.plot.style import PHASE_LINES, styled
 
 # -- Fig. 5 -------------------------------------------------------------------------------------
 
@@ -61,7 +53,7 @@ def _phase_panel(ax, traj, idx, col: int, every: float, name: str, unit_rate: st
     ax.axvline(0.0, color="0.6", linewidth=0.5, zorder=1)
 
 
-@_styled
+@styled
 def fig5_phase(traj: Trajectory, *, window: tuple[float, float] | None = None,
                tick_every: float = 0.01) -> Figure:
     """Fig. 5: phase plots of one steady cycle, (a) body theta vs theta_dot, (b) pendulum phi vs phi_dot.
@@ -73,9 +65,9 @@ def fig5_phase(traj: Trajectory, *, window: tuple[float, float] | None = None,
     ``pendulum``; gids ``theta_phase`` / ``phi_phase``, ``ticks`` (LineCollection whose
     segment midpoints are the tick points), ``start``.
     """
-    _require_samples(traj)
+    require_samples(traj)
     window = window or cycle_window(traj)
-    idx = _window_indices(traj, window)
+    idx = window_indices(traj, window)
     fig = Figure(figsize=(9.0, 4.2), layout="constrained")
     ab, ap = fig.subplots(1, 2)
     ab.set_label("body")
@@ -95,7 +87,7 @@ def fig5_phase(traj: Trajectory, *, window: tuple[float, float] | None = None,
 
 # -- Fig. 6 -------------------------------------------------------------------------------------
 
-@_styled
+@styled
 def fig6_phases(traj: Trajectory, *, window: tuple[float, float] | None = None) -> Figure:
     """Fig. 6: the body's phase plot (theta, theta_dot) close up, the three phases marked.
 
@@ -107,18 +99,18 @@ def fig6_phases(traj: Trajectory, *, window: tuple[float, float] | None = None) 
     (``impact``: a segment from the state before to the state after each impact event;
     ``liftoff``: markers at lift-off events).  Axes label ``closeup``.
     """
-    _require_samples(traj)
+    require_samples(traj)
     if window is None:
         rows = metrics.leap_table(traj)
         if not rows:
             raise ValueError("the trajectory has no completed leap to show")
         window = (float(rows[-1]["t_start"]), float(rows[-1]["t_end"]))
-    idx = _window_indices(traj, window)
-    labels = _labels(traj)[idx]
+    idx = window_indices(traj, window)
+    labels = phase_labels(traj)[idx]
     fig = Figure(figsize=(6.4, 4.8), layout="constrained")
     ax = fig.add_subplot(label="closeup")
     shown: set[str] = set()
-    for a, b, phase in _runs(labels):
+    for a, b, phase in runs(labels):
         sel = idx[a:b + 1]
         if len(sel) < 2:
             continue

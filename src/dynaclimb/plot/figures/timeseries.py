@@ -8,29 +8,22 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.figures.common import (
-    PHASE_SHADING,
-    _labels,
-    _require_samples,
-    _runs,
-    _styled,
-    _window_indices,
-    cycle_window,
-)
+from dynaclimb.plot.samples import cycle_window, phase_labels, require_samples, runs, window_indices
+from dynaclimb.plot.style import PHASE_SHADING, styled
 
 # -- time series --------------------------------------------------------------------------------
 
 def _shade_phases(ax, traj: Trajectory, idx: np.ndarray) -> set[str]:
     t = traj.t
     shown = set()
-    for a, b, phase in _runs(_labels(traj)[idx]):
+    for a, b, phase in runs(phase_labels(traj)[idx]):
         if phase in PHASE_SHADING and t[idx[b]] > t[idx[a]]:
             ax.axvspan(t[idx[a]], t[idx[b]], zorder=0, gid=f"shade_{phase}", **PHASE_SHADING[phase])
             shown.add(phase)
     return shown
 
 
-@_styled
+@styled
 def fig_timeseries(traj: Trajectory, *, window: tuple[float, float] | None = None) -> Figure:
     """Time series: CoM height, theta, phi, the wall's forces and the motor torque.
 
@@ -41,9 +34,9 @@ def fig_timeseries(traj: Trajectory, *, window: tuple[float, float] | None = Non
     (``phi``), ``forces`` (``normal_force``: sum over corners of |F_x|,
     ``tangential_force``: sum of F_y), ``torque`` (``tau``, impulses excluded).
     """
-    _require_samples(traj)
+    require_samples(traj)
     window = window or cycle_window(traj, 2)
-    idx = _window_indices(traj, window)
+    idx = window_indices(traj, window)
     t = traj.t[idx]
     fig = Figure(figsize=(8.0, 9.0), layout="constrained")
     axes = fig.subplots(5, 1, sharex=True)

@@ -1,0 +1,83 @@
+"""The tables a run is summarised in: one number format, the comparison and parameter rows.
+
+Plain text, no drawing: ``dynaclimb simulate`` prints :func:`comparison_rows` (full
+simulation vs the closed form vs the paper) and the HTML report
+(:mod:`dynaclimb.plot.report`) shows the same rows and :func:`parameter_rows`, so the
+command line's tables never need matplotlib.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import fields
+from typing import Any
+
+from dynaclimb import params as P
+from dynaclimb.analysis.metrics import Summary
+from dynaclimb.model import analytic
+from dynaclimb.params import ClimberParams
+
+__all__ = ["format_value", "comparison_rows", "parameter_rows"]
+
+
+def format_value(value: Any, unit: str = "", digits: int = 4) -> str:
+    """A number as the tables print it: 4 significant digits and its unit; '-' for None/NaN."""
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "-"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return f"{value:.{digits}g}{(' ' + unit) if unit else ''}"
+    return str(value)
+
+
+def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
+                    ) -> list[tuple[str, str, str, str]]:
+    """(quantity, full simulation, closed form, paper) rows: what ``dynaclimb simulate`` prints."""
+    f = format_value
+    paper = analytic.PAPER_FIGURES.get(p.name, {})
+    paper_dy = (f"{paper['dy_working_model']:g} m (Working Model 2D)" if "dy_working_model" in paper
+                else f"{paper['dy_measured']:g} m (measured)" if "dy_measured" in paper else "-")
+    rows = [
+        ("dy_leap", f(s.dy_leap, "m"), f(cf.dy if cf else None, "m") + " (eq. 9)", paper_dy),
+        ("theta_trans", f(s.theta_trans, "rad"), f(cf.theta_trans if cf else None, "rad") + " (eq. 10)",
+         f(paper.get("theta_trans"), "rad")),
+        ("flight_rise", f(s.flight_rise, "m"), f(cf.dy if cf else None, "m") + " (eq. 9)", "-"),
+        ("leap_time", f(s.leap_time, "s"),
+         f(cf.flight_time if cf else None, "s") + " (eq. 8, flight only)", "-"),
+        ("lift-off phi", f(s.liftoff_phi, "rad"), "0 (assumed)", "-"),
+        ("climb_rate", f(s.climb_rate, "m/s"),
+         f(cf.dy / p.drive.half_period if cf else None, "m/s") + " (eq. 9 per pi/omega)", "-"),
+        ("mu_required", f(s.mu_required), "inf (no slip assumed)", "-"),
+        ("  while F_n > 5% of peak", f(s.mu_required_held), "-", "-"),
+        ("  at impacts", f(s.mu_required_impact), "-", "-"),
+        ("tau_peak", f(s.tau_peak, "N m"), "-", "-"),
+        ("power_peak", f(s.power_peak, "W"), "-", "-"),
+        ("energy_per_metre", f(s.energy_per_metre, "J/m"), "-", "-"),
+    ]
+    paper_gait = {"paper-sim": "period-1 (Fig. 6)", "paper-experiment": "periodic"}.get(p.name, "-")
+    rows += [
+        ("gait", s.gait, "period-1 (assumed)", paper_gait),
+        ("leaps (steady)", f"{s.leaps} ({s.steady_leaps})", "-", "-"),
+        ("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-"),
+        ("status", f"{s.status}: {s.message}", "-", "-"),
+    ]
+    return rows
+
+
+def parameter_rows(p: ClimberParams) -> list[tuple[str, str, str, str, str]]:
+    """(section, name, value, unit, meaning) of every parameter of ``p``."""
+    docs = {(sec, name): (unit, doc) for sec, name, unit, _, doc in P.describe_fields()}
+    rows = []
+    for section in p.to_dict():
+        if section == "name":
+            continue
+        obj = getattr(p, section)
+        for fld in fields(obj):
+            value = getattr(obj, fld.name)
+            unit, doc = docs[(section, fld.name)]
+            text = "unset" if value is None else format_value(float(value), digits=6)
+            rows.append((section, fld.name, text, unit, doc))
+    return rows

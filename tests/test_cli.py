@@ -142,3 +142,126 @@ def test_simulate_stream_summarises_a_long_run_in_constant_memory():
                         (["--out", "x"], "--stream keeps no trajectory")):
         proc = run("simulate", "--stream", *args, check=False)
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
+
+
+# -- --engine -----------------------------------------------------------------------------------
+
+SIMULATING = ("simulate", "limit-cycle", "stability-map", "bifurcation", "sweep", "optimize",
+              "figures", "animate", "report")
+# the first leap of this design meets a state the compiled engine leaves to the reference
+HANDED_OVER = ["--set", "A=0.405", "--set", "omega=61.07", "--set", "W=0.0743"]
+
+
+def _out(command: str, tmp_path) -> list[str]:
+    """An --out of the right kind for ``command`` (limit-cycle writes nothing)."""
+    suffix = {"animate": "x.gif", "report": "x.html", "bifurcation": "x.png"}.get(command, "x")
+    return [] if command == "limit-cycle" else ["--out", str(tmp_path / suffix)]
+
+
+@pytest.mark.parametrize("command", SIMULATING)
+def test_a_bad_engine_is_one_line_before_any_work(command, tmp_path):
+    proc = run(command, "--engine", "warp", *_out(command, tmp_path), check=False)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--engine 'warp'" in lines[0], proc.stderr
+    assert "allowed: auto, compiled, reference" in lines[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_simulate_json_says_which_engine_ran_and_its_hand_overs():
+    def simulate(*args):
+        return json.loads(run("simulate", "--leaps", "12", "--json", *args).stdout)
+
+    compiled = simulate()
+    assert (compiled["engine"], compiled["handovers"]) == ("compiled", 0)
+    handed, reference = simulate(*HANDED_OVER), simulate(*HANDED_OVER, "--engine", "reference")
+    assert handed["engine"] == "compiled+reference" and handed["handovers"] >= 1
+    assert (reference["engine"], reference["handovers"]) == ("reference", 0)
+    # the hand-over reproduces the reference's run
+    assert handed["leaps"] == reference["leaps"] and handed["gait"] == reference["gait"]
+    assert handed["dy_leap"] == pytest.approx(reference["dy_leap"], rel=1e-6)
+    # outside the compiled engine's model: auto falls back, compiled refuses in one line
+    assert simulate("--set", "mu=0.5")["engine"] == "reference"
+    proc = run("simulate", "--set", "mu=0.5", "--engine", "compiled", check=False)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert "contact.mu" in proc.stderr and "Traceback" not in proc.stderr
+    data = json.loads(run("simulate", "--stream", "--leaps", "20", "--json").stdout)
+    assert (data["engine"], data["handovers"]) == ("compiled", 0)
+    proc = run("simulate", "--stream", "--engine", "reference", check=False)
+    assert proc.returncode == 2 and "--stream runs on the compiled engine" in proc.stderr
+
+
+def test_a_stability_map_on_the_reference_says_so_and_finds_the_same_gait(tmp_path):
+    from dynaclimb.sweep.stability import load_map
+
+    maps = {}
+    for engine in ("reference", "compiled"):
+        out = tmp_path / f"{engine}.nc"
+        data = json.loads(run("stability-map", "--x", "A=0.5", "--y", "omega=70", "--workers", "1",
+                              "--engine", engine, "--out", str(out), "--json").stdout)
+        assert data["engine"] == engine and load_map(out).attrs["engine"] == engine
+        maps[engine] = data
+    assert maps["reference"]["gaits"] == maps["compiled"]["gaits"] == {"period-1 climbing": 1}
+    assert maps["reference"]["stable"] == maps["compiled"]["stable"] == 1
+
+
+class _Stop(BaseException):
+    """Raised by a stand-in for a library call once it has recorded its arguments (a
+    BaseException, so that no command's ``except Exception`` takes it for a result)."""
+
+
+def _recorder(seen: dict):
+    def record(*args, **kwargs):
+        seen["args"], seen["kwargs"] = args, kwargs
+        raise _Stop
+
+    return record
+
+
+@pytest.mark.parametrize("command, target, extra, engine_of", [
+    ("simulate", "dynaclimb.simulation.simulate", [], lambda a, k: k["engine"]),
+    ("limit-cycle", "dynaclimb.analysis.limitcycle.limit_cycle", [], lambda a, k: k["engine"]),
+    ("stability-map", "dynaclimb.sweep.stability.stability_map", ["--x", "A=0.5", "--y", "omega=70"],
+     lambda a, k: k["engine"]),
+    ("bifurcation", "dynaclimb.analysis.bifurcation.brute_force", ["--param", "l_p=0.057,0.0585"],
+     lambda a, k: k["engine"]),
+    ("bifurcation", "dynaclimb.analysis.bifurcation.continue_period1",
+     ["--param", "l_p=0.057,0.0585", "--no-brute"], lambda a, k: k["engine"]),
+    ("sweep", "dynaclimb.sweep.run_sweep", ["--grid", "A=0.5"], lambda a, k: k["settings"].engine),
+    ("optimize", "dynaclimb.sweep.optimize.optimize", [], lambda a, k: a[0].settings.engine),
+    ("figures", "dynaclimb.simulation.simulate", [], lambda a, k: k["engine"]),
+    ("animate", "dynaclimb.simulation.simulate", [], lambda a, k: k["engine"]),
+    ("report", "dynaclimb.simulation.simulate", [], lambda a, k: k["engine"]),
+])
+def test_the_engine_is_passed_to_the_library(command, target, extra, engine_of, monkeypatch, tmp_path):
+    """Each command hands ``--engine`` on as ``engine=`` (the library call is stopped there)."""
+    import importlib
+
+    from typer.testing import CliRunner
+
+    from dynaclimb.cli.app import app
+
+    module, name = target.rsplit(".", 1)
+    seen: dict = {}
+    monkeypatch.setattr(importlib.import_module(module), name, _recorder(seen))
+    with pytest.raises(_Stop):
+        CliRunner().invoke(app, [command, "--engine", "reference", *extra, *_out(command, tmp_path)])
+    assert engine_of(seen["args"], seen["kwargs"]) == "reference"
+
+
+def _bifurcation_takes_engine() -> bool:
+    import inspect
+
+    from dynaclimb.analysis import bifurcation as bf
+
+    return all("engine" in inspect.signature(f).parameters
+               for f in (bf.brute_force, bf.continue_period1))
+
+
+@pytest.mark.skipif(not _bifurcation_takes_engine(),
+                    reason="analysis.bifurcation does not take engine= yet")
+def test_a_bifurcation_on_the_reference_says_so(tmp_path):
+    data = json.loads(run("bifurcation", "--param", "l_p=0.0585", "--workers", "1", "--engine",
+                          "reference", "--no-continuation", "--out", str(tmp_path / "b.png"),
+                          "--json").stdout)
+    assert data["engine"] == "reference" and data["values"] == 1

@@ -46,9 +46,9 @@ def test_the_summary_is_the_simulate_table(traj):
             "0.33 rad") in rows
     import inspect
 
-    from dynaclimb import cli
+    from dynaclimb.cli import run
 
-    assert "comparison_rows(p, summary, cf)" in inspect.getsource(cli.simulate_cmd)
+    assert "comparison_rows(p, summary, cf)" in inspect.getsource(run.simulate_cmd)
 
 
 def test_the_page_is_self_contained(page, traj):

@@ -1,10 +1,10 @@
 """``dynaclimb figures``, ``dynaclimb animate`` and ``dynaclimb report``: the paper's figures,
 animations and a one-page HTML report from the command line.
 
-Registered on :data:`dynaclimb.cli.app` (imported at the end of ``cli.py``); a thin layer
-over :mod:`dynaclimb.plot.figures`, :mod:`dynaclimb.plot.animate` and :mod:`dynaclimb.plot.report`.  Each
-command simulates the run it draws once (or reads it with ``--from FILE.npz``, as written
-by ``dynaclimb simulate --out``); the drawing code itself never simulates.
+A thin layer over :mod:`dynaclimb.plot.figures`, :mod:`dynaclimb.plot.animate` and
+:mod:`dynaclimb.plot.report`.  Each command simulates the run it draws once on
+``--engine`` (or reads it with ``--from FILE.npz``, as written by ``dynaclimb simulate
+--out``); the drawing code itself never simulates.
 """
 
 from __future__ import annotations
@@ -16,14 +16,17 @@ from typing import Optional
 
 import typer
 
-from dynaclimb.cli import ConfigOpt, PresetOpt, SetOpt, _fail, _load, app, console
+from dynaclimb.cli.app import app, console
+from dynaclimb.cli.options import ConfigOpt, EngineOpt, PresetOpt, SetOpt, _fail, _load
 from dynaclimb.params import ParameterError
 
 __all__: list[str] = []
 
 FromOpt = typer.Option(None, "--from", help="Draw this saved trajectory (.npz from `dynaclimb "
-                       "simulate --out`) instead of simulating; --preset/--config/--set are ignored.")
-TWO_POINT_PRESET = "paper-two-point"
+                       "simulate --out`) instead of simulating; --preset/--config/--set/--engine "
+                       "are ignored.")
+TwoPointOpt = typer.Option("paper-two-point", "--two-point",
+                           help="Preset of Fig. 3b (double support), or 'none'.")
 
 
 def _positive(name: str, value: float) -> None:
@@ -32,8 +35,8 @@ def _positive(name: str, value: float) -> None:
 
 
 def _trajectory(preset: str, config: Optional[Path], sets: Optional[list[str]], leaps: int,
-                source: Optional[Path]):
-    """The run to draw: loaded from ``source``, or simulated (record=True)."""
+                source: Optional[Path], engine: str):
+    """The run to draw: loaded from ``source``, or simulated on ``engine`` (record=True)."""
     from dynaclimb.simulation import simulate
     from dynaclimb.trajectory import Trajectory
 
@@ -45,34 +48,41 @@ def _trajectory(preset: str, config: Optional[Path], sets: Optional[list[str]], 
         except (OSError, ValueError, KeyError) as exc:
             raise ParameterError(f"--from {str(source)!r} is not a dynaclimb trajectory: {exc}") from None
     p = _load(preset, config, sets)
-    return simulate(p, leaps=leaps)
+    return simulate(p, leaps=leaps, engine=engine)
 
 
-def _two_point(name: str, leaps: int):
+def _two_point(name: str, leaps: int, engine: str):
     from dynaclimb import params as P
     from dynaclimb.simulation import simulate
 
     if name.lower() == "none":
         return None
-    return simulate(P.preset(name), leaps=min(leaps, 16))  # Fig. 3b shows two cycles
+    return simulate(P.preset(name), leaps=min(leaps, 16), engine=engine)  # Fig. 3b shows two cycles
 
 
 def _runs(preset: str, config: Optional[Path], sets: Optional[list[str]], leaps: int,
-          source: Optional[Path], two_point: str):
+          source: Optional[Path], two_point: str, engine: str):
     """(run, two-point run or None, seconds spent getting them) for the figure commands."""
     start = time.perf_counter()
-    traj = _trajectory(preset, config, sets, leaps, source)
-    tp = _two_point(two_point, leaps)
+    traj = _trajectory(preset, config, sets, leaps, source, engine)
+    tp = _two_point(two_point, leaps, engine)
     return traj, tp, time.perf_counter() - start
+
+
+def _ran_on(traj) -> str:
+    """Which engine produced ``traj`` (a stored run may predate the engine's record)."""
+    engine = traj.stats.get("engine", "an unrecorded engine")
+    handovers = traj.stats.get("handovers", 0)
+    return f"{engine}, {handovers} hand-overs" if handovers else str(engine)
 
 
 @app.command("figures")
 def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+                engine: str = EngineOpt,
                 leaps: int = typer.Option(30, "--leaps", min=1, help="Leaps to simulate (Fig. 9 "
                                           "wants nine steady cycles: 18 leaps after the transient)."),
-                two_point: str = typer.Option(TWO_POINT_PRESET, "--two-point",
-                                              help="Preset of Fig. 3b (double support), or 'none'."),
+                two_point: str = TwoPointOpt,
                 formats: str = typer.Option("png,svg", "--formats", help="Comma-separated: png, svg, pdf."),
                 dpi: int = typer.Option(150, "--dpi", min=20, help="Raster resolution."),
                 out: Path = typer.Option(Path("out/figures"), "--out", help="Directory to write.")
@@ -85,7 +95,7 @@ def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         bad = [f for f in fmts if f not in ("png", "svg", "pdf")]
         if bad or not fmts:
             raise ParameterError(f"--formats {formats!r}: allowed: png, svg, pdf (comma-separated)")
-        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point)
+        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point, engine)
     except ParameterError as exc:
         _fail(str(exc))
     start = time.perf_counter()
@@ -96,7 +106,7 @@ def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     paths = figures.write_figures(figs, out, fmts, dpi=dpi)
     draw_s = time.perf_counter() - start
     console.print(f"{traj.params.name}: {len(figs)} figures, {len(paths)} files in {out}/ "
-                  f"(simulated {sim_s:.1f} s, drawn and written {draw_s:.1f} s)")
+                  f"(simulated {sim_s:.1f} s on {_ran_on(traj)}, drawn and written {draw_s:.1f} s)")
     for path in paths:
         console.print(f"  {path}")
 
@@ -104,6 +114,7 @@ def figures_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 @app.command("animate")
 def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+                engine: str = EngineOpt,
                 leaps: int = typer.Option(20, "--leaps", min=1, help="Leaps to simulate."),
                 speed: float = typer.Option(1.0, "--speed", help="Simulated seconds per second of "
                                             "video: 1 real time, 0.1 ten times slower."),
@@ -115,6 +126,8 @@ def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                 out: Path = typer.Option(Path("climb.gif"), "--out", help="File: .gif or .mp4.")
                 ) -> None:
     """Animate the climb (walls, body, pendulum, CoM trail, time, height) as GIF or MP4."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
     from dynaclimb.plot import animate
 
     try:
@@ -123,12 +136,10 @@ def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         if out.suffix.lower() not in animate.FORMATS:
             raise ParameterError(f"--out {str(out)!r}: unknown animation format; allowed: "
                                  f"{', '.join(animate.FORMATS)}")
-        traj = _trajectory(preset, config, set_, leaps, source)
+        traj = _trajectory(preset, config, set_, leaps, source, engine)
         animate.frame_times(traj, speed=speed, fps=fps, t0=t0, t1=t1)  # checks the span
     except (ParameterError, ValueError) as exc:
         _fail(str(exc))
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
-
     with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                   TimeRemainingColumn(), console=console, transient=True) as bar:
         task = bar.add_task("frames", total=None)
@@ -137,16 +148,17 @@ def animate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                                                        total=total))
     size_kb = out.stat().st_size / 1024
     console.print(f"wrote {out}: {info.frames} frames at {fps:g} fps, speed {speed:g} "
-                  f"({info.times[-1] - info.times[0]:.3f} s of the run), {info.size[0]}x{info.size[1]} px, "
-                  f"{size_kb:.0f} KiB; {info.seconds_per_frame * 1e3:.1f} ms per frame")
+                  f"({info.times[-1] - info.times[0]:.3f} s of the run on {_ran_on(traj)}), "
+                  f"{info.size[0]}x{info.size[1]} px, {size_kb:.0f} KiB; "
+                  f"{info.seconds_per_frame * 1e3:.1f} ms per frame")
 
 
 @app.command("report")
 def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                set_: Optional[list[str]] = SetOpt, source: Optional[Path] = FromOpt,
+               engine: str = EngineOpt,
                leaps: int = typer.Option(30, "--leaps", min=1, help="Leaps to simulate."),
-               two_point: str = typer.Option(TWO_POINT_PRESET, "--two-point",
-                                             help="Preset of Fig. 3b (double support), or 'none'."),
+               two_point: str = TwoPointOpt,
                speed: float = typer.Option(0.25, "--speed", help="Animation speed (1: real time)."),
                fps: float = typer.Option(25.0, "--fps", help="Animation frames per second."),
                anim_leaps: int = typer.Option(6, "--animation-leaps", min=0,
@@ -154,14 +166,13 @@ def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                out: Path = typer.Option(Path("report.html"), "--out", help="HTML file to write.")
                ) -> None:
     """One self-contained HTML page: parameters, summary table, figures and the animation."""
-    from dynaclimb.plot import animate
     from dynaclimb.analysis import metrics
-    from dynaclimb.plot import report
+    from dynaclimb.plot import animate, report
 
     try:
         _positive("--speed", speed)
         _positive("--fps", fps)
-        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point)
+        traj, tp, sim_s = _runs(preset, config, set_, leaps, source, two_point, engine)
     except ParameterError as exc:
         _fail(str(exc))
     start = time.perf_counter()
@@ -178,5 +189,5 @@ def report_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         path = report.write_report(out, traj, two_point=tp, gif=gif, animation_note=note)
     except ValueError as exc:
         _fail(f"cannot draw the report of {traj.params.name}: {exc}")
-    console.print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB; simulated {sim_s:.1f} s, "
-                  f"drawn {time.perf_counter() - start:.1f} s)")
+    console.print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB; simulated {sim_s:.1f} s on "
+                  f"{_ran_on(traj)}, drawn {time.perf_counter() - start:.1f} s)")

@@ -1,32 +1,50 @@
 """``dynaclimb sweep`` and ``dynaclimb optimize``: design exploration from the command line.
 
-Registered on :data:`dynaclimb.cli.app` (imported at the end of ``cli.py``); a thin layer
-over :mod:`dynaclimb.sweep` and :mod:`dynaclimb.sweep.optimize`.
+A thin layer over :mod:`dynaclimb.sweep` and :mod:`dynaclimb.sweep.optimize` (no physics
+here).  Both run many simulations: their ``--json`` says which engine they asked for.
 """
 
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 from typing import Optional
 
 import typer
 from rich.table import Table
 
-from dynaclimb.cli import ConfigOpt, JsonOpt, PresetOpt, SetOpt, _clean, _fail, _fmt, _load, app, console
+from dynaclimb.cli.app import app, console
+from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean, _fail,
+                                   _fmt, _load)
 from dynaclimb.params import ParameterError
 
 __all__: list[str] = []
 
 
-def _progress_bar(as_json: bool, what: str):
+def _progress_bar(as_json: bool, what: str, *fields: str):
+    """A rich progress bar on the console (off with --json) showing the task's ``fields``."""
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
                                TimeElapsedColumn, TimeRemainingColumn)
 
     return Progress(TextColumn(what), BarColumn(), MofNCompleteColumn(),
-                    TextColumn("[red]{task.fields[failed]} failed"),
-                    TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
-                    TimeRemainingColumn(), console=console, disable=as_json)
+                    *(TextColumn(f) for f in fields), TimeElapsedColumn(), TimeRemainingColumn(),
+                    console=console, disable=as_json)
+
+
+def _rate_ticker(bar, task):
+    """progress(done, total, failed) that shows designs per second since the first call."""
+    t0, start_done = time.perf_counter(), [None]
+
+    def tick(done: int, total: int, failed: int) -> None:
+        if start_done[0] is None:  # a resumed store starts with designs already done
+            start_done[0] = done
+        dt = time.perf_counter() - t0
+        new = done - start_done[0]
+        rate = f"{new / dt:.2f} designs/s" if dt > 0 and new else ""
+        bar.update(task, completed=done, failed=failed, rate=rate)
+
+    return tick
 
 
 @app.command("sweep")
@@ -44,6 +62,7 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
               out: Path = typer.Option(Path("out/sweep.zarr"), "--out",
                                        help="Zarr store; an existing one with the same "
                                             "arguments is resumed."),
+              engine: str = EngineOpt,
               workers: int = typer.Option(2, "--workers", min=1,
                                           help="Local Dask worker processes."),
               scheduler: Optional[str] = typer.Option(
@@ -74,24 +93,14 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         if plot not in (None, "none") and plot not in sweep.FLOAT_METRICS:
             raise ParameterError(f"--plot {plot!r} is unknown; allowed: none, "
                                  f"{', '.join(sweep.FLOAT_METRICS)}")
-        settings = sweep.Settings(warmup_leaps=warmup, floquet=floquet)
-        bar = _progress_bar(as_json, f"sweep ({space.size} designs)")
+        settings = sweep.Settings(warmup_leaps=warmup, floquet=floquet, engine=engine)
+        bar = _progress_bar(as_json, f"sweep ({space.size} designs)",
+                            "[red]{task.fields[failed]} failed", "{task.fields[rate]}")
         with bar:
             task = bar.add_task("sweep", total=space.size, failed=0, rate="")
-            import time
-
-            t0, start_done = time.perf_counter(), [None]
-
-            def tick(done: int, total: int, failed: int) -> None:
-                if start_done[0] is None:
-                    start_done[0] = done
-                dt = time.perf_counter() - t0
-                new = done - start_done[0]
-                rate = f"{new / dt:.2f} designs/s" if dt > 0 and new else ""
-                bar.update(task, completed=done, failed=failed, rate=rate)
-
             summary = sweep.run_sweep(base, space, out, settings=settings, workers=workers,
-                                      scheduler=scheduler, chunk=chunk, progress=tick)
+                                      scheduler=scheduler, chunk=chunk,
+                                      progress=_rate_ticker(bar, task))
     except ParameterError as exc:
         _fail(str(exc))
     figure = None
@@ -102,18 +111,21 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         figure = out.with_suffix(f".{plot}.png")
         save_figure(plot_sweep(store.load(out), plot), figure)
     result = summary.to_dict()
-    result["figure"] = str(figure) if figure else None
-    result["preset"] = base.name
+    result.update(figure=str(figure) if figure else None, preset=base.name, engine=engine)
     if as_json:
         typer.echo(json.dumps(_clean(result)))
         return
-    table = Table(title=f"{base.name}: sweep of {', '.join(space.names)} -> {out}")
+    _print_sweep(base.name, space, out, summary, workers if not scheduler else scheduler, figure)
+
+
+def _print_sweep(name: str, space, out: Path, summary, where, figure: Optional[Path]) -> None:
+    table = Table(title=f"{name}: sweep of {', '.join(space.names)} -> {out}")
     table.add_column("quantity")
     table.add_column("value")
     table.add_row("designs", f"{summary.designs} ({summary.resumed} already done, "
                              f"{summary.computed} computed now)")
     table.add_row("wall time", f"{summary.wall_time:.1f} s ({summary.designs_per_second:.2f} "
-                               f"designs/s on {workers if not scheduler else scheduler})")
+                               f"designs/s on {where})")
     table.add_row("failed designs", f"{summary.failed} "
                   + (f"({', '.join(f'{k}: {v}' for k, v in summary.reasons.items())})"
                      if summary.reasons else ""))
@@ -122,8 +134,8 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         table.add_row(f"  gait: {gait}", str(count))
     if summary.best:
         b = summary.best
-        where = ", ".join(f"{n} = {_fmt(b[n])}" for n in space.names)
-        table.add_row("fastest stable design", f"{where}: climb_rate {_fmt(b['climb_rate'], 'm/s')}, "
+        at = ", ".join(f"{n} = {_fmt(b[n])}" for n in space.names)
+        table.add_row("fastest stable design", f"{at}: climb_rate {_fmt(b['climb_rate'], 'm/s')}, "
                       f"dy_leap {_fmt(b['dy_leap'], 'm')}, max|multiplier| "
                       f"{_fmt(b['max_abs_multiplier'])}")
     if figure:
@@ -134,12 +146,12 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
 @app.command("optimize")
 def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
-                 bounds: Optional[list[str]] = typer.Option(
-                     None, "--bounds", help="A parameter to optimise and its range, NAME=LO:HI; "
-                                            "repeatable (default: A=0.3:0.7 and omega=50:90)."),
                  objective: str = typer.Option("climb_rate", "--objective",
                                                help="climb_rate or dy_leap (maximised), or "
                                                     "energy_per_metre (minimised)."),
+                 bounds: Optional[list[str]] = typer.Option(
+                     None, "--bounds", help="A parameter to optimise and its range, NAME=LO:HI; "
+                                            "repeatable (default: A=0.3:0.7 and omega=50:90)."),
                  torque_limit: Optional[float] = typer.Option(
                      None, "--torque-limit", help="Largest allowed peak motor torque (N m)."),
                  generations: int = typer.Option(12, "--generations", min=1,
@@ -149,6 +161,7 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  seed: int = typer.Option(0, "--seed", help="Seed of the search."),
                  warmup: int = typer.Option(40, "--warmup", min=4,
                                             help="Leaps simulated per design."),
+                 engine: str = EngineOpt,
                  workers: int = typer.Option(2, "--workers", min=1,
                                              help="Local Dask worker processes."),
                  scheduler: Optional[str] = typer.Option(
@@ -165,12 +178,8 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         parsed = [sweep.parse_bounds(b) for b in (bounds or ["A=0.3:0.7", "omega=50:90"])]
         problem = Problem(base, tuple(n for n, _, _ in parsed),
                           tuple((lo, hi) for _, lo, hi in parsed), objective, torque_limit,
-                          sweep.Settings(warmup_leaps=warmup))
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
-        bar = Progress(TextColumn("differential evolution"), BarColumn(), MofNCompleteColumn(),
-                       TextColumn("{task.fields[best]}"), TimeElapsedColumn(), console=console,
-                       disable=as_json)
+                          sweep.Settings(warmup_leaps=warmup, engine=engine))
+        bar = _progress_bar(as_json, "differential evolution", "{task.fields[best]}")
         with bar:
             task = bar.add_task("opt", total=generations, best="")
 
@@ -182,10 +191,9 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                               workers=workers, scheduler=scheduler, progress=tick)
     except ParameterError as exc:
         _fail(str(exc))
-    files = _write_optimize_outputs(out, result)
+    files = _write_optimize_outputs(out, result, engine)
     summary = result.to_dict()
-    summary["files"] = [str(f) for f in files]
-    summary["preset"] = base.name
+    summary.update(files=[str(f) for f in files], preset=base.name, engine=engine)
     if as_json:
         typer.echo(json.dumps(_clean(summary)))
         return
@@ -206,14 +214,14 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                   + ", ".join(str(f) for f in files))
 
 
-def _write_optimize_outputs(out: Path, result) -> list[Path]:
+def _write_optimize_outputs(out: Path, result, engine: str) -> list[Path]:
     import pandas as pd
 
     from dynaclimb import params as P
-    from dynaclimb.simulation import simulate
-    from dynaclimb.plot.optimize import plot_convergence, plot_search
     from dynaclimb.plot.climb import plot_climb
+    from dynaclimb.plot.optimize import plot_convergence, plot_search
     from dynaclimb.plot.style import save_figure
+    from dynaclimb.simulation import simulate
 
     out.mkdir(parents=True, exist_ok=True)
     files = []
@@ -232,6 +240,6 @@ def _write_optimize_outputs(out: Path, result) -> list[Path]:
     if len(result.problem.names) >= 2:
         files.append(save_figure(plot_search(result), out / "search.png"))
     if result.found_feasible:
-        traj = simulate(best, leaps=12, record=True)
+        traj = simulate(best, leaps=12, record=True, engine=engine)
         files.append(save_figure(plot_climb(traj), out / "best_climb.png"))
     return files

@@ -1,0 +1,5 @@
+"""``python -m dynaclimb.cli``: the ``dynaclimb`` command."""
+
+from dynaclimb.cli import main
+
+main()

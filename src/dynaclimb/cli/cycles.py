@@ -1,0 +1,293 @@
+"""``dynaclimb limit-cycle``, ``stability-map`` and ``bifurcation``: gaits as fixed points.
+
+A thin layer over :mod:`dynaclimb.analysis.limitcycle`, :mod:`dynaclimb.sweep.stability`
+and :mod:`dynaclimb.analysis.bifurcation` (no physics here).  Each runs many simulations:
+its ``--json`` says which engine it asked :func:`dynaclimb.simulation.simulate` for.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from dynaclimb import params as P
+from dynaclimb.cli.app import app, console
+from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean,
+                                   _closed_form_or_none, _fail, _fmt, _load)
+from dynaclimb.model import analytic
+from dynaclimb.params import ClimberParams, ParameterError
+
+__all__: list[str] = []
+
+MAP_METRICS: tuple[str, ...] = ("dy_leap", "climb_rate", "max_abs_multiplier", "theta_trans",
+                                "leap_time", "period")
+"""The variables ``stability-map --metric`` can draw."""
+
+
+def _complex_pairs(values) -> list[list[float]]:
+    """Complex multipliers as [re, im] pairs (JSON has no complex numbers)."""
+    return [[float(m.real), float(m.imag)] for m in values]
+
+
+@app.command("limit-cycle")
+def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                    set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
+                    engine: str = EngineOpt,
+                    period: int = typer.Option(1, "--period", min=1, help="Leaps per period (P^n)."),
+                    warmup: int = typer.Option(40, "--warmup", min=1,
+                                               help="Leaps simulated for the initial guess.")) -> None:
+    """Fixed point of the leap-to-leap return map, Floquet multipliers and stability."""
+    from dynaclimb.analysis import limitcycle as lc
+
+    try:
+        p = _load(preset, config, set_)
+        spinner = (console.status("Newton iterations on the return map...") if not as_json
+                   else contextlib.nullcontext())
+        with spinner:
+            cyc = lc.limit_cycle(p, period=period, warmup_leaps=warmup, saltation=True, engine=engine)
+    except (ParameterError, lc.MapError) as exc:
+        _fail(str(exc))
+    fp = cyc.fixed_point
+    cf = _closed_form_or_none(p)
+    if as_json:
+        typer.echo(json.dumps(_clean({
+            "preset": p.name, "engine": engine,
+            "fixed_point": {"theta": fp.z[0], "theta_dot": fp.z[1], "varphi": fp.z[2],
+                            "landing_corner": cyc.details["corner"]},
+            "period": fp.period, "converged": fp.converged, "residual": fp.residual,
+            "newton_iterations": fp.iterations,
+            "multipliers": _complex_pairs(cyc.multipliers),
+            "multipliers_abs": [float(abs(m)) for m in cyc.multipliers],
+            "max_abs_multiplier": cyc.max_abs_multiplier,
+            "leaps_to_decay_tenfold": cyc.leaps_to_decay_tenfold,
+            "theta_trans": cyc.theta_trans, "theta_trans_eq10": cf.theta_trans if cf else None,
+            "dy_leap": cyc.dy_leap, "leap_time": cyc.leap_time, "stable": cyc.stable,
+            "jacobian": cyc.jacobian.tolist(),
+            "multipliers_saltation": _complex_pairs(cyc.details.get("multipliers_saltation", [])),
+            "jacobian_agreement": cyc.details.get("jacobian_agreement"),
+        })))
+        return
+    _print_limit_cycle(p, cyc, cf, engine)
+
+
+def _print_limit_cycle(p: ClimberParams, cyc, cf, engine: str) -> None:
+    fp = cyc.fixed_point
+    table = Table(title=f"{p.name}: limit cycle of the leap-to-leap return map, engine {engine}")
+    for col in ("quantity", "value", "closed form / paper"):
+        table.add_column(col)
+    table.add_row("section point (theta, theta_dot, varphi)",
+                  f"({fp.z[0]:.6g} rad, {fp.z[1]:.6g} rad/s, {fp.z[2]:.6g} rad)", "-")
+    table.add_row("landing corner", cyc.details["corner"], "-")
+    table.add_row("period (leaps)", str(fp.period), "1 (symmetric)")
+    table.add_row("Newton residual", f"{fp.residual:.2e} ({fp.iterations} iterations)", "-")
+    for i, m in enumerate(cyc.multipliers):
+        table.add_row(f"multiplier {i + 1}", f"{m.real:+.6f} {m.imag:+.6f}i  (|{abs(m):.6f}|)", "-")
+    if "jacobian_agreement" in cyc.details:
+        lead = cyc.details["multipliers_saltation"][0]
+        table.add_row("saltation-matrix multiplier 1", f"{lead.real:+.6f} {lead.imag:+.6f}i", "-")
+        table.add_row("|DP_saltation - DP_fd| / |DP|", f"{cyc.details['jacobian_agreement']:.2e}",
+                      "two independent Jacobians")
+    table.add_row("stable", str(cyc.stable), "stable (observed)")
+    table.add_row("leaps for tenfold decay", _fmt(cyc.leaps_to_decay_tenfold), "-")
+    paper = analytic.PAPER_FIGURES.get(p.name, {})
+    table.add_row("theta_trans", _fmt(cyc.theta_trans, "rad"),
+                  f"{_fmt(cf.theta_trans if cf else None, 'rad')} (eq. 10); "
+                  f"{_fmt(paper.get('theta_trans'), 'rad')} (paper)")
+    table.add_row("dy_leap", _fmt(cyc.dy_leap, "m"), f"{_fmt(cf.dy if cf else None, 'm')} (eq. 9)")
+    table.add_row("leap time", _fmt(cyc.leap_time, "s"), f"{_fmt(p.drive.half_period, 's')} (pi/omega)")
+    console.print(table)
+
+
+def _axis(p: ClimberParams, spec: str, flag: str) -> tuple[str, list[float]]:
+    """Parse NAME=START:STOP:COUNT or NAME=v1,v2,... and check every value on ``p``."""
+    from dynaclimb.sweep.space import parse_axis
+
+    name, values = parse_axis(spec, flag)
+    for value in values:
+        P.with_overrides(p, [f"{name}={value!r}"])
+    return name, values
+
+
+@app.command("stability-map")
+def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                      set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
+                      engine: str = EngineOpt,
+                      x: str = typer.Option("A=0.3:0.7:9", "--x", help="First parameter, "
+                                            "NAME=START:STOP:COUNT or NAME=v1,v2,..."),
+                      y: str = typer.Option("omega=50:90:9", "--y", help="Second parameter."),
+                      metric: str = typer.Option("dy_leap", "--metric", help="Variable drawn: "
+                                                 f"{', '.join(MAP_METRICS)}."),
+                      workers: int = typer.Option(2, "--workers", min=1, help="Processes."),
+                      warmup: int = typer.Option(40, "--warmup", min=1, help="Leaps per design."),
+                      out: Path = typer.Option(Path("out/stability-map.nc"), "--out",
+                                               help="netCDF file of the map (an xarray Dataset)."),
+                      png: Optional[Path] = typer.Option(None, "--png", help="Figure file "
+                                                         "(default: --out with .png).")) -> None:
+    """Gait, climb and largest Floquet multiplier over a grid of two parameters."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
+
+    from dynaclimb.plot.maps import plot_stability_map
+    from dynaclimb.plot.style import save_figure
+    from dynaclimb.sweep import stability
+
+    try:
+        p = _load(preset, config, set_)
+        (xn, xv), (yn, yv) = _axis(p, x, "--x"), _axis(p, y, "--y")
+        if metric not in MAP_METRICS:
+            raise ParameterError(f"--metric {metric!r}: allowed: {', '.join(MAP_METRICS)}")
+    except ParameterError as exc:
+        _fail(str(exc))
+    total = len(xv) * len(yv)
+    with Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                  TimeRemainingColumn(), console=Console(stderr=True), disable=as_json,
+                  transient=True) as bar:
+        task = bar.add_task(f"{total} designs", total=total)
+        ds = stability.stability_map(p, xn, xv, yn, yv, workers=workers, warmup_leaps=warmup,
+                                     progress=lambda done, _: bar.update(task, completed=done),
+                                     engine=engine)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stability.save_map(ds, out)
+    png = png or out.with_suffix(".png")
+    save_figure(plot_stability_map(ds, metric), png)
+    gaits = [str(g) for g in ds["gait"].values.ravel()]
+    counts = {g: gaits.count(g) for g in sorted(set(gaits))}
+    stable = int(ds["stable"].values.sum())
+    best = None
+    dy = ds["dy_leap"].where(ds["stable"] == 1)
+    if stable:
+        idx = np.unravel_index(int(np.nanargmax(dy.values)), dy.shape)
+        best = {yn: float(ds[yn].values[idx[0]]), xn: float(ds[xn].values[idx[1]]),
+                "dy_leap": float(dy.values[idx])}
+    if as_json:
+        typer.echo(json.dumps(_clean({"designs": total, "stable": stable, "gaits": counts,
+                                      "best_stable": best, "engine": engine, "out": str(out),
+                                      "figure": str(png)})))
+        return
+    table = Table(title=f"{p.name}: stability map over {xn} x {yn}, engine {engine}")
+    table.add_column("gait")
+    table.add_column("designs")
+    for g, n in counts.items():
+        table.add_row(g, str(n))
+    table.add_row("stable (max |multiplier| < 1)", str(stable))
+    if best:
+        table.add_row("best stable dy_leap", f"{best['dy_leap']:.4g} m at {xn}={best[xn]:.4g}, "
+                      f"{yn}={best[yn]:.4g}")
+    console.print(table)
+    console.print(f"wrote {out} and {png}")
+
+
+@app.command("bifurcation")
+def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                    set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
+                    engine: str = EngineOpt,
+                    param: str = typer.Option("l_p=0.05:0.07:21", "--param",
+                                              help="Parameter to vary, NAME=START:STOP:COUNT or "
+                                                   "NAME=v1,v2,..."),
+                    brute: bool = typer.Option(True, "--brute/--no-brute",
+                                               help="Brute force: simulate each value from rest."),
+                    continuation: bool = typer.Option(True, "--continuation/--no-continuation",
+                                                      help="Continue the period-1 fixed point "
+                                                           "and the period-doubled branches."),
+                    workers: int = typer.Option(2, "--workers", min=1, help="Processes for brute force."),
+                    out: Path = typer.Option(Path("out/bifurcation.png"), "--out",
+                                             help="Figure file (png, svg or pdf).")) -> None:
+    """Bifurcation diagram in one parameter: steady landings and continued branches."""
+    from dynaclimb.analysis.limitcycle import has_section
+    from dynaclimb.plot.bifurcation import plot_bifurcation
+    from dynaclimb.plot.style import save_figure
+
+    try:
+        p = _load(preset, config, set_)
+        name, values = _axis(p, param, "--param")
+        if continuation and not has_section(p):
+            raise ParameterError("bifurcation: continuation needs contact.e = 0 and contact.mu = "
+                                 "inf (a sticking landing); use --no-continuation")
+    except ParameterError as exc:
+        _fail(str(exc))
+    brute_res, cont, lines = _bifurcation_runs(p, name, values, brute=brute, continuation=continuation,
+                                               workers=workers, engine=engine, quiet=as_json)
+    save_figure(plot_bifurcation(cont, brute_res, title=f"{p.name}: bifurcations in {name}"), out)
+    bifs = [{"kind": b.kind, "value": b.value, "bracket": list(b.bracket), "period": b.period,
+             "smooth": b.smooth, "multipliers": _complex_pairs(b.multipliers)}
+            for b in (cont.bifurcations if cont is not None else [])]
+    cascade = [b.value for b in cont.cascade()] if cont is not None else []
+    if as_json:
+        typer.echo(json.dumps(_clean({
+            "preset": p.name, "parameter": name, "values": len(values), "engine": engine,
+            "bifurcations": bifs, "cascade": cascade,
+            "feigenbaum": cont.feigenbaum().tolist() if cont is not None else [],
+            "figure": str(out), "log": lines})))
+        return
+    _print_bifurcations(p, name, values, bifs, cont, cascade)
+    console.print(f"wrote {out}")
+
+
+def _bifurcation_runs(p: ClimberParams, name: str, values: list[float], *, brute: bool,
+                      continuation: bool, workers: int, engine: str, quiet: bool):
+    """(brute-force result or None, continuation result or None, continuation log lines)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from dynaclimb.analysis import bifurcation as bf
+
+    lines: list[str] = []
+    brute_res = cont = None
+    # "auto" is analysis.bifurcation's default: the engine is named only when another is asked for
+    engine_kw = {} if engine == "auto" else {"engine": engine}
+    bar = Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
+                   TimeElapsedColumn(), console=console, disable=quiet, transient=False)
+    with bar:
+        if brute:
+            task = bar.add_task(f"brute force ({workers} processes)", total=len(values))
+            brute_res = bf.brute_force(p, name, values, processes=workers, **engine_kw,
+                                       progress=lambda done, _: bar.update(task, completed=done))
+        if continuation:
+            ctask = bar.add_task("continuation, period-1 branch", total=len(values))
+
+            def log(line: str) -> None:
+                lines.append(line)
+                if not quiet:
+                    bar.console.print(f"  {line}")
+
+            def branch_progress(period: int, done: int, total: int) -> None:
+                bar.update(ctask, description=f"continuation, period-{period} branch",
+                           completed=done, total=total)
+
+            try:
+                cont = bf.continue_period1(p, name, values, log=log, progress=branch_progress,
+                                           **engine_kw)
+            except Exception as exc:  # no cycle to start from is a result, not a crash
+                lines.append(f"continuation failed: {exc}")
+    return brute_res, cont, lines
+
+
+def _print_bifurcations(p: ClimberParams, name: str, values: list[float], bifs: list[dict], cont,
+                        cascade: list[float]) -> None:
+    span = f"{name} over {values[0]:g} .. {values[-1]:g}"
+    if bifs:
+        table = Table(title=f"{p.name}: bifurcations in {span}")
+        for col in ("kind", f"{name}", "period", "multipliers"):
+            table.add_column(col)
+        for b in bifs:
+            mult = ", ".join(f"{re:+.4f}{im:+.4f}i" if abs(im) > 1e-12 else f"{re:+.4f}"
+                             for re, im in b["multipliers"])
+            kind = b["kind"] + ("" if b["smooth"] else " (non-smooth)")
+            table.add_row(kind, f"{b['value']:.7g}", str(b["period"]), mult)
+        console.print(table)
+    elif cont is not None:
+        console.print(f"{p.name}: no bifurcation of the continued branches in {span}")
+    if cont is not None:
+        for br in cont.branches:
+            if len(br.values):
+                m = np.abs(br.multipliers[:, 0])
+                console.print(f"period-{br.period} branch: {len(br.values)} points, "
+                              f"{name} {br.values.min():.6g} .. {br.values.max():.6g}, "
+                              f"max|multiplier| {m.min():.4f} .. {m.max():.4f}")
+    if cascade:
+        console.print(f"period-doubling cascade at {name} = {', '.join(f'{v:.6g}' for v in cascade)}")

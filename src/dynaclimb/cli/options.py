@@ -1,0 +1,87 @@
+"""The options every command shares, and the few helpers behind them.
+
+``--preset``, ``--config`` and ``--set`` pick the parameters (:func:`_load`), ``--json``
+prints one JSON object (:func:`_clean` makes it strict JSON), ``--engine`` the simulation
+engine of :func:`dynaclimb.simulation.simulate`.  Bad input ends the command with one
+line on stderr and exit code 2 (:func:`_fail`), before any work starts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any, NoReturn, Optional
+
+import typer
+
+from dynaclimb import params as P
+from dynaclimb.model import analytic
+from dynaclimb.params import ClimberParams, ParameterError
+
+__all__ = ["PresetOpt", "ConfigOpt", "SetOpt", "JsonOpt", "EngineOpt"]
+
+
+def _fail(message: str) -> NoReturn:
+    """End the command: ``error: message`` on stderr, exit code 2."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(2)
+
+
+def _engine(value: str) -> str:
+    """``--engine`` checked while the command line is parsed, before any work starts."""
+    from dynaclimb.simulation import ENGINES  # only commands that simulate take --engine
+
+    if value not in ENGINES:
+        _fail(f"--engine {value!r} is not known; allowed: {', '.join(ENGINES)}")
+    return value
+
+
+PresetOpt = typer.Option("paper-sim", "--preset", help=f"Parameter preset: {', '.join(P.PRESETS)}.")
+ConfigOpt = typer.Option(None, "--config", help="TOML file of parameters applied over the preset.")
+SetOpt = typer.Option(None, "--set", help="Override one parameter, NAME=VALUE (e.g. A=0.4 or "
+                      "robot.l_p=0.06); repeatable. `dynaclimb params --list` lists the names.")
+JsonOpt = typer.Option(False, "--json", help="Print one JSON object instead of a table.")
+EngineOpt = typer.Option("auto", "--engine", callback=_engine,
+                         help="Simulation engine: compiled, reference, or auto (the compiled "
+                              "engine where the parameters are inside its model, else the "
+                              "reference).")
+
+
+def _load(preset: str, config: Optional[Path], sets: Optional[list[str]]) -> ClimberParams:
+    """The parameters of ``--preset``, then ``--config``, then each ``--set``."""
+    base = P.preset(preset)
+    p = base
+    if config is not None:
+        p = P.load_toml(config, base=p)
+    p = P.with_overrides(p, sets or [])
+    if p != base and p.name == base.name:
+        # the paper's figures belong to the unmodified preset only
+        p = dataclasses.replace(p, name=f"{base.name} (modified)")
+    return p
+
+
+def _clean(obj: Any) -> Any:
+    """JSON-safe copy: NaN and infinities become null (strict JSON has neither)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def _fmt(value: Any, unit: str = "", digits: int = 4) -> str:
+    """One number format for the tables and the report (:func:`dynaclimb.analysis.tables.format_value`)."""
+    from dynaclimb.analysis.tables import format_value
+
+    return format_value(value, unit, digits)
+
+
+def _closed_form_or_none(p: ClimberParams) -> analytic.ClosedForm | None:
+    """The paper's closed form of ``p``, or None where eq. (10) has no solution."""
+    try:
+        return analytic.closed_form(p)
+    except ParameterError:
+        return None

@@ -1,0 +1,182 @@
+"""``dynaclimb analytic``, ``dynaclimb simulate`` and ``dynaclimb params``: one design at a time.
+
+A thin layer over :mod:`dynaclimb.model.analytic`, :func:`dynaclimb.simulation.simulate`
+and :mod:`dynaclimb.params` (no physics here).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from dynaclimb import params as P
+from dynaclimb.cli.app import app, console
+from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean,
+                                   _closed_form_or_none, _fail, _fmt, _load)
+from dynaclimb.model import analytic
+from dynaclimb.params import ClimberParams, ParameterError
+
+__all__: list[str] = []
+
+
+@app.command("analytic")
+def analytic_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                 set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt) -> None:
+    """The paper's closed form: eq. (10) theta_trans, eq. (4) lift-off velocity, eq. (8) T, eq. (9) dy."""
+    try:
+        p = _load(preset, config, set_)
+        cf = analytic.closed_form(p)
+    except ParameterError as exc:
+        _fail(str(exc))
+    paper = analytic.PAPER_FIGURES.get(p.name, {})
+    if as_json:
+        typer.echo(json.dumps(_clean({"preset": p.name, **cf.to_dict(), "paper": paper})))
+        return
+    table = Table(title=f"closed form, {p.name}")
+    for col in ("quantity", "closed form", "paper"):
+        table.add_column(col)
+    table.add_row("theta_trans, eq. (10)", _fmt(cf.theta_trans, "rad"), _fmt(paper.get("theta_trans"), "rad"))
+    table.add_row("v_x at lift-off, eq. (4)", _fmt(cf.v_x, "m/s"), "-")
+    table.add_row("v_y at lift-off, eq. (4)", _fmt(cf.v_y, "m/s"), "-")
+    table.add_row("flight time T, eq. (8)", _fmt(cf.flight_time, "s"), "-")
+    table.add_row("dy per leap, eq. (9)", _fmt(cf.dy, "m"), _fmt(paper.get("dy_eq9"), "m"))
+    if "dy_working_model" in paper:
+        table.add_row("dy, paper's Working Model 2D", "-", _fmt(paper["dy_working_model"], "m"))
+    if "dy_measured" in paper:
+        table.add_row("dy, paper's experiment", "-", _fmt(paper["dy_measured"], "m"))
+    table.add_row("g_eff", _fmt(cf.g_eff, "m/s^2"), "-")
+    console.print(table)
+
+
+@app.command("simulate")
+def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+                 set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
+                 engine: str = EngineOpt,
+                 leaps: int = typer.Option(40, "--leaps", min=1, help="Leaps to simulate."),
+                 t_end: Optional[float] = typer.Option(None, "--t-end", help="Stop at this time (s)."),
+                 out: Optional[Path] = typer.Option(None, "--out", help="Write trajectory.npz, "
+                                                    "params.toml, summary.json and climb.png here."),
+                 stream: bool = typer.Option(False, "--stream", help="Summary only, for long runs: "
+                                             "stream the leaps on the compiled engine in "
+                                             "constant memory (no events or samples kept)."),
+                 transient: int = typer.Option(0, "--transient", min=0, help="With --stream: "
+                                               "leaps left out of the statistics.")
+                 ) -> None:
+    """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
+    from dynaclimb.analysis.metrics import summarize
+    from dynaclimb.analysis.tables import comparison_rows
+    from dynaclimb.simulation import simulate
+
+    if stream:
+        if out is not None:
+            _fail("--stream keeps no trajectory to write; drop --out, or --stream")
+        if engine == "reference":
+            _fail("--stream runs on the compiled engine only; drop --engine reference, or --stream")
+        _stream(preset, config, set_, as_json, leaps, t_end, transient)
+        return
+    try:
+        p = _load(preset, config, set_)
+        traj = simulate(p, leaps=leaps, t_end=t_end, engine=engine)
+    except ParameterError as exc:
+        _fail(str(exc))
+    summary = summarize(traj)
+    cf = _closed_form_or_none(p)
+    paper = analytic.PAPER_FIGURES.get(p.name, {})
+    ran = {"engine": traj.stats["engine"], "handovers": traj.stats["handovers"]}
+    if out is not None:
+        _write_outputs(out, p, traj, summary)
+    if as_json:
+        typer.echo(json.dumps(_clean({"preset": p.name, **summary.to_dict(),
+                                      "closed_form": cf.to_dict() if cf else None,
+                                      "paper": paper, **ran,
+                                      "wall_time": traj.stats.get("wall_time")})))
+        return
+    table = Table(title=f"{p.name}: full simulation vs closed form vs paper")
+    for col in ("quantity", "full simulation", "closed form", "paper"):
+        table.add_column(col)
+    for row in comparison_rows(p, summary, cf):
+        table.add_row(*row)
+    console.print(table)
+    console.print(f"engine: {ran['engine']} ({ran['handovers']} hand-overs to the reference)")
+    if out is not None:
+        console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json, climb.png")
+
+
+def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
+    """``simulate --stream``: running per-leap statistics from the compiled engine's ``stream``."""
+    from dynaclimb.simulation import compiled
+
+    try:
+        p = _load(preset, config, set_)
+        s = compiled.stream(p, leaps, t_end=t_end, transient=transient)
+    except ParameterError as exc:
+        _fail(f"--stream needs the compiled engine's model: {exc}")
+    except compiled.FastPathUnsupported as exc:
+        _fail(f"--stream: {exc}; the compiled engine cannot stream this run, simulate it without --stream")
+    rows = {name: dataclasses.asdict(getattr(s, name))
+            for name in ("dy", "leap_time", "theta_trans", "flight_rise")}
+    wall = s.stats.get("wall_time", math.nan)
+    if as_json:
+        # a stream never hands over: a state the compiled engine does not model ends it above
+        typer.echo(json.dumps(_clean({"preset": p.name, "status": s.status, "message": s.message,
+                                      "leaps": s.leaps, "events": s.events, "t": s.t,
+                                      "transient": transient, **rows, "engine": "compiled",
+                                      "handovers": 0, "wall_time": wall,
+                                      "leaps_per_second": s.leaps / wall if wall else None})))
+        return
+    units = {"dy": "m", "leap_time": "s", "theta_trans": "rad", "flight_rise": "m"}
+    table = Table(title=f"{p.name}: {s.leaps} leaps streamed ({s.status}), statistics over the "
+                        f"leaps after the first {transient}")
+    for col in ("per leap", "count", "mean", "std", "min", "max"):
+        table.add_column(col)
+    for name, r in rows.items():
+        table.add_row(f"{name} ({units[name]})", str(r["count"]),
+                      *(_fmt(r[k], digits=6) for k in ("mean", "std", "min", "max")))
+    console.print(table)
+    console.print(f"{s.message}; {s.events} events; {wall:.2f} s, "
+                  f"{s.leaps / wall:,.0f} leaps/s on the compiled engine, nothing kept per leap")
+
+
+def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
+    from dynaclimb.plot.climb import plot_climb
+    from dynaclimb.plot.style import save_figure
+
+    out.mkdir(parents=True, exist_ok=True)
+    traj.save(out / "trajectory.npz")
+    P.save_toml(p, out / "params.toml")
+    (out / "summary.json").write_text(json.dumps(_clean(summary.to_dict()), indent=2))
+    save_figure(plot_climb(traj), out / "climb.png")
+
+
+@app.command("params")
+def params_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
+               set_: Optional[list[str]] = SetOpt,
+               save: Optional[Path] = typer.Option(None, "--save", help="Write the parameters as TOML."),
+               list_: bool = typer.Option(False, "--list", help="List every parameter name, unit and range.")
+               ) -> None:
+    """Show, list or save the parameters (after --preset, --config and --set)."""
+    if list_:
+        table = Table(title="parameters: --set NAME=VALUE, or NAME = VALUE in its TOML section")
+        for col in ("section", "name", "unit", "allowed", "meaning"):
+            table.add_column(col)
+        for row in P.describe_fields():
+            table.add_row(*row)
+        console.print(table)
+        return
+    try:
+        p = _load(preset, config, set_)
+    except ParameterError as exc:
+        _fail(str(exc))
+    if save is not None:
+        P.save_toml(p, save)
+        console.print(f"wrote {save}")
+        return
+    import tomli_w
+
+    typer.echo(tomli_w.dumps(p.to_dict()))

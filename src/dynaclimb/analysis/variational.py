@@ -89,7 +89,7 @@ from scipy.optimize import brentq
 
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
-from dynaclimb.analysis.limitcycle import MapError, leap, section_start
+from dynaclimb.analysis.section import MapError, leap, section_start
 from dynaclimb.model.modes import TOUCH_GAP, ModeSystem, mode_label
 from dynaclimb.params import ClimberParams
 

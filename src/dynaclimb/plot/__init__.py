@@ -15,6 +15,7 @@ module                 job
 :mod:`.bifurcation`    the bifurcation diagram
 :mod:`.optimize`       a design optimisation's convergence and search
 :mod:`.percussion`     the centre-of-percussion study
+:mod:`.study`          the closed-form study (docs/closed-form-vs-full-model.md)
 :mod:`.animate`        GIF / MP4 animations of a stored run
 :mod:`.report`         the one-page HTML report
 =====================  ===========================================================

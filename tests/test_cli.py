@@ -249,17 +249,6 @@ def test_the_engine_is_passed_to_the_library(command, target, extra, engine_of, 
     assert engine_of(seen["args"], seen["kwargs"]) == "reference"
 
 
-def _bifurcation_takes_engine() -> bool:
-    import inspect
-
-    from dynaclimb.analysis import bifurcation as bf
-
-    return all("engine" in inspect.signature(f).parameters
-               for f in (bf.brute_force, bf.continue_period1))
-
-
-@pytest.mark.skipif(not _bifurcation_takes_engine(),
-                    reason="analysis.bifurcation does not take engine= yet")
 def test_a_bifurcation_on_the_reference_says_so(tmp_path):
     data = json.loads(run("bifurcation", "--param", "l_p=0.0585", "--workers", "1", "--engine",
                           "reference", "--no-continuation", "--out", str(tmp_path / "b.png"),

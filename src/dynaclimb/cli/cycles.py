@@ -238,14 +238,12 @@ def _bifurcation_runs(p: ClimberParams, name: str, values: list[float], *, brute
 
     lines: list[str] = []
     brute_res = cont = None
-    # "auto" is analysis.bifurcation's default: the engine is named only when another is asked for
-    engine_kw = {} if engine == "auto" else {"engine": engine}
     bar = Progress("[progress.description]{task.description}", BarColumn(), MofNCompleteColumn(),
                    TimeElapsedColumn(), console=console, disable=quiet, transient=False)
     with bar:
         if brute:
             task = bar.add_task(f"brute force ({workers} processes)", total=len(values))
-            brute_res = bf.brute_force(p, name, values, processes=workers, **engine_kw,
+            brute_res = bf.brute_force(p, name, values, processes=workers, engine=engine,
                                        progress=lambda done, _: bar.update(task, completed=done))
         if continuation:
             ctask = bar.add_task("continuation, period-1 branch", total=len(values))
@@ -261,7 +259,7 @@ def _bifurcation_runs(p: ClimberParams, name: str, values: list[float], *, brute
 
             try:
                 cont = bf.continue_period1(p, name, values, log=log, progress=branch_progress,
-                                           **engine_kw)
+                                           engine=engine)
             except Exception as exc:  # no cycle to start from is a result, not a crash
                 lines.append(f"continuation failed: {exc}")
     return brute_res, cont, lines

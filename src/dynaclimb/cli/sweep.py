@@ -191,9 +191,9 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                               workers=workers, scheduler=scheduler, progress=tick)
     except ParameterError as exc:
         _fail(str(exc))
-    files = _write_optimize_outputs(out, result, engine)
+    files = _write_optimize_outputs(out, result)
     summary = result.to_dict()
-    summary.update(files=[str(f) for f in files], preset=base.name, engine=engine)
+    summary.update(files=[str(f) for f in files], preset=base.name)  # to_dict has the engine
     if as_json:
         typer.echo(json.dumps(_clean(summary)))
         return
@@ -214,14 +214,13 @@ def optimize_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                   + ", ".join(str(f) for f in files))
 
 
-def _write_optimize_outputs(out: Path, result, engine: str) -> list[Path]:
+def _write_optimize_outputs(out: Path, result) -> list[Path]:
     import pandas as pd
 
     from dynaclimb import params as P
     from dynaclimb.plot.climb import plot_climb
     from dynaclimb.plot.optimize import plot_convergence, plot_search
     from dynaclimb.plot.style import save_figure
-    from dynaclimb.simulation import simulate
 
     out.mkdir(parents=True, exist_ok=True)
     files = []
@@ -240,6 +239,6 @@ def _write_optimize_outputs(out: Path, result, engine: str) -> list[Path]:
     if len(result.problem.names) >= 2:
         files.append(save_figure(plot_search(result), out / "search.png"))
     if result.found_feasible:
-        traj = simulate(best, leaps=12, record=True, engine=engine)
+        traj = result.simulate_best(leaps=12)  # on the search's engine
         files.append(save_figure(plot_climb(traj), out / "best_climb.png"))
     return files

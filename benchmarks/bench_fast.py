@@ -6,9 +6,9 @@ Prints one table with
   their ratio; the compiled engine both as ``fast.simulate`` (a full Trajectory with its event
   list) and as ``fast.stream`` (summaries only);
 * the agreement of that run: largest event-time and per-leap dy difference;
-* designs per second of ``fast.steady_and_floquet`` (steady state + Newton + Floquet
-  multipliers), one at a time and as a numba-parallel ``fast.floquet_map`` grid;
-* a ``fast.floquet_map`` over the (A, omega) box [0.3, 0.7] x [50, 90] of paper-sim
+* designs per second of ``floquet.steady_and_floquet`` (steady state + Newton + Floquet
+  multipliers), one at a time and as a numba-parallel ``floquet.floquet_map`` grid;
+* a ``floquet.floquet_map`` over the (A, omega) box [0.3, 0.7] x [50, 90] of paper-sim
   (``--sweep`` N x N): wall time and how many designs end with each code, the fallbacks
   ("the compiled engine does not model this leap") among them;
 * the complete stability map over that box (``--map`` N x N, ``stability.stability_map``
@@ -39,6 +39,7 @@ import tracemalloc
 
 import numpy as np
 
+from dynaclimb.analysis import floquet
 from dynaclimb.simulation import compiled as fast
 from dynaclimb import simulation
 from dynaclimb.analysis import metrics
@@ -105,15 +106,15 @@ def floquet_rows(grid: int) -> list[list[str]]:
     rows = []
     for name in PRESETS:
         p = preset(name)
-        fast.steady_and_floquet(p)
-        t, r = best_of(lambda p=p: fast.steady_and_floquet(p), 5)
+        floquet.steady_and_floquet(p)
+        t, r = best_of(lambda p=p: floquet.steady_and_floquet(p), 5)
         rows.append([name, "steady_and_floquet (1 design)", f"{1 / t:,.0f}", f"{t * 1e3:.2f}",
                      f"max|m| = {r.max_abs_multiplier:.4f}"])
         A = np.linspace(0.8, 1.2, grid) * p.drive.A
         w = np.linspace(0.8, 1.2, grid) * p.drive.omega
-        fast.floquet_map(p, A[:2], w[:1])
+        floquet.floquet_map(p, A[:2], w[:1])
         t0 = time.perf_counter()
-        out = fast.floquet_map(p, A, w)
+        out = floquet.floquet_map(p, A, w)
         tm = time.perf_counter() - t0
         n = grid * grid
         rows.append([name, f"floquet_map {grid}x{grid} (parallel, {os.cpu_count()} cpus)", f"{n / tm:,.0f}",
@@ -125,9 +126,9 @@ def floquet_rows(grid: int) -> list[list[str]]:
 def sweep_rows(n: int) -> list[list[str]]:
     p = preset("paper-sim")
     A, w = np.linspace(0.3, 0.7, n), np.linspace(50.0, 90.0, n)
-    fast.floquet_map(p, A[:2], w[:1])
+    floquet.floquet_map(p, A[:2], w[:1])
     t0 = time.perf_counter()
-    out = fast.floquet_map(p, A, w)
+    out = floquet.floquet_map(p, A, w)
     tm = time.perf_counter() - t0
     codes, counts = np.unique(out["code"], return_counts=True)
     rows = [[f"{n}x{n}", f"{tm:.2f}", f"{n * n / tm:,.0f}", str(int(c)), returnmap.MAP_CODES[c],
@@ -164,7 +165,7 @@ p = preset("paper-sim")
 if mode == "start":
     fast.simulate(p, leaps=40, record=False)
     t1 = time.perf_counter()
-    fast.steady_and_floquet(p)
+    floquet.steady_and_floquet(p)
     print(json.dumps({"first_run": t1 - t0, "with_floquet": time.perf_counter() - t0}))
 else:
     n = int(sys.argv[2])

@@ -138,7 +138,10 @@ def test_simulate_stream_summarises_a_long_run_in_constant_memory():
     assert data["dy"]["count"] == 2960
     # the steady period-1 gait: every leap the same, the limit cycle's dy_leap
     assert data["dy"]["mean"] == pytest.approx(0.0053337, abs=1e-6) and data["dy"]["std"] < 1e-9
-    for args, words in ((["--set", "mu=1"], "--stream needs the compiled engine"),
+    # friction is inside the compiled engine's model: a sliding gait streams too
+    slide = json.loads(run("simulate", "--stream", "--set", "mu=1", "--leaps", "40", "--json").stdout)
+    assert slide["status"] == "completed" and slide["leaps"] == 40
+    for args, words in ((["--engine", "reference"], "--stream runs on the compiled engine"),
                         (["--out", "x"], "--stream keeps no trajectory")):
         proc = run("simulate", "--stream", *args, check=False)
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
@@ -148,7 +151,7 @@ def test_simulate_stream_summarises_a_long_run_in_constant_memory():
 
 SIMULATING = ("simulate", "limit-cycle", "stability-map", "bifurcation", "sweep", "optimize",
               "figures", "animate", "report")
-# the first leap of this design meets a state the compiled engine leaves to the reference
+# the first leap of this design meets a two-corner Painleve-type state
 HANDED_OVER = ["--set", "A=0.405", "--set", "omega=61.07", "--set", "W=0.0743"]
 
 
@@ -174,17 +177,15 @@ def test_simulate_json_says_which_engine_ran_and_its_hand_overs():
 
     compiled = simulate()
     assert (compiled["engine"], compiled["handovers"]) == ("compiled", 0)
+    # a two-corner Painleve state in the first leap: the compiled engine's own now
     handed, reference = simulate(*HANDED_OVER), simulate(*HANDED_OVER, "--engine", "reference")
-    assert handed["engine"] == "compiled+reference" and handed["handovers"] >= 1
+    assert (handed["engine"], handed["handovers"]) == ("compiled", 0)
     assert (reference["engine"], reference["handovers"]) == ("reference", 0)
-    # the hand-over reproduces the reference's run
     assert handed["leaps"] == reference["leaps"] and handed["gait"] == reference["gait"]
     assert handed["dy_leap"] == pytest.approx(reference["dy_leap"], rel=1e-6)
-    # outside the compiled engine's model: auto falls back, compiled refuses in one line
-    assert simulate("--set", "mu=0.5")["engine"] == "reference"
-    proc = run("simulate", "--set", "mu=0.5", "--engine", "compiled", check=False)
-    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
-    assert "contact.mu" in proc.stderr and "Traceback" not in proc.stderr
+    # friction and restitution run compiled too
+    for sets in (["--set", "mu=0.5"], ["--set", "e=0.2"]):
+        assert (simulate(*sets)["engine"], simulate(*sets)["handovers"]) == ("compiled", 0)
     data = json.loads(run("simulate", "--stream", "--leaps", "20", "--json").stdout)
     assert (data["engine"], data["handovers"]) == ("compiled", 0)
     proc = run("simulate", "--stream", "--engine", "reference", check=False)

@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 
+from dynaclimb.analysis import floquet
 from dynaclimb.simulation import compiled as fast
 from dynaclimb import simulation
 from dynaclimb.analysis import limitcycle
@@ -345,7 +346,7 @@ def test_two_point_stream_and_return_map():
     z, corner = limitcycle.guess_from_simulation(p, 12, engine="reference")
     for dz in (np.zeros(3), np.array([0.001, -0.05, 0.002])):
         land, dy = limitcycle.return_map(p, z + dz, corner, engine="reference")
-        z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
+        z1, c1, dy1 = floquet.return_map(p, z + dz, corner, fallback=False)
         assert c1 == land.corner
         assert np.max(np.abs((z1 - land.z) / [1.0, p.drive.omega, 1.0])) < 1e-10
         assert abs(dy1 - dy) < 1e-10
@@ -355,7 +356,7 @@ def test_two_point_stream_and_return_map():
 def test_two_point_steady_and_floquet_matches_limit_cycle():
     p = wide()
     lc = limitcycle.limit_cycle(p, engine="reference")
-    r = fast.steady_and_floquet(p)
+    r = floquet.steady_and_floquet(p)
     assert r.ok and r.converged and r.corner == lc.fixed_point.corner
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
     assert abs(r.dy_leap - lc.dy_leap) < 1e-9
@@ -365,7 +366,7 @@ def test_two_point_steady_and_floquet_matches_limit_cycle():
 
 @pytest.mark.slow
 def test_floquet_map_fallbacks_over_the_grid():
-    out = fast.floquet_map(preset("paper-sim"), GRID_A, GRID_OMEGA)
+    out = floquet.floquet_map(preset("paper-sim"), GRID_A, GRID_OMEGA)
     unsupported = out["code"] == 3
     # measured: 148 of 400 designs (37 %) needed the reference before the two-point stance,
     # 120 of them at a two-point contact; 124 (31 %) after it, all but one at a Painleve-type
@@ -439,7 +440,7 @@ def test_return_map_matches_limitcycle(name):
     scale = np.array([1.0, p.drive.omega, 1.0])
     for dz in (np.zeros(3), np.array([0.01, -0.5, 0.02])):
         land, dy = limitcycle.return_map(p, z + dz, corner, engine="reference")
-        z1, c1, dy1 = fast.return_map(p, z + dz, corner, fallback=False)
+        z1, c1, dy1 = floquet.return_map(p, z + dz, corner, fallback=False)
         assert c1 == land.corner
         assert np.max(np.abs((z1 - land.z) / scale)) < 1e-10
         assert abs(dy1 - dy) < 1e-10
@@ -448,7 +449,7 @@ def test_return_map_matches_limitcycle(name):
 def test_return_map_error_like_limitcycle():
     p = preset("paper-sim")
     with pytest.raises(limitcycle.MapError):
-        fast.return_map(p, np.array([0.0, 500.0, 0.0]), 3)
+        floquet.return_map(p, np.array([0.0, 500.0, 0.0]), 3)
 
 
 @pytest.mark.slow
@@ -456,7 +457,7 @@ def test_return_map_error_like_limitcycle():
 def test_steady_and_floquet_matches_limit_cycle(name):
     p = preset(name)
     lc = limitcycle.limit_cycle(p, engine="reference")
-    r = fast.steady_and_floquet(p)
+    r = floquet.steady_and_floquet(p)
     assert r.ok and r.converged and r.corner == lc.fixed_point.corner
     np.testing.assert_allclose(r.z, lc.fixed_point.z, rtol=0, atol=1e-8)
     assert abs(r.dy_leap - lc.dy_leap) < 1e-9
@@ -466,8 +467,8 @@ def test_steady_and_floquet_matches_limit_cycle(name):
 
 def test_floquet_map_small_grid():
     p = preset("paper-sim")
-    out = fast.floquet_map(p, [0.5], [70.0, 72.0])
-    one = fast.steady_and_floquet(p)
+    out = floquet.floquet_map(p, [0.5], [70.0, 72.0])
+    one = floquet.steady_and_floquet(p)
     assert out["ok"].all() and out["converged"].all()
     assert out["max_abs_multiplier"][0, 0] == pytest.approx(one.max_abs_multiplier, rel=1e-12)
     assert math.isfinite(out["dy_leap"][0, 1])

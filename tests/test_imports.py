@@ -17,13 +17,6 @@ from collections.abc import Iterator
 
 import dynaclimb
 
-KNOWN_CYCLE_EDGE: tuple[str, str] | None = ("dynaclimb.simulation.compiled.cycles",
-                                            "dynaclimb.analysis.limitcycle")
-"""The one import allowed to close a cycle: the compiled engine's cycles module takes
-MapError from the analysis that itself simulates (limitcycle -> simulation ->
-simulation.compiled -> compiled.cycles -> limitcycle).  Set it to None once that import is gone."""
-
-
 def _modules() -> dict[str, tuple[str, bool]]:
     """{module name: (source path, is a package)} for the whole package."""
     found = {"dynaclimb": (dynaclimb.__file__, True)}
@@ -149,21 +142,8 @@ def test_a_cycle_is_found_and_printed():
 
 
 def test_no_import_cycles():
-    graph = import_graph()
-    if KNOWN_CYCLE_EDGE is not None:
-        graph[KNOWN_CYCLE_EDGE[0]].discard(KNOWN_CYCLE_EDGE[1])
-    cycles = _cycles(graph)
+    cycles = _cycles(import_graph())
     assert not cycles, "import cycles:\n  " + "\n  ".join(cycles)
-
-
-def test_the_known_exception_is_still_needed():
-    if KNOWN_CYCLE_EDGE is None:
-        return
-    importer, imported = KNOWN_CYCLE_EDGE
-    graph = import_graph()
-    closes = imported in graph[importer] and any(
-        importer in comp and imported in comp for comp in _components(graph))
-    assert closes, f"{importer} -> {imported} no longer closes a cycle: set KNOWN_CYCLE_EDGE = None"
 
 
 # -- matplotlib stays inside dynaclimb.plot ----------------------------------------------------

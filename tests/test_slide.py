@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
+from dynaclimb.analysis import floquet
 from dynaclimb.model import contact as ct
 from dynaclimb.simulation import compiled as fast
 from dynaclimb import simulation
@@ -172,7 +173,7 @@ def test_mirror_symmetric_slides():
 
 def test_steady_and_floquet_through_slides_matches_the_limit_cycle():
     p = design(ROCKING)
-    r = fast.steady_and_floquet(p)
+    r = floquet.steady_and_floquet(p)
     assert r.ok and r.converged and r.stable
     lc = limitcycle.limit_cycle(p, engine="reference")
     assert r.corner == lc.fixed_point.corner

@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
+from dynaclimb.analysis import floquet
 from dynaclimb import params
-from dynaclimb.simulation import compiled as fast
 from dynaclimb.plot import maps, style
 from dynaclimb.sweep import stability
 from dynaclimb.params import preset, with_overrides
@@ -79,7 +79,7 @@ def test_fast_map_labels_runs_that_fall_or_do_not_settle_as_the_simulation_does(
     # at 2-4 mm per leap / climbing), but from the default start the first falls 0.1 m within
     # its 40 leaps and the second has not settled by then: the map reports the simulation
     p = with_overrides(preset("paper-sim"), sets)
-    res = fast.steady_and_floquet(p)
+    res = floquet.steady_and_floquet(p)
     assert res.ok and res.stable
     assert res.transient == "fell" if gait == "falling" else res.transient_residual > 1e-4
     out = stability.evaluate_design_fast(p)

@@ -103,7 +103,8 @@ before the penetration r does.  In the limit of small steps such a contact rebou
 :func:`contact_restitution` (zeta) of the normal speed: exp(-2) = 0.135 at zeta = 1 and 0.048
 at solref's default zeta = 2, not the linear oscillator's exp(-zeta pi / sqrt(1 - zeta^2)).
 So e = 0 exports solref as set, which rebounds by about 0.048: no MuJoCo impact is
-perfectly inelastic (a larger ratio rebounds less, on a softer spring).  An e > 0 is exported as the ratio whose rebound is e
+perfectly inelastic (a larger ratio rebounds less, on a softer spring).  An e > 0 is
+exported as the ratio whose rebound is e
 (:func:`restitution_damping`); where that ratio is below solref's, the time constant grows
 by the same factor, so the spring (stiffness 1 / (timeconst zeta)^2) stays solref's and only
 its damping drops: a stiffer spring would need a smaller step.  Where it is above (e below

@@ -187,30 +187,37 @@ def joining_pairs(gaps, closed, struck, lo, hi, out):
 
 # -- status messages (both engines print these words) --------------------------------------
 def message_fell(fall_distance: float, t: float) -> str:
+    """Status FELL: the CoM dropped fall_distance (m) below its start, at t (s)."""
     return f"the CoM fell {fall_distance:g} m below its start at t={t:.6g} s"
 
 
 def message_left_top(height: float, t: float) -> str:
+    """Status LEFT_CHANNEL: the CoM passed the channel top (m) at t (s)."""
     return f"the CoM climbed over the channel top ({height:g} m) at t={t:.6g} s"
 
 
 def message_missed_contact(corner: str, wall: str, depth: float, t: float) -> str:
+    """Status LEFT_CHANNEL: a corner got ``depth`` (m) into a wall without a contact event."""
     return (f"corner {corner} passed through the {wall} wall by {depth:.3g} m at t={t:.6g} s "
             "(a missed contact event)")
 
 
 def message_jammed(label: str, since: float, jam_time: float) -> str:
+    """Status JAMMED: wedged in the mode ``label`` since ``since`` (s) for jam_time periods."""
     return f"wedged in {label} from t={since:.6g} s for {jam_time:g} forcing periods"
 
 
 def message_chattering(n_window: int, span: float, t: float, label: str) -> str:
+    """Status CHATTERING: n_window events within ``span`` (s), the last at t, in ``label``."""
     return f"{n_window} events within {span:.3g} s ending at t={t:.6g} s in {label}"
 
 
 def message_max_events(n_events: int, t: float) -> str:
+    """Status MAX_EVENTS: the event cap was reached at t (s)."""
     return f"{n_events} events by t={t:.6g} s"
 
 
 def message_completed(n_leaps: int, duration: float, leaps: int | None) -> str:
+    """Status COMPLETED: the leaps simulated in ``duration`` (s), and whether fewer than asked."""
     return (f"{n_leaps} leaps in {duration:.4g} s"
             + ("" if leaps is None or n_leaps >= leaps else f" (fewer than the {leaps} requested)"))

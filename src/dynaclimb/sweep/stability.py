@@ -22,6 +22,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from dynaclimb.analysis import floquet
 from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.analysis.metrics import summarize
@@ -80,7 +81,7 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40, engin
 
     Where ``dynaclimb.simulation.compiled`` applies, one compiled call simulates the transient, solves
     for the symmetric period-1 fixed point and differences the map
-    (``fast.steady_and_floquet``); a transient with a state the compiled loop does not
+    (``floquet.steady_and_floquet``); a transient with a state the compiled loop does not
     model is simulated with the handover to the reference first.  A *stable* period-1
     fixed point that the warm-up run has reached (the run completed, and its last leap
     repeats to ``STEADY_TOL`` in the section's scaled units, as metrics.summarize's steady
@@ -95,7 +96,7 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40, engin
     if engine == "reference" or not fast.applicable(params)[0]:
         return evaluate_design(params, warmup_leaps=warmup_leaps, engine=engine)
     try:
-        res = fast.steady_and_floquet(params, transient_leaps=warmup_leaps)
+        res = floquet.steady_and_floquet(params, transient_leaps=warmup_leaps)
         if not res.ok and "does not model" in res.message:
             # the transient met a state the compiled loop does not model: simulate it with
             # the handover (the reference only where needed), then settle the cycle
@@ -103,7 +104,7 @@ def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40, engin
             traj = simulate(params, leaps=warmup_leaps, record=False, engine=engine)
             if traj.status.value == "completed":
                 land = lc.last_landing(params, traj)
-                res = fast.steady_and_floquet(lc.section_start(params, land.z, land.corner),
+                res = floquet.steady_and_floquet(lc.section_start(params, land.z, land.corner),
                                               transient_leaps=2)
     except Exception:  # the fast attempt failed: the full evaluation decides
         return evaluate_design(params, warmup_leaps=warmup_leaps, engine=engine)

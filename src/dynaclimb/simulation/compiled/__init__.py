@@ -1,28 +1,32 @@
-"""A compiled compiled engine for the paper's idealised robot (issue 4).
+"""The compiled engine: every model the project offers, in numba, cached on disk.
 
-With a massless body (m_body = I_body = I_p = 0), no slip (mu = inf) and e = 0 the robot
-is two point masses -- m_b at the hinge, m_p at the bob -- joined by a massless body, and:
+Any mass distribution, friction, restitution, wedges and multi-contact states: the same
+model as :mod:`dynaclimb.simulation.reference`, solved by other means.
 
-* flight is closed form (:mod:`.flight`): a CoM parabola and a constant rate of
-  psi = theta + phi; its gap guards are explicit functions of time, solved without misses;
-* stance on a pinned corner is one ODE in theta (:mod:`.stance`), integrated by a compiled
-  DOP853 (:mod:`.rk`) to tolerances.rtol / atol, events on its dense output;
-* an impact is a 3 x 3 impulse problem (:mod:`.impact`).
+* flight in closed form (:mod:`.flight`): the CoM parabola and the conserved angular
+  momentum about it, theta a quadrature of a known function of time; its gap guards are
+  found by safe marching, which cannot miss a contact;
+* one sticking corner as one ODE in theta (:mod:`.stance`), one sliding corner as two in
+  (theta, y_c) (:mod:`.slide`), any other contact set in the full state (:mod:`.charts`),
+  integrated by a compiled DOP853 (:mod:`.rk`, :mod:`.integrate`) to tolerances.rtol / atol;
+* two sticking corners with the body fixed, by safe marching on explicit functions of time
+  (:mod:`.fixed`);
+* every impact and contact decision by the reference's complementarity enumeration,
+  compiled (:mod:`.complementarity`), in the event loop (:mod:`.loop`).
 
-The loop (:mod:`.engine`) is numba-compiled with an on-disk cache (``cache=True``): the first
-process compiles (tens of seconds), later ones load the cache.  Note numba checks only
-each function's own file for staleness: after editing one module of this package, delete
-``src/dynaclimb/simulation/compiled/__pycache__`` (or set NUMBA_CACHE_DIR) so its callers recompile.
+The loop is numba-compiled with an on-disk cache (``cache=True``): the first process
+compiles (minutes), later ones load the cache.  numba checks only each function's own file
+for staleness: after editing one module of this package, delete
+``src/dynaclimb/simulation/compiled/__pycache__`` (or set NUMBA_CACHE_DIR) so that its
+callers recompile too.
 
-Public API: :func:`applicable`, :func:`simulate` (a Trajectory like the reference's),
-:func:`stream` (O(1)-memory running summaries), :func:`return_map` and
-:func:`steady_and_floquet` (the limit-cycle section of :mod:`dynaclimb.analysis.limitcycle`).
-``dynaclimb.simulate(..., engine="auto")`` uses this path whenever it applies.
+Public API: :func:`simulate` (a Trajectory like the reference's), :func:`stream` (O(1)-memory
+running summaries) and :func:`applicable`.  :func:`dynaclimb.simulation.simulate` is the
+entry point that uses them; :mod:`dynaclimb.analysis.floquet` runs the limit-cycle section
+through the compiled return map (:mod:`.returnmap`).
 """
 
 from dynaclimb.simulation.compiled.api import FastPathUnsupported, Stat, StreamSummary, simulate, stream
-from dynaclimb.simulation.compiled.cycles import FloquetResult, floquet_map, return_map, steady_and_floquet
 from dynaclimb.simulation.compiled.layout import applicable
 
-__all__ = ["applicable", "simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported",
-           "return_map", "steady_and_floquet", "FloquetResult", "floquet_map"]
+__all__ = ["applicable", "simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported"]

@@ -170,8 +170,10 @@ def _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV,
              "wall_time": _time.perf_counter() - wall_clock, "engine": "compiled"}
     if record and n_sm:
         S = SM[:n_sm]
-        index = {c: i for i, c in enumerate(codes)}
-        mode = np.array([index[int(c)] for c in S[:, 9]], dtype=int)
+        # each sample's mode code -> its index in ``modes`` (first-appearance order)
+        order = np.argsort(codes)
+        sorted_codes = np.asarray(codes, dtype=float)[order]
+        mode = order[np.searchsorted(sorted_codes, S[:, 9])].astype(int)
         arrays = dict(t=S[:, 0].copy(), q=S[:, 1:5].copy(), qd=S[:, 5:9].copy(), mode=mode,
                       forces=S[:, 10:18].reshape(-1, 4, 2).copy(), tau=S[:, 18].copy(),
                       kinetic=S[:, 19].copy(), potential=S[:, 20].copy(),

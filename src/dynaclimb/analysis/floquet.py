@@ -1,5 +1,5 @@
-"""Python entry points of the compiled limit-cycle section: return_map, steady_and_floquet,
-floquet_map (a stability map over (A, omega) designs).
+"""The limit-cycle section through the compiled engine: return_map, steady_and_floquet and
+floquet_map (a stability map over (A, omega) designs), one compiled call each.
 
 The section and its conventions are :mod:`dynaclimb.analysis.limitcycle`'s: z = (theta, theta_dot,
 varphi) right after a sticking landing, mirror-normalised to the right wall, a landing
@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dynaclimb.analysis import section
+from dynaclimb.analysis.section import MapError
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.simulation.compiled import returnmap as _rm
 from dynaclimb.simulation.compiled.api import FastPathUnsupported, start_vector
@@ -39,8 +41,6 @@ def return_map(params: ClimberParams, z, corner: int, *, fallback: bool = True
     compiled engine does not model runs on the reference (``fallback``) or raises
     :class:`FastPathUnsupported`.
     """
-    from dynaclimb.analysis.limitcycle import MapError
-
     _check(params)
     z = np.asarray(z, dtype=float)
     z_next = np.empty(3)
@@ -51,9 +51,7 @@ def return_map(params: ClimberParams, z, corner: int, *, fallback: bool = True
         if not fallback:
             raise FastPathUnsupported(f"return map from z={np.round(z, 6).tolist()}: "
                                       f"{MESSAGES[Reason(reason)]}")
-        from dynaclimb.analysis import limitcycle
-
-        land, dy = limitcycle.return_map(params, z, corner)
+        land, dy = section.return_map(params, z, corner, engine="reference")
         return land.z, land.corner, dy
     raise MapError(f"no sticking landing on the other wall from z={np.round(z, 6).tolist()}: "
                    f"{_rm.MAP_CODES[code]}")

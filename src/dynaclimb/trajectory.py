@@ -12,11 +12,18 @@ forces          (n, 4, 2)    world-frame wall force (Fx, Fy) on each corner (N)
 tau             (n,)         motor torque (N m), impulses excluded
 kinetic         (n,)         kinetic energy (J)
 potential       (n,)         potential energy (J)
-motor_work      (n,)         motor work since the start, impulsive work included (J)
-friction_work   (n,)         work of sliding friction since the start (J, <= 0)
-impact_loss     (n,)         energy dissipated by impacts since the start (J, >= 0)
-meta            ()           JSON: params, modes, events, status, message
+motor_work      (n,)         motor work since the first sample, impulsive work included (J)
+friction_work   (n,)         work of sliding friction since the first sample (J, <= 0)
+impact_loss     (n,)         energy dissipated by impacts since the first sample (J, >= 0)
+events          (m, 25)      the event log, one row per event
+                             (:data:`dynaclimb.eventlog.COLUMNS`)
+meta            ()           JSON: params, modes, event_labels, status, message, stats
 ==============  ===========  ======================================================
+
+The samples cover the whole run, none of it (``record=False``), or its last leaps only
+(``record=K``): then ``stats["recorded_from"]`` is the time (s) of the landing they start
+at, just after its impact.  The event log always covers the whole run.  Files of the
+first format (``dynaclimb-trajectory-1``, the events as JSON in ``meta``) still load.
 
 Energy bookkeeping: ``kinetic + potential - (kinetic + potential)[0] ==
 motor_work + friction_work - impact_loss`` at every sample, to integration accuracy.
@@ -26,15 +33,20 @@ from __future__ import annotations
 
 import enum
 import json
-from dataclasses import asdict, dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from dynaclimb.eventlog import Event, EventLog
 from dynaclimb.params import ClimberParams
 
-__all__ = ["Status", "Event", "Trajectory"]
+__all__ = ["Status", "Event", "EventLog", "Trajectory", "FORMAT"]
+
+FORMAT = "dynaclimb-trajectory-2"
+"""The ``meta["format"]`` that :meth:`Trajectory.save` writes."""
 
 
 class Status(enum.Enum):
@@ -63,33 +75,13 @@ class Status(enum.Enum):
         }[self.value]
 
 
-@dataclass(frozen=True)
-class Event:
-    """One discrete event: an impact, a lift-off, a stick/slip change, or the end.
-
-    ``kind`` is one of: impact, touchdown (a gap closing at zero speed), liftoff, stick,
-    slip, end.  ``impulse`` is the world-frame wall impulse (N s) and ``motor_impulse``
-    the servo's impulsive torque I_tau (N m s) of an impact; ``energy_loss`` the energy
-    the impact dissipated (J).  ``mode_after`` names the contact mode that follows.
-    """
-
-    t: float
-    kind: str
-    corner: str | None
-    wall: str | None
-    q_before: tuple[float, ...]
-    qd_before: tuple[float, ...]
-    q_after: tuple[float, ...]
-    qd_after: tuple[float, ...]
-    impulse: tuple[float, float] = (0.0, 0.0)
-    motor_impulse: float = 0.0
-    energy_loss: float = 0.0
-    mode_after: str = ""
-
-
 @dataclass
 class Trajectory:
-    """Samples and events of one run; see the module docstring for the arrays."""
+    """Samples and events of one run; see the module docstring for the arrays.
+
+    ``events`` is a list of :class:`Event` or an :class:`EventLog` (the compiled engine's
+    compact log); both are sequences of Event.
+    """
 
     params: ClimberParams
     t: np.ndarray
@@ -104,7 +96,7 @@ class Trajectory:
     motor_work: np.ndarray
     friction_work: np.ndarray
     impact_loss: np.ndarray
-    events: list[Event]
+    events: Sequence[Event]
     status: Status
     message: str
     stats: dict[str, Any] = field(default_factory=dict)
@@ -127,11 +119,12 @@ class Trajectory:
     def save(self, path: str | Path) -> Path:
         """Write the trajectory as ``.npz`` (see the module docstring)."""
         path = Path(path)
+        log = EventLog.of(self.events)
         meta = {
-            "format": "dynaclimb-trajectory-1",
+            "format": FORMAT,
             "params": self.params.to_dict(),
             "modes": self.modes,
-            "events": [asdict(e) for e in self.events],
+            "event_labels": list(log.labels),
             "status": self.status.value,
             "message": self.message,
             "stats": self.stats,
@@ -140,17 +133,22 @@ class Trajectory:
             path, t=self.t, q=self.q, qd=self.qd, mode=self.mode, forces=self.forces,
             tau=self.tau, kinetic=self.kinetic, potential=self.potential,
             motor_work=self.motor_work, friction_work=self.friction_work,
-            impact_loss=self.impact_loss, meta=np.array(json.dumps(meta, default=_json_default)))
+            impact_loss=self.impact_loss, events=log.rows,
+            meta=np.array(json.dumps(meta, default=_json_default)))
         return path if path.suffix == ".npz" else path.with_suffix(path.suffix + ".npz")
 
     @classmethod
     def load(cls, path: str | Path) -> Trajectory:
-        """Read a trajectory written by :meth:`save`."""
+        """Read a trajectory written by :meth:`save` (either format)."""
         with np.load(path, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
-            arrays = {k: data[k] for k in data.files if k != "meta"}
-        events = [Event(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in e.items()})
-                  for e in meta["events"]]
+            arrays = {k: data[k] for k in data.files if k not in ("meta", "events")}
+            rows = data["events"] if "events" in data.files else None
+        if rows is not None:
+            events: Sequence[Event] = EventLog(rows, meta["event_labels"])
+        else:
+            events = [Event(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in e.items()})
+                      for e in meta["events"]]
         return cls(params=ClimberParams.from_dict(meta["params"]), modes=meta["modes"],
                    events=events, status=Status(meta["status"]), message=meta["message"],
                    stats=meta.get("stats", {}), **arrays)

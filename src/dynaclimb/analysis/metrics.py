@@ -22,6 +22,15 @@ Definitions (names as in DESIGN.md):
   torques excluded; see motor_impulse_peak) (N m, W).
 * energy_per_metre: net motor work, impulsive work included, over the steady periods
   divided by the height gained (J/m).
+* sampled_leaps: the steady leaps whose dense samples mu_required, mu_required_held,
+  tau_peak, power_peak and energy_per_metre are taken over: all of them for a fully
+  recorded run, the whole steady periods among the recorded leaps of a run that kept
+  the samples of its last leaps only (``simulate(record=K)``), 0 without samples.  The
+  impulse ratios of mu_required are taken over every steady impact either way.
+
+Both functions make one pass over the event log's columns and one over the samples
+(linear in their numbers, bar binary searches in sorted times); they need the events in
+time order, as every simulator writes them.
 """
 
 from __future__ import annotations
@@ -31,12 +40,17 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from dynaclimb.eventlog import KINDS, EventLog
 from dynaclimb.model import kinematics as model
-from dynaclimb.trajectory import Event, Status, Trajectory
+from dynaclimb.trajectory import Status, Trajectory
 
 __all__ = ["Summary", "summarize", "leap_table"]
 
 _MAX_PERIOD = 8
+_IMPACT = KINDS.index("impact")
+_LIFTOFF = KINDS.index("liftoff")
+_RIGHT = model.WALLS.index("right")
+_SEQUENCE_KINDS = ("impact", "touchdown", "liftoff", "stick", "slip")
 
 
 @dataclass(frozen=True)
@@ -49,6 +63,7 @@ class Summary:
     period: int
     leaps: int
     steady_leaps: int
+    sampled_leaps: int
     dy_leap: float
     theta_trans: float
     climb_rate: float
@@ -70,168 +85,261 @@ class Summary:
         return asdict(self)
 
 
-def _com_y(q, robot) -> float:
-    return float(model.com(np.asarray(q), robot)[1])
+@dataclass(frozen=True)
+class _Leaps:
+    """The leap table as columns, one entry per completed leap (see :func:`leap_table`)."""
+
+    t_start: np.ndarray
+    t_end: np.ndarray
+    wall: np.ndarray      # wall codes of the leap's closing impact
+    corner: np.ndarray    # corner codes of that impact
+    dy: np.ndarray
+    leap_time: np.ndarray
+    theta_trans: np.ndarray
+    liftoff_phi: np.ndarray
+    flight_rise: np.ndarray
+    impact_theta: np.ndarray
+    z: np.ndarray         # (m, 8) mirror-normalised impact states
+
+    def __len__(self) -> int:
+        return len(self.t_start)
 
 
-def _side(wall: str | None) -> float:
-    return 1.0 if wall == "right" else -1.0
+def _side(walls: np.ndarray) -> np.ndarray:
+    """+1 for the right wall, -1 for the left one (and for none)."""
+    return np.where(walls == _RIGHT, 1.0, -1.0)
+
+
+def _name(names: tuple[str, ...], code: int) -> str | None:
+    return names[code] if code >= 0 else None
+
+
+def _time_ordered(log: EventLog) -> np.ndarray:
+    t = log.t
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        k = int(back[0]) + 1
+        raise ValueError(f"event {k} at t={t[k]!r} s comes before event {k - 1} at "
+                         f"t={t[k - 1]!r} s: the metrics need the event log in time order")
+    return t
+
+
+def _leaps(traj: Trajectory, log: EventLog) -> _Leaps:
+    robot = traj.params.robot
+    omega = traj.params.drive.omega
+    d = traj.params.channel.d
+    t = _time_ordered(log)
+    walls, kinds = log.walls, log.kinds
+    impacts = np.flatnonzero(kinds == _IMPACT)
+    # the first landing starts the first leap; a leap ends at the first impact on the
+    # wall opposite the previous impact
+    opens = np.ones(len(impacts), dtype=bool)
+    opens[1:] = walls[impacts[1:]] != walls[impacts[:-1]]
+    ends = impacts[opens]
+    prev, cur = ends[:-1], ends[1:]
+    # the last moment the body left a wall before each leap's impact: the last event into
+    # flight (a lift-off, or an impact that rebounds at once) with prev.t <= t < cur.t
+    into_flight = log.kind_is("liftoff", "impact", "touchdown") & log.mode_after_is("flight")
+    last = np.maximum.accumulate(np.where(into_flight, np.arange(len(log)), -1))
+    lo = np.searchsorted(t, t[prev], side="left")
+    hi = np.searchsorted(t, t[cur], side="left")
+    lift = last[np.maximum(hi - 1, 0)]
+    has = (hi > lo) & (lift >= lo)
+    lift = np.where(has, lift, 0)
+
+    s = _side(walls[cur])
+    q, qd = log.q_before[cur], log.qd_before[cur]
+    t_start, t_end = t[prev], t[cur]
+    # mirror-normalised impact state: the symmetric gait makes it the same every leap
+    z = np.stack([s * q[:, 0] / d, s * q[:, 2], s * q[:, 3], s * qd[:, 0] / (d * omega),
+                  qd[:, 1] / (d * omega), s * qd[:, 2] / omega, s * qd[:, 3] / omega,
+                  (t_end - t_start) * omega / math.pi], axis=1).reshape(-1, 8)
+    y = model.com_rows(log.q_after[ends], robot)[:, 1]
+    y0, y1 = y[:-1], y[1:]
+    ls = _side(walls[lift])
+    q_lift = log.q_before[lift]
+    y_lift = model.com_rows(q_lift, robot)[:, 1]
+    nan = np.full(len(cur), math.nan)
+    return _Leaps(t_start=t_start, t_end=t_end, wall=walls[cur], corner=log.corners[cur],
+                  dy=y1 - y0, leap_time=t_end - t_start,
+                  theta_trans=np.where(has, ls * q_lift[:, 2], nan),
+                  liftoff_phi=np.where(has, ls * q_lift[:, 3], nan),
+                  flight_rise=np.where(has, y1 - y_lift, nan),
+                  impact_theta=s * q[:, 2], z=z)
 
 
 def leap_table(traj: Trajectory) -> list[dict]:
     """One row per completed leap: its impacts, lift-off, dy, rise, time, normalised state."""
-    robot = traj.params.robot
-    omega = traj.params.drive.omega
-    d = traj.params.channel.d
-    impacts = [e for e in traj.events if e.kind == "impact"]
-    leap_impacts: list[Event] = []
-    last_wall = None
-    for e in impacts:
-        if last_wall is not None and e.wall != last_wall:
-            leap_impacts.append(e)
-        elif last_wall is None:
-            leap_impacts.append(e)  # the first landing starts the first leap
-        last_wall = e.wall
-    rows = []
-    for prev, cur in zip(leap_impacts[:-1], leap_impacts[1:]):
-        # the last moment the body left a wall: a lift-off, or an impact that rebounds at once
-        liftoffs = [e for e in traj.events
-                    if e.kind in ("liftoff", "impact", "touchdown") and prev.t <= e.t < cur.t
-                    and e.mode_after == "flight"]
-        lift = liftoffs[-1] if liftoffs else None
-        s = _side(cur.wall)
-        q, qd = np.array(cur.q_before), np.array(cur.qd_before)
-        # mirror-normalised impact state: the symmetric gait makes it the same every leap
-        z = np.array([s * q[0] / d, s * q[2], s * q[3], s * qd[0] / (d * omega), qd[1] / (d * omega),
-                      s * qd[2] / omega, s * qd[3] / omega, (cur.t - prev.t) * omega / math.pi])
-        y0, y1 = _com_y(prev.q_after, robot), _com_y(cur.q_after, robot)
-        rows.append(dict(
-            t_start=prev.t, t_end=cur.t, wall=cur.wall, corner=cur.corner, dy=y1 - y0,
-            leap_time=cur.t - prev.t,
-            theta_trans=(_side(lift.wall) * lift.q_before[2]) if lift else math.nan,
-            liftoff_phi=(_side(lift.wall) * lift.q_before[3]) if lift else math.nan,
-            flight_rise=(y1 - _com_y(lift.q_before, robot)) if lift else math.nan,
-            impact_theta=s * q[2], z=z))
-    return rows
+    L = _leaps(traj, EventLog.of(traj.events))
+    cols = {k: getattr(L, k).tolist() for k in ("t_start", "t_end", "dy", "leap_time", "theta_trans",
+                                                "liftoff_phi", "flight_rise", "impact_theta")}
+    walls = [_name(model.WALLS, w) for w in L.wall.tolist()]
+    corners = [_name(model.CORNERS, c) for c in L.corner.tolist()]
+    return [dict(t_start=cols["t_start"][i], t_end=cols["t_end"][i], wall=walls[i], corner=corners[i],
+                 dy=cols["dy"][i], leap_time=cols["leap_time"][i], theta_trans=cols["theta_trans"][i],
+                 liftoff_phi=cols["liftoff_phi"][i], flight_rise=cols["flight_rise"][i],
+                 impact_theta=cols["impact_theta"][i], z=L.z[i].copy())
+            for i in range(len(L))]
 
 
-def _steady_start(rows: list[dict], tol: float) -> tuple[int, int]:
+def _steady_start(z: np.ndarray, tol: float) -> tuple[int, int]:
     """(period n, index of the first steady leap), or (0, len) when none is found."""
-    zs = [r["z"] for r in rows]
+    m = len(z)
     for n in range(1, _MAX_PERIOD + 1):
-        if len(zs) < 2 * n + 1:
+        if m < 2 * n + 1:
             break
-        ok = [float(np.max(np.abs(zs[k] - zs[k - n]))) < tol for k in range(n, len(zs))]
-        if not ok[-1] or sum(ok[-n:]) < n:
+        # ok[j]: leap j + n repeats leap j
+        ok = np.max(np.abs(z[n:] - z[:-n]), axis=1) < tol
+        if not ok[-n:].all():
             continue
-        start = len(zs) - 1
-        while start - 1 >= n and ok[start - 1 - n]:
-            start -= 1
+        bad = np.flatnonzero(~ok)
+        start = n + (int(bad[-1]) + 1 if bad.size else 0)
         first = start - n
-        if len(zs) - first >= 2 * n:
+        if m - first >= 2 * n:
             return n, first
-    return 0, len(zs)
+    return 0, m
+
+
+def _contacts_seen(log: EventLog) -> dict[str, int]:
+    """How often each corner@wall pair closed (impacts and touchdowns), in order of first closing."""
+    k = np.flatnonzero(log.kind_is("impact", "touchdown"))
+    if not k.size:
+        return {}
+    pair = (log.corners[k] + 1) * 3 + (log.walls[k] + 1)
+    codes, first, counts = np.unique(pair, return_index=True, return_counts=True)
+    seen = {}
+    for j in np.argsort(first, kind="stable"):
+        c, w = divmod(int(codes[j]), 3)
+        seen[f"{_name(model.CORNERS, c - 1)}@{_name(model.WALLS, w - 1)}"] = int(counts[j])
+    return seen
+
+
+def _no_demands() -> dict[str, float]:
+    return dict(mu_req=math.nan, mu_held=math.nan, tau_peak=math.nan, power_peak=math.nan,
+                energy=math.nan)
+
+
+def _sample_demands(traj: Trajectory, log: EventLog, t0: float, t1: float, height: float,
+                    mu_force_floor: float) -> dict[str, float] | None:
+    """mu_required (from the forces), mu_required_held, tau_peak, power_peak and
+    energy_per_metre over the samples of [t0, t1], whole steady periods that gain ``height``;
+    None when no sample lies there."""
+    nan = math.nan
+    out = _no_demands()
+    span = (traj.t >= t0) & (traj.t <= t1)
+    if not span.any():
+        return None
+    F = traj.forces[span]
+    Fn = np.abs(F[..., 0])
+    Ft = np.abs(F[..., 1])
+    peak = Fn.max() if Fn.size else 0.0
+    mask = Fn > max(mu_force_floor * peak, 1e-12)
+    out["mu_held"] = float(np.max(Ft[mask] / Fn[mask])) if mask.any() else nan
+    mask = Fn > max(1e-9 * peak, 1e-12)
+    out["mu_req"] = float(np.max(Ft[mask] / Fn[mask])) if mask.any() else nan
+    # a corner that leaves the wall while its tangential force is not zero needs
+    # F_t / F_n -> infinity just before lift-off: no finite mu holds it to the end
+    lifts = np.flatnonzero((log.kinds == _LIFTOFF) & (log.t > t0) & (log.t <= t1))
+    k = np.searchsorted(traj.t, log.t[lifts], side="left")  # the last stance sample
+    if np.any(np.abs(traj.forces[k, log.corners[lifts], 1]) > 1e-6 * max(peak, 1e-12)):
+        out["mu_req"] = math.inf
+    tau = traj.tau[span]
+    finite = np.isfinite(tau)
+    out["tau_peak"] = float(np.max(np.abs(tau[finite]))) if finite.any() else nan
+    power = tau * traj.qd[span, 3]
+    out["power_peak"] = float(np.max(np.abs(power[finite]))) if finite.any() else nan
+    # whole periods, pre-impact at t0 to pre-impact at t1 (one impulse of each kind;
+    # pre-impact samples exist even when the run ends at t1)
+    i0 = max(int(np.searchsorted(traj.t, t0, side="left")), 0)
+    i1 = min(int(np.searchsorted(traj.t, t1, side="left")), len(traj.t) - 1)
+    work = traj.motor_work[i1] - traj.motor_work[i0]
+    out["energy"] = float(work / height) if height > 0 else nan
+    return out
+
+
+def _steady_rows(L: _Leaps, n: int, first: int, recorded_from: float | None) -> tuple[slice, slice]:
+    """The steady leaps (whole periods ending at the last leap) and those of them whose
+    samples were kept: leaps that start after ``recorded_from`` (all if None)."""
+    m = len(L)
+    if not n:
+        return slice(m, m), slice(m, m)
+    whole = ((m - first) // n) * n
+    if recorded_from is None:
+        return slice(m - whole, m), slice(m - whole, m)
+    kept = m - int(np.searchsorted(L.t_start, recorded_from, side="right"))
+    kept = (min(kept, whole) // n) * n
+    return slice(m - whole, m), slice(m - kept, m)
+
+
+def _gait(status: Status, leaps: int, n: int, dy: float) -> str:
+    if status is Status.FELL:
+        return "falling"
+    if status is Status.JAMMED:
+        return "jammed"
+    if status is Status.CHATTERING:
+        return "chattering"
+    if status is not Status.COMPLETED:
+        return status.value
+    if not leaps:
+        return "no leaps"
+    if n == 0:
+        return "irregular"
+    return f"period-{n} " + ("climbing" if dy > 0 else "descending")
 
 
 def summarize(traj: Trajectory, *, steady_tol: float = 1e-4, mu_force_floor: float = 0.05
               ) -> Summary:
     """Summary metrics of ``traj`` (see the module docstring for the definitions)."""
-    rows = leap_table(traj)
-    n, first = _steady_start(rows, steady_tol)
+    log = EventLog.of(traj.events)
+    L = _leaps(traj, log)
+    n, first = _steady_start(L.z, steady_tol)
+    steady, sampled = _steady_rows(L, n, first, traj.stats.get("recorded_from"))
     nan = math.nan
-    seen: dict[str, int] = {}
-    for e in traj.events:
-        if e.kind in ("impact", "touchdown"):
-            key = f"{e.corner}@{e.wall}"
-            seen[key] = seen.get(key, 0) + 1
+    t0 = float(L.t_start[steady.start]) if steady.stop > steady.start else nan
+    t1 = float(L.t_end[steady.stop - 1]) if steady.stop > steady.start else nan
 
-    if n:
-        whole = ((len(rows) - first) // n) * n
-        steady = rows[len(rows) - whole:]
-    else:
-        steady = []
-    t0 = steady[0]["t_start"] if steady else nan
-    t1 = steady[-1]["t_end"] if steady else nan
+    def mean(col: np.ndarray) -> float:
+        vals = col[steady]
+        vals = vals[~np.isnan(vals)]
+        return float(np.mean(vals)) if vals.size else nan
 
-    def mean(key):
-        vals = [r[key] for r in steady if not math.isnan(r[key])]
-        return float(np.mean(vals)) if vals else nan
+    steady_dy = L.dy[steady].tolist()
+    dy = mean(L.dy)
+    # Python's sum, as the definitions in DESIGN.md add the leaps one after the other
+    climb_rate = float(sum(steady_dy) / (t1 - t0)) if steady_dy else nan
 
-    dy = mean("dy")
-    climb_rate = float(sum(r["dy"] for r in steady) / (t1 - t0)) if steady else nan
-
-    mu_req = mu_held = mu_imp = tau_peak = power_peak = imp_peak = energy = nan
+    demand = _no_demands()
+    mu_imp = imp_peak = nan
     sequence: list[str] = []
-    if steady:
-        span = (traj.t >= t0) & (traj.t <= t1)
-        if span.any():
-            F = traj.forces[span]
-            Fn = np.abs(F[..., 0])
-            Ft = np.abs(F[..., 1])
-            peak = Fn.max() if Fn.size else 0.0
-            mask = Fn > max(mu_force_floor * peak, 1e-12)
-            mu_held = float(np.max(Ft[mask] / Fn[mask])) if mask.any() else nan
-            mask = Fn > max(1e-9 * peak, 1e-12)
-            mu_req = float(np.max(Ft[mask] / Fn[mask])) if mask.any() else nan
-            # a corner that leaves the wall while its tangential force is not zero needs
-            # F_t / F_n -> infinity just before lift-off: no finite mu holds it to the end
-            corner_index = {name: i for i, name in enumerate(model.CORNERS)}
-            for e in traj.events:
-                if e.kind == "liftoff" and t0 < e.t <= t1:
-                    k = int(np.searchsorted(traj.t, e.t, side="left"))  # last stance sample
-                    if abs(traj.forces[k, corner_index[e.corner], 1]) > 1e-6 * max(peak, 1e-12):
-                        mu_req = math.inf
-            tau = traj.tau[span]
-            finite = np.isfinite(tau)
-            tau_peak = float(np.max(np.abs(tau[finite]))) if finite.any() else nan
-            power = tau * traj.qd[span, 3]
-            power_peak = float(np.max(np.abs(power[finite]))) if finite.any() else nan
-            # whole periods, pre-impact at t0 to pre-impact at t1 (one impulse of each kind;
-            # pre-impact samples exist even when the run ends at t1)
-            i0 = int(np.searchsorted(traj.t, t0, side="left"))
-            i1 = int(np.searchsorted(traj.t, t1, side="left"))
-            i0 = max(i0, 0)
-            i1 = min(i1, len(traj.t) - 1)
-            work = traj.motor_work[i1] - traj.motor_work[i0]
-            height = sum(r["dy"] for r in steady)
-            energy = float(work / height) if height > 0 else nan
-        ev = [e for e in traj.events if t0 < e.t <= t1]
-        imp = [e for e in ev if e.kind == "impact"]
-        if imp:
-            imp_peak = float(max(abs(e.motor_impulse) for e in imp))
-            ratios = []
-            for e in imp:
-                Jn, Jt = abs(e.impulse[0]), abs(e.impulse[1])
-                if Jn > 0:
-                    ratios.append(Jt / Jn)
-            mu_imp = float(max(ratios)) if ratios else nan
-            mu_req = float(np.nanmax([mu_req, mu_imp]))
-            mu_held = float(np.nanmax([mu_held, mu_imp]))
-        period_end = steady[n - 1]["t_end"] if n else t0
-        sequence = [f"{e.kind} {e.corner}@{e.wall}" for e in ev
-                    if e.t <= period_end and e.kind in ("impact", "touchdown", "liftoff", "stick", "slip")]
-
-    status = traj.status
-    if status is Status.FELL:
-        gait = "falling"
-    elif status is Status.JAMMED:
-        gait = "jammed"
-    elif status is Status.CHATTERING:
-        gait = "chattering"
-    elif status is not Status.COMPLETED:
-        gait = status.value
-    elif not rows:
-        gait = "no leaps"
-    elif n == 0:
-        gait = "irregular"
-    else:
-        gait = f"period-{n} " + ("climbing" if dy > 0 else "descending")
+    sampled_leaps = 0
+    if steady_dy:
+        if sampled.stop > sampled.start:
+            found = _sample_demands(traj, log, float(L.t_start[sampled.start]),
+                                    float(L.t_end[sampled.stop - 1]),
+                                    sum(L.dy[sampled].tolist()), mu_force_floor)
+            if found is not None:
+                demand, sampled_leaps = found, sampled.stop - sampled.start
+        t = log.t
+        a, b = np.searchsorted(t, [t0, t1], side="right")  # the events of (t0, t1]
+        imp = a + np.flatnonzero(log.kinds[a:b] == _IMPACT)
+        if imp.size:
+            imp_peak = float(np.max(np.abs(log.motor_impulse[imp])))
+            J = np.abs(log.impulse[imp])
+            pushed = J[:, 0] > 0
+            mu_imp = float(np.max(J[pushed, 1] / J[pushed, 0])) if pushed.any() else nan
+            demand["mu_req"] = float(np.nanmax([demand["mu_req"], mu_imp]))
+            demand["mu_held"] = float(np.nanmax([demand["mu_held"], mu_imp]))
+        period_end = float(L.t_end[steady.start + n - 1])
+        c = int(np.searchsorted(t, period_end, side="right"))
+        sequence = [f"{e.kind} {e.corner}@{e.wall}" for e in log[a:max(a, c)]
+                    if e.kind in _SEQUENCE_KINDS]
 
     return Summary(
-        status=status.value, message=traj.message, gait=gait, period=n, leaps=len(rows),
-        steady_leaps=len(steady), dy_leap=dy, theta_trans=mean("theta_trans"),
-        climb_rate=climb_rate, flight_rise=mean("flight_rise"), leap_time=mean("leap_time"),
-        mu_required=mu_req, mu_required_held=mu_held, mu_required_impact=mu_imp,
-        tau_peak=tau_peak, power_peak=power_peak,
-        motor_impulse_peak=imp_peak, energy_per_metre=energy, liftoff_phi=mean("liftoff_phi"),
-        impact_theta=mean("impact_theta"), contact_sequence=sequence, contacts_seen=seen)
+        status=traj.status.value, message=traj.message, gait=_gait(traj.status, len(L), n, dy),
+        period=n, leaps=len(L), steady_leaps=len(steady_dy), sampled_leaps=sampled_leaps,
+        dy_leap=dy, theta_trans=mean(L.theta_trans), climb_rate=climb_rate,
+        flight_rise=mean(L.flight_rise), leap_time=mean(L.leap_time), mu_required=demand["mu_req"],
+        mu_required_held=demand["mu_held"], mu_required_impact=mu_imp, tau_peak=demand["tau_peak"],
+        power_peak=demand["power_peak"], motor_impulse_peak=imp_peak,
+        energy_per_metre=demand["energy"], liftoff_phi=mean(L.liftoff_phi),
+        impact_theta=mean(L.impact_theta), contact_sequence=sequence, contacts_seen=_contacts_seen(log))

@@ -45,6 +45,7 @@ __all__ = [
     "corner_jacobian",
     "corner_bias_acceleration",
     "com",
+    "com_rows",
     "com_velocity",
     "kinetic_energy",
     "potential_energy",
@@ -151,6 +152,20 @@ def com(q: np.ndarray, robot: Robot) -> np.ndarray:
     """Centre of mass of the whole robot (m)."""
     pos, mass = _mass_points(q, robot)
     return mass @ pos / mass.sum()
+
+
+def com_rows(q: np.ndarray, robot: Robot) -> np.ndarray:
+    """(n, 2) centres of mass of the rows of an (n, 4) q (m), each equal to ``com(row)``
+    bit for bit: the same libm sin/cos and the same mass-weighted product, row by row."""
+    q = np.asarray(q, dtype=float).reshape(-1, 4)
+    theta, psi = q[:, 2], q[:, 2] + q[:, 3]
+    # math.sin/cos, not np.sin/cos: numpy's vector kernels may round differently from libm
+    trig = [np.array([f(v) for v in a.tolist()]) for a in (theta, psi) for f in (math.sin, math.cos)]
+    h = q[:, :2]
+    body = h + robot.body_com * np.stack(trig[0:2], axis=1)
+    bob = h + robot.l_p * np.stack(trig[2:4], axis=1)
+    mass = np.array([robot.m_b, robot.m_body, robot.m_p])
+    return mass @ np.stack([h, body, bob], axis=1) / mass.sum()
 
 
 def com_velocity(q: np.ndarray, qd: np.ndarray, robot: Robot) -> np.ndarray:

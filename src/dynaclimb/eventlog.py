@@ -24,7 +24,7 @@ import numpy as np
 
 from dynaclimb.model.kinematics import CORNERS, WALLS
 
-__all__ = ["Event", "EventLog", "KINDS", "COLUMNS"]
+__all__ = ["Event", "EventLog", "KINDS", "COLUMNS", "WIDTH"]
 
 KINDS: tuple[str, ...] = ("impact", "touchdown", "liftoff", "slip", "stick", "end")
 """The event kinds, in the order of their codes (the compiled engine's codes 0-4, then end)."""
@@ -37,6 +37,7 @@ COLUMNS: dict[str, slice] = {
 """Where each field of :class:`Event` lies in a row of an :class:`EventLog`."""
 
 WIDTH = 25
+"""Floats per row of an :class:`EventLog`."""
 _KIND_CODE = {k: i for i, k in enumerate(KINDS)}
 _CORNER_CODE = {c: i for i, c in enumerate(CORNERS)}
 _WALL_CODE = {w: i for i, w in enumerate(WALLS)}

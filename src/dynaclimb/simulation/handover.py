@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time as _time
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -41,9 +42,10 @@ from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 from dynaclimb.simulation import reference
 from dynaclimb.simulation.compiled import api
-from dynaclimb.trajectory import Event, Status, Trajectory
+from dynaclimb.trajectory import Event, EventLog, Status, Trajectory
 
-__all__ = ["simulate", "WINDOWS", "MAX_HANDOVERS"]
+__all__ = ["simulate", "restart", "clean_landings", "leaps_upto", "without_end", "WINDOWS",
+           "MAX_HANDOVERS"]
 
 WINDOWS = (0.5, 2.0)
 """Forcing periods of reference after the unsupported state in which a clean landing is
@@ -68,6 +70,18 @@ def _clean_landing(e: Event, params: ClimberParams) -> bool:
     return int(np.count_nonzero(gaps <= 2.0 * params.tolerances.penetration)) == 1
 
 
+def clean_landings(events, params: ClimberParams, *, reverse: bool = False) -> Iterator[int]:
+    """Indices of the clean landings (:func:`_clean_landing`) among ``events``, in order
+    (or from the last back with ``reverse``); the geometry is checked only where asked."""
+    log = EventLog.of(events)
+    sticking = [i for i, label in enumerate(log.labels)
+                if label.startswith("stance[") and label.endswith(":stick]")]
+    candidates = np.flatnonzero(log.kind_is("impact") & np.isin(log.mode_after, sticking))
+    for k in (candidates[::-1] if reverse else candidates).tolist():
+        if _clean_landing(log[k], params):
+            yield k
+
+
 def _start_at(params: ClimberParams, e: Event, fall_distance: float, max_events: float
               ) -> ClimberParams:
     x, y, theta, _ = e.q_after
@@ -80,12 +94,29 @@ def _start_at(params: ClimberParams, e: Event, fall_distance: float, max_events:
     return dataclasses.replace(params, start=start, tolerances=tol)
 
 
+def restart(params: ClimberParams, land: Event, events_before: int) -> ClimberParams:
+    """``params`` started at the clean landing ``land``, after ``events_before`` events
+    of the run: the fall distance still measured from the original start and the event
+    cap over the whole run, so that the restart is the run's own continuation."""
+    y0 = float(model.com(np.array([params.start.x, params.start.y, params.start.theta,
+                                   params.drive.phi(params.start.t0)[0]]), params.robot)[1])
+    y_land = float(model.com(np.array(land.q_after), params.robot)[1])
+    fall = params.tolerances.fall_distance + (y_land - y0)
+    return _start_at(params, land, fall, params.tolerances.max_events - events_before)
+
+
+def without_end(events):
+    """``events`` without the run's closing "end" event."""
+    return events[:-1] if len(events) and events[-1].kind == "end" else events
+
+
 class _Joined:
     """The pieces of a run, joined as they come."""
 
     def __init__(self, params: ClimberParams, record: bool):
         self.params, self.record = params, record
-        self.events: list[Event] = []
+        self.pieces: list = []  # the event logs of the pieces, each a list of Event or an EventLog
+        self.n_events = 0
         self.modes: list[str] = []
         self.cols: dict[str, list[np.ndarray]] = {k: [] for k in (
             "t", "q", "qd", "mode", "forces", "tau", "kinetic", "potential", "motor_work",
@@ -101,20 +132,21 @@ class _Joined:
     def add(self, traj: Trajectory, upto: int | None, general: bool = False) -> None:
         """Append ``traj`` (its events up to index ``upto`` inclusive, or all of them);
         ``general``: it ran on the reference."""
-        events = [e for e in traj.events if e.kind != "end"] if upto is None else traj.events[:upto + 1]
-        if general and traj.events:
+        events = without_end(traj.events) if upto is None else traj.events[:upto + 1]
+        if general and len(traj.events):
             self.general_span += traj.events[-1 if upto is None else upto].t - traj.params.start.t0
-        self.events.extend(events)
+        self.pieces.append(events)
+        self.n_events += len(events)
         self.nfev += int(traj.stats.get("nfev", 0))
         marks = traj.stats.get("painleve_after_event")
-        if upto is not None and marks:
+        if upto is not None and marks is not None and len(marks):
             self.painleve += int(marks[upto])  # the resolutions up to the cut, not after it
         else:
             self.painleve += int(traj.stats.get("painleve_fallbacks", 0))
         if upto is None:
             self.leaps += int(traj.stats.get("leaps", 0))
         else:
-            self.leaps += _leaps_upto(traj, upto)
+            self.leaps += leaps_upto(traj, upto)
         for m in traj.modes:
             self._mode(m)
         if not self.record or len(traj.t) == 0:
@@ -163,8 +195,8 @@ class _Joined:
                        mode=np.zeros(0, dtype=int), forces=np.zeros((0, 4, 2)), tau=np.zeros(0),
                        kinetic=np.zeros(0), potential=np.zeros(0), motor_work=np.zeros(0),
                        friction_work=np.zeros(0), impact_loss=np.zeros(0))
-        end = [e for e in last.events if e.kind == "end"]
-        events = self.events + end
+        end = last.events[len(without_end(last.events)):]
+        events = EventLog.concat(self.pieces + [end])
         for m in last.modes:
             self._mode(m)
         stats = {"nfev": self.nfev, "leaps": self.leaps, "events": len(events),
@@ -176,16 +208,13 @@ class _Joined:
                           message=last.message, stats=stats, **cat)
 
 
-def _leaps_upto(traj: Trajectory, upto: int) -> int:
+def leaps_upto(traj: Trajectory, upto: int) -> int:
     """Leaps of ``traj`` completed by its event ``upto``: its leap count minus the leaps
     after that event (impacts on the wall opposite the previous impact)."""
-    wall = traj.events[upto].wall
-    after = 0
-    for e in traj.events[upto + 1:]:
-        if e.kind == "impact":
-            if e.wall != wall:
-                after += 1
-            wall = e.wall
+    log = EventLog.of(traj.events)
+    impacts = upto + 1 + np.flatnonzero(log.kind_is("impact")[upto + 1:])
+    walls = np.concatenate([log.walls[upto:upto + 1], log.walls[impacts]])
+    after = int(np.count_nonzero(walls[1:] != walls[:-1]))
     return int(traj.stats.get("leaps", 0)) - after
 
 
@@ -205,15 +234,7 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
     wall_clock = _time.perf_counter()
     sim_t_end = t_end if t_end is not None else api.default_t_end(params, leaps)
     period = 2 * math.pi / params.drive.omega
-    y0 = float(model.com(np.array([params.start.x, params.start.y, params.start.theta,
-                                   params.drive.phi(params.start.t0)[0]]), params.robot)[1])
     joined = _Joined(params, record)
-
-    def restart(land: Event) -> ClimberParams:
-        # a start at the landing, with the fall and event budgets of the whole run
-        y_land = float(model.com(np.array(land.q_after), params.robot)[1])
-        fall = params.tolerances.fall_distance + (y_land - y0)
-        return _start_at(params, land, fall, params.tolerances.max_events - len(joined.events))
 
     current, error, t_u, partial = params, first_error, first_t, first_partial
     while True:
@@ -221,11 +242,11 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
         if partial is not None:
             # the fast attempt is the reference's run up to its stop: keep it to its last
             # clean landing, where the reference takes over
-            cuts = [k for k, e in enumerate(partial.events)
-                    if e.kind != "end" and e.t < t_u and _clean_landing(e, params)]
-            if cuts:
-                joined.add(partial, cuts[-1])
-                current = restart(partial.events[cuts[-1]])
+            cut = next((k for k in clean_landings(partial.events, params, reverse=True)
+                        if partial.events[k].t < t_u), None)
+            if cut is not None:
+                joined.add(partial, cut)
+                current = restart(params, partial.events[cut], joined.n_events)
         left = None if leaps is None else leaps - joined.leaps
         joined.handovers += 1
         final = joined.handovers >= MAX_HANDOVERS
@@ -237,9 +258,8 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
             more = left is None or g.stats.get("leaps", 0) < left
             if last_try or g.status is not Status.COMPLETED or not more:
                 break  # the run ends in this window
-            cuts = [k for k, e in enumerate(g.events) if e.t > t_u and _clean_landing(e, params)]
-            if cuts:
-                cut = cuts[0]
+            cut = next((k for k in clean_landings(g.events, params) if g.events[k].t > t_u), None)
+            if cut is not None:
                 break
         if cut is None:
             if not last_try and g.status is Status.COMPLETED and more:
@@ -248,7 +268,7 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
             joined.add(g, None, general=True)
             return joined.build(g, wall_clock)
         joined.add(g, cut, general=True)
-        current = restart(g.events[cut])
+        current = restart(params, g.events[cut], joined.n_events)
         # the cut lies before the general window's last leap, so leaps are still left
         left = None if leaps is None else leaps - joined.leaps
         try:

@@ -9,7 +9,6 @@ reason; :func:`simulate` raises :class:`FastPathUnsupported` with the run up to 
 
 from __future__ import annotations
 
-import gc
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -18,7 +17,8 @@ import numpy as np
 
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, ParameterError
-from dynaclimb.trajectory import Event, Status, Trajectory
+from dynaclimb.eventlog import KINDS, WIDTH as EVENT_WIDTH, EventLog
+from dynaclimb.trajectory import Status, Trajectory
 from dynaclimb.simulation.compiled import engine as _engine
 from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS
 from dynaclimb.simulation.compiled.layout import applicable, pack
@@ -26,7 +26,6 @@ from dynaclimb.simulation.compiled.layout import applicable, pack
 __all__ = ["simulate", "stream", "StreamSummary", "Stat", "FastPathUnsupported", "mode_label",
            "start_vector", "default_t_end"]
 
-_KINDS = ("impact", "touchdown", "liftoff", "slip", "stick")
 _STATUS = {"completed": Status.COMPLETED, "fell": Status.FELL, "left_channel": Status.LEFT_CHANNEL,
            "chattering": Status.CHATTERING, "max_events": Status.MAX_EVENTS}
 
@@ -103,27 +102,19 @@ def _message(params, status: str, reason: int, aux, t, n_leaps, leaps, n_events,
     return status
 
 
-def _events(EV, n_ev) -> list[Event]:
-    """Event objects from the compiled event rows.
+def _event_log(EV, n_ev, t, q, qd, status: str) -> EventLog:
+    """The compiled event rows as an EventLog, the run's end event appended.
 
-    The cyclic garbage collector is paused meanwhile: building many small containers
-    triggers full collections that cost more than the whole compiled run.
+    The rows are copied once and kept as they are (no Python object per event): the
+    compiled layout is the log's, but for the mode codes, which become label indices.
     """
-    labels = {c: mode_label(c) for c in range(-1, 56)}
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        events = []
-        for row in EV[:n_ev].tolist():
-            c, w = int(row[2]), int(row[3])
-            events.append(Event(row[0], _KINDS[int(row[1])], model.CORNERS[c], model.WALLS[w],
-                                tuple(row[4:8]), tuple(row[8:12]), tuple(row[12:16]),
-                                tuple(row[16:20]), (row[20], row[21]), row[22], row[23],
-                                labels[int(row[24])]))
-    finally:
-        if was_enabled:
-            gc.enable()
-    return events
+    rows = np.empty((n_ev + 1, EVENT_WIDTH))
+    rows[:n_ev] = EV[:n_ev, :EVENT_WIDTH]
+    codes, index = np.unique(EV[:n_ev, 24].astype(np.int64), return_inverse=True)
+    rows[:n_ev, 24] = index
+    labels = [mode_label(int(c)) for c in codes] + [_STATUS[status].value]
+    rows[n_ev] = [t, KINDS.index("end"), -1, -1, *q, *qd, *q, *qd, 0.0, 0.0, 0.0, 0.0, len(codes)]
+    return EventLog(rows, labels)
 
 
 def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
@@ -162,19 +153,21 @@ def _trajectory(params, status, reason, aux, t, q, qd, n_leaps, leaps, nfev, EV,
     """The Trajectory of one compiled run (for an unsupported stop: the run up to it)."""
     codes = [int(c) for c in modes_c if c != -9]
     modes = [mode_label(c) for c in codes]
-    events = _events(EV, n_ev)
+    events = _event_log(EV, n_ev, float(t), q.tolist(), qd.tolist(), status)
     last_code = int(EV[n_ev - 1, 24]) if n_ev else (codes[0] if codes else -1)
-    message = _message(params, status, reason, aux, t, n_leaps, leaps, len(events), last_code)
-    qt, qdt = tuple(q.tolist()), tuple(qd.tolist())
-    events.append(Event(t, "end", None, None, qt, qdt, qt, qdt, mode_after=_STATUS[status].value))
+    message = _message(params, status, reason, aux, t, n_leaps, leaps, n_ev, last_code)
+    marks = np.empty(n_ev + 1, dtype=np.int64)
+    marks[:n_ev] = EV[:n_ev, 25]
+    marks[n_ev] = int(aux[4])
     stats = {"nfev": int(nfev), "leaps": int(n_leaps), "events": len(events),
-             "painleve_fallbacks": int(aux[4]),
-             "painleve_after_event": [int(v) for v in EV[:n_ev, 25]] + [int(aux[4])],
+             "painleve_fallbacks": int(aux[4]), "painleve_after_event": marks,
              "wall_time": _time.perf_counter() - wall_clock, "engine": "compiled"}
     if record and n_sm:
         S = SM[:n_sm]
-        index = {c: i for i, c in enumerate(codes)}
-        mode = np.array([index[int(c)] for c in S[:, 9]], dtype=int)
+        # mode code -> index into modes, by a lookup table (codes run from -1 to 55)
+        table = np.full(max(codes) + 2, -1, dtype=int)
+        table[np.array(codes) + 1] = np.arange(len(codes))
+        mode = table[S[:, 9].astype(np.int64) + 1]
         arrays = dict(t=S[:, 0].copy(), q=S[:, 1:5].copy(), qd=S[:, 5:9].copy(), mode=mode,
                       forces=S[:, 10:18].reshape(-1, 4, 2).copy(), tau=S[:, 18].copy(),
                       kinetic=S[:, 19].copy(), potential=S[:, 20].copy(),

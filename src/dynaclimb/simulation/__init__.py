@@ -4,20 +4,27 @@
 * :mod:`dynaclimb.simulation.reference`: the scipy event-driven simulator, its independent
   reference (tests and cross-checks);
 * :mod:`dynaclimb.simulation.handover`: the leaps of a compiled run that meet a state the
-  compiled engine does not model, run on the reference and joined back.
+  compiled engine does not model, run on the reference and joined back;
+* :mod:`dynaclimb.simulation.tail`: long runs that keep the dense samples of their last
+  leaps only (``record=K``).
 
 :func:`simulate` owns the choice of engine; nothing else picks one.
 """
 
 from __future__ import annotations
 
+import functools
+import numbers
+
+import numpy as np
+
 from dynaclimb.params import ClimberParams, ParameterError
-from dynaclimb.simulation import handover, reference
+from dynaclimb.simulation import handover, reference, tail
 from dynaclimb.simulation.compiled import api as compiled_api
 from dynaclimb.simulation.compiled.layout import applicable
 from dynaclimb.trajectory import Trajectory
 
-__all__ = ["simulate", "ENGINES", "check_engine"]
+__all__ = ["simulate", "ENGINES", "check_engine", "check_record"]
 
 ENGINES = ("auto", "compiled", "reference")
 """The engines :func:`simulate` (and every analysis) accepts."""
@@ -30,8 +37,19 @@ def check_engine(engine: str) -> str:
     return engine
 
 
+def check_record(record: bool | int) -> int | None:
+    """None for ``record`` True or False; K for a number of leaps K >= 1; else a one-line
+    ParameterError."""
+    if isinstance(record, (bool, np.bool_)):
+        return None
+    if isinstance(record, numbers.Integral) and record >= 1:
+        return int(record)
+    raise ParameterError(f"record = {record!r}: allowed: True (every sample), False (none) or a "
+                         "number of leaps K >= 1 (the samples of the last K leaps)")
+
+
 def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
-             record: bool = True, engine: str = "auto") -> Trajectory:
+             record: bool | int = True, engine: str = "auto") -> Trajectory:
     """Simulate the climber from ``params.start``.
 
     Parameters
@@ -43,9 +61,11 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     t_end : float or None
         Stop at this time (s).  Default: (leaps + 10) forcing periods after the start, or
         20 periods.
-    record : bool
-        Keep dense samples (every ``tolerances.sample_dt`` and at every event).  Without
-        them the trajectory holds the event log and the status only.
+    record : bool or int
+        True: keep dense samples (every ``tolerances.sample_dt`` and at every event).
+        False: the trajectory holds the event log and the status only.  An int K: every
+        event, and the samples of the last K leaps only, for long runs (memory bounded by
+        K leaps of samples; see :mod:`dynaclimb.simulation.tail`).
     engine : {"auto", "compiled", "reference"}
         "compiled": the compiled engine; parameters outside its model raise
         :class:`ParameterError` naming them, and the leaps with a state it does not model
@@ -62,6 +82,15 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         corner outside the channel raises :class:`ParameterError`.
     """
     check_engine(engine)
+    keep = check_record(record)
+    if keep is not None:
+        return tail.simulate(functools.partial(_simulate, engine=engine), params, leaps=leaps,
+                             t_end=t_end, keep=keep)
+    return _simulate(params, leaps=leaps, t_end=t_end, record=record, engine=engine)
+
+
+def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, record: bool,
+              engine: str) -> Trajectory:
     if engine == "reference":
         return _reference(params, leaps, t_end, record)
     ok, why = applicable(params)

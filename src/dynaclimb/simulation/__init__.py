@@ -19,7 +19,7 @@ import numbers
 import numpy as np
 
 from dynaclimb.params import ClimberParams, ParameterError
-from dynaclimb.simulation import handover, reference, tail
+from dynaclimb.simulation import handover, tail
 from dynaclimb.simulation.compiled import api as compiled_api
 from dynaclimb.simulation.compiled.layout import applicable
 from dynaclimb.trajectory import Trajectory
@@ -108,6 +108,9 @@ def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, 
 
 
 def _reference(params, leaps, t_end, record, fallback_reason: str = "") -> Trajectory:
+    # imported here: scipy's integrators cost a compiled run half a second of start-up
+    from dynaclimb.simulation import reference
+
     traj = reference.simulate(params, leaps=leaps, t_end=t_end, record=record)
     traj.stats["engine"] = "reference"
     traj.stats["handovers"] = 0

@@ -40,7 +40,6 @@ import numpy as np
 from dynaclimb.model import contact
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
-from dynaclimb.simulation import reference
 from dynaclimb.simulation.compiled import api
 from dynaclimb.trajectory import Event, EventLog, Status, Trajectory
 
@@ -227,6 +226,9 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
     (:class:`~dynaclimb.simulation.compiled.api.FastPathUnsupported`)."""
 
     def general(p, *, leaps, t_end, record):
+        # imported here: scipy's integrators cost a compiled run half a second of start-up
+        from dynaclimb.simulation import reference
+
         traj = reference.simulate(p, leaps=leaps, t_end=t_end, record=record)
         traj.stats["engine"] = "reference"
         return traj

@@ -106,17 +106,18 @@ class EventLog(Sequence):
 
     @classmethod
     def concat(cls, logs: Iterable[Sequence[Event]]) -> EventLog:
-        """One log of the events of ``logs`` in turn (lists of Event or logs)."""
+        """One log of the events of ``logs`` in turn (lists of Event or logs), written
+        into one new array (the only copy of the rows)."""
         logs = [cls.of(log) for log in logs]
         labels: dict[str, int] = {}
-        parts = []
+        rows = np.empty((sum(len(log) for log in logs), WIDTH))
+        start = 0
         for log in logs:
             remap = np.array([labels.setdefault(s, len(labels)) for s in log.labels] or [0], dtype=float)
-            part = log._rows.copy()
-            if len(part):
-                part[:, 24] = remap[part[:, 24].astype(int)]
-            parts.append(part)
-        rows = np.concatenate(parts) if parts else np.empty((0, WIDTH))
+            part = rows[start:start + len(log)]
+            part[:] = log._rows
+            part[:, 24] = remap[log._rows[:, 24].astype(np.int64)]
+            start += len(log)
         return cls(rows, list(labels))
 
     # -- the columns -------------------------------------------------------------------------

@@ -160,7 +160,8 @@ def com_rows(q: np.ndarray, robot: Robot) -> np.ndarray:
     q = np.asarray(q, dtype=float).reshape(-1, 4)
     theta, psi = q[:, 2], q[:, 2] + q[:, 3]
     # math.sin/cos, not np.sin/cos: numpy's vector kernels may round differently from libm
-    trig = [np.array([f(v) for v in a.tolist()]) for a in (theta, psi) for f in (math.sin, math.cos)]
+    trig = [np.fromiter(map(f, a), dtype=float, count=len(a)) for a in (theta, psi)
+            for f in (math.sin, math.cos)]
     h = q[:, :2]
     body = h + robot.body_com * np.stack(trig[0:2], axis=1)
     bob = h + robot.l_p * np.stack(trig[2:4], axis=1)

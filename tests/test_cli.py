@@ -142,3 +142,21 @@ def test_simulate_stream_summarises_a_long_run_in_constant_memory():
                         (["--out", "x"], "--stream keeps no trajectory")):
         proc = run("simulate", "--stream", *args, check=False)
         assert proc.returncode == 2 and words in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_simulate_keeps_every_event_and_the_samples_of_the_last_leaps(tmp_path):
+    proc = run("simulate", "--leaps", "300", "--record", "50", "--json", "--out", str(tmp_path))
+    data = json.loads(proc.stdout)
+    assert data["leaps"] == 300 and data["gait"] == "period-1 climbing"
+    assert data["sampled_leaps"] == 50 < data["steady_leaps"]
+    traj = Trajectory.load(tmp_path / "trajectory.npz")
+    assert traj.stats["recorded_leaps"] >= 50 and traj.t[0] == traj.stats["recorded_from"]
+    assert sum(e.kind == "impact" for e in traj.events) > 300, "every event of the run"
+    assert (tmp_path / "climb.png").stat().st_size > 10_000
+
+
+def test_simulate_refuses_a_run_beyond_the_free_memory_in_one_line():
+    proc = run("simulate", "--leaps", "10000000000", "--set", "max_events=1e12", check=False)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "would hold about" in proc.stderr and "of memory free" in proc.stderr
+    assert "--stream" in proc.stderr

@@ -107,15 +107,20 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  leaps: int = typer.Option(40, "--leaps", min=1, help="Leaps to simulate."),
                  t_end: Optional[float] = typer.Option(None, "--t-end", help="Stop at this time (s)."),
                  out: Optional[Path] = typer.Option(None, "--out", help="Write trajectory.npz, "
-                                                    "params.toml, summary.json and climb.png here."),
+                                                    "params.toml, summary.json and climb.png (the "
+                                                    "leaps whose samples are kept) here."),
+                 record: int = typer.Option(200, "--record", min=1, help="Keep the dense samples "
+                                            "of the last this many leaps only (all of them when "
+                                            "--leaps is no more); every event is kept. The motor "
+                                            "demands are taken over the steady leaps among them."),
                  stream: bool = typer.Option(False, "--stream", help="Summary only, for long runs: "
-                                             "stream the leaps on the compiled compiled engine in "
+                                             "stream the leaps on the compiled engine in "
                                              "constant memory (no events or samples kept)."),
                  transient: int = typer.Option(0, "--transient", min=0, help="With --stream: "
                                                "leaps left out of the statistics.")
                  ) -> None:
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
-    from dynaclimb.simulation import simulate
+    from dynaclimb.simulation import budget, simulate
     from dynaclimb.analysis.metrics import summarize
     from dynaclimb.plot.report import comparison_rows
 
@@ -126,7 +131,12 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         return
     try:
         p = _load(preset, config, set_)
-        traj = simulate(p, leaps=leaps, t_end=t_end)
+        need, have = budget.estimate(p, leaps=leaps, t_end=t_end, record=record), budget.available()
+        if need.bytes > have:
+            raise ParameterError(f"--leaps {leaps}: the run would hold {need.describe()}, more than the "
+                                 f"{budget.format_bytes(have)} of memory free; ask fewer leaps or a "
+                                 "smaller --record, or use --stream (constant memory)")
+        traj = simulate(p, leaps=leaps, t_end=t_end, record=record)
     except ParameterError as exc:
         _fail(str(exc))
     summary = summarize(traj)
@@ -146,7 +156,8 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         table.add_row(*row)
     console.print(table)
     if out is not None:
-        console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json, climb.png")
+        drawn = ", climb.png" if len(traj.t) else " (no samples kept: no climb.png)"
+        console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json{drawn}")
 
 
 def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
@@ -187,9 +198,10 @@ def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
     traj.save(out / "trajectory.npz")
     P.save_toml(p, out / "params.toml")
     (out / "summary.json").write_text(json.dumps(_clean(summary.to_dict()), indent=2))
-    from dynaclimb.plot.plots import plot_climb, save_figure
+    if len(traj.t):  # a long run draws the leaps it kept the samples of
+        from dynaclimb.plot.plots import plot_climb, save_figure
 
-    save_figure(plot_climb(traj), out / "climb.png")
+        save_figure(plot_climb(traj), out / "climb.png")
 
 
 @app.command("limit-cycle")

@@ -35,7 +35,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from dynaclimb.model import kinematics as model
-from dynaclimb.trajectory import Trajectory
+from dynaclimb.trajectory import EventLog, Trajectory
 
 __all__ = ["plot_climb", "plot_stability_map", "save_figure", "RECTANGLE_ORDER"]
 
@@ -104,8 +104,11 @@ def plot_climb(traj: Trajectory, *, trace_every: float | None = None) -> Figure:
 
     t = np.asarray(traj.t, dtype=float)
     q = np.asarray(traj.q, dtype=float)
-    com = np.array([model.com(qi, robot) for qi in q])
-    impacts = [e for e in traj.events if e.kind == "impact"]
+    com = model.com_rows(q, robot)
+    # the impacts the samples cover: all of them, or those of the last leaps a long run kept
+    log = EventLog.of(traj.events)
+    inside = np.flatnonzero(log.kind_is("impact") & (log.t >= t[0]) & (log.t <= t[-1]))
+    impacts = [log[k] for k in inside.tolist()]
     impact_t = np.array([e.t for e in impacts], dtype=float)
     impact_y = np.array([model.com(np.asarray(e.q_after), robot)[1] for e in impacts], dtype=float)
 
@@ -191,8 +194,10 @@ def plot_climb(traj: Trajectory, *, trace_every: float | None = None) -> Figure:
     ah.set_xlabel("t (s)")
     ah.set_ylabel("CoM height y (m)")
     ah.grid(True, color="0.85", linewidth=0.5)
-    ah.set_title(f"{len(impacts)} impacts, {traj.stats.get('leaps', '?')} leaps; "
-                 f"status: {traj.status.value}", fontsize=10)
+    leaps = traj.stats.get("leaps", "?")
+    if "recorded_leaps" in traj.stats:
+        leaps = f"the last {traj.stats['recorded_leaps']} of {leaps}"
+    ah.set_title(f"{len(impacts)} impacts, {leaps} leaps; status: {traj.status.value}", fontsize=10)
     return fig
 
 

@@ -59,6 +59,15 @@ def format_value(value: Any, unit: str = "", digits: int = 4) -> str:
     return str(value)
 
 
+def _sampled(s: Summary) -> str:
+    """Where the motor demands come from, when not from every steady leap."""
+    if s.sampled_leaps == s.steady_leaps:
+        return ""
+    if s.sampled_leaps == 0:
+        return "; no samples kept for the motor demands"
+    return f"; motor demands over the last {s.sampled_leaps}"
+
+
 def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
                     ) -> list[tuple[str, str, str, str]]:
     """(quantity, full simulation, closed form, paper) rows: what ``dynaclimb simulate`` prints."""
@@ -86,7 +95,7 @@ def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
     paper_gait = {"paper-sim": "period-1 (Fig. 6)", "paper-experiment": "periodic"}.get(p.name, "-")
     rows += [
         ("gait", s.gait, "period-1 (assumed)", paper_gait),
-        ("leaps (steady)", f"{s.leaps} ({s.steady_leaps})", "-", "-"),
+        ("leaps (steady)", f"{s.leaps} ({s.steady_leaps}){_sampled(s)}", "-", "-"),
         ("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-"),
         ("status", f"{s.status}: {s.message}", "-", "-"),
     ]

@@ -1,0 +1,109 @@
+"""What a run will hold in memory, estimated before it starts, and what the machine has free.
+
+A run keeps its event log (one 200-byte row per event, :class:`dynaclimb.eventlog.EventLog`)
+and its dense samples (24 floats each, about (pi / omega) / tolerances.sample_dt of them per
+leap).  :func:`estimate` bounds both from the parameters alone: the events by
+``EVENTS_PER_LEAP`` per leap, and never more than tolerances.max_events (where every run
+stops); the samples by the leaps they are kept for (``record``).  The bytes per event and
+per sample are peaks, measured on paper-sim by ``benchmarks/bench_long.py``: they include
+the compiled engine's growing buffers, the copy into the log and the summary's columns.
+:func:`available` is the memory the operating system can give this process now.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from dynaclimb.params import ClimberParams
+
+__all__ = ["Estimate", "estimate", "available", "format_bytes", "EVENTS_PER_LEAP", "BYTES_PER_EVENT",
+           "BYTES_PER_SAMPLE", "BYTES_PER_LEAP"]
+
+EVENTS_PER_LEAP = 6
+"""Events logged per leap, at most, in the presets' gaits (paper-sim 2, paper-experiment 3.5,
+paper-two-point 6: its touchdown, two-point stance and two lift-offs)."""
+
+BYTES_PER_EVENT = 410
+"""Peak bytes per logged event: its 200-byte row held twice at once, while the engine's
+buffer (208 B per row) is copied into the log and while a kept tail is joined to it."""
+
+BYTES_PER_SAMPLE = 520
+"""Peak bytes per dense sample: the engine's row (192 B) in a buffer that doubles as it
+fills, and the trajectory's arrays (200 B)."""
+
+BYTES_PER_LEAP = 440
+"""Peak bytes per leap of the summary's leap table (its columns and their temporaries)."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The memory a run will hold at its peak (bytes), and what it is made of."""
+
+    bytes: float
+    leaps: float
+    events: float
+    samples: float
+
+    def describe(self) -> str:
+        """One line: the total and its parts."""
+        return (f"about {format_bytes(self.bytes)} ({self.events:.3g} events at most, "
+                f"{self.samples:.3g} dense samples)")
+
+
+def estimate(params: ClimberParams, *, leaps: int | None, t_end: float | None,
+             record: bool | int) -> Estimate:
+    """The peak memory of ``simulate(params, leaps=..., t_end=..., record=...)`` (bytes)."""
+    half = math.pi / params.drive.omega  # one leap per half forcing period
+    # without a leap count the run's default end is 20 forcing periods: 40 leaps
+    n_leaps = float(leaps) if leaps is not None else 40.0
+    if t_end is not None:
+        n_leaps = min(n_leaps, max(0.0, t_end - params.start.t0) / half + 1.0)
+    events = min(float(params.tolerances.max_events) + 1.0, EVENTS_PER_LEAP * n_leaps + 1.0)
+    n_leaps = min(n_leaps, events)  # every leap logs an event: the event cap ends the leaps too
+    if record is True:
+        kept = n_leaps
+    elif record is False:
+        kept = 0.0
+    else:
+        kept = min(float(record) + 1.0, n_leaps)
+    samples = kept * (half / params.tolerances.sample_dt + 2.0 * EVENTS_PER_LEAP)
+    total = events * BYTES_PER_EVENT + samples * BYTES_PER_SAMPLE + n_leaps * BYTES_PER_LEAP
+    return Estimate(bytes=total, leaps=n_leaps, events=events, samples=samples)
+
+
+def available() -> int:
+    """Bytes of memory this process can still use: the kernel's MemAvailable, or less
+    when a control group limits the process; the physical memory where neither is known."""
+    limits = []
+    meminfo = _read("/proc/meminfo")
+    for line in meminfo.splitlines():
+        if line.startswith("MemAvailable:"):
+            limits.append(int(line.split()[1]) * 1024)
+    cap, used = _read("/sys/fs/cgroup/memory.max").strip(), _read("/sys/fs/cgroup/memory.current").strip()
+    if cap.isdigit() and used.isdigit():
+        limits.append(max(0, int(cap) - int(used)))
+    if limits:
+        return min(limits)
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 1 << 62  # unknown: no limit
+
+
+def _read(path: str) -> str:
+    try:
+        return Path(path).read_text()
+    except OSError:
+        return ""
+
+
+def format_bytes(n: float) -> str:
+    """``n`` bytes with three significant digits and a decimal unit (kB = 1000 B)."""
+    for unit in ("B", "kB", "MB", "GB"):
+        if n < 1000:
+            return f"{n:.3g} {unit}"
+        n /= 1000.0
+    return f"{n:.3g} TB"

@@ -12,21 +12,22 @@ from dynaclimb import params
 from dynaclimb.simulation import budget
 
 SIM = params.preset("paper-sim")
+# the child reports its own peak (VmHWM): a forked child's ru_maxrss starts at its parent's
 _CHILD = ("import sys; from dynaclimb import params, simulation; "
           "from dynaclimb.analysis.metrics import summarize; "
           "p = params.with_overrides(params.preset('paper-sim'), ['max_events=1e7']); "
-          "n = int(sys.argv[1]); summarize(simulation.simulate(p, leaps=n, record=int(sys.argv[2])))")
+          "n = int(sys.argv[1]); summarize(simulation.simulate(p, leaps=n, record=int(sys.argv[2]))); "
+          "print([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1])")
 
 
 def _peak_rss(leaps: int, record: int) -> int:
     """Peak resident bytes of a fresh process that simulates and summarises the run."""
-    proc = subprocess.Popen([sys.executable, "-c", _CHILD, str(leaps), str(record)])
-    _, status, usage = os.wait4(proc.pid, 0)
-    assert os.waitstatus_to_exitcode(status) == 0
-    return usage.ru_maxrss * 1024  # kB on Linux
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(leaps), str(record)], capture_output=True,
+                         text=True, check=True, timeout=300).stdout
+    return int(out.split()[-1]) * 1024  # kB
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="ru_maxrss in kB is Linux's")
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="reads the peak from /proc")
 def test_the_estimate_bounds_the_growth_of_a_long_runs_peak():
     p = params.with_overrides(SIM, ["max_events=1e7"])
     small, large = 2_000, 40_000

@@ -4,9 +4,13 @@ A run keeps its event log (one 200-byte row per event, :class:`dynaclimb.eventlo
 and its dense samples (24 floats each, about (pi / omega) / tolerances.sample_dt of them per
 leap).  :func:`estimate` bounds both from the parameters alone: the events by
 ``EVENTS_PER_LEAP`` per leap, and never more than tolerances.max_events (where every run
-stops); the samples by the leaps they are kept for (``record``).  The bytes per event and
-per sample are peaks, measured on paper-sim by ``benchmarks/bench_long.py``: they include
-the compiled engine's growing buffers, the copy into the log and the summary's columns.
+stops); the samples by the leaps they are kept for (``record``).  The bytes per event, per
+sample and per leap are peaks, rounded up from paper-sim's: ``benchmarks/bench_long.py``
+measures its peak growing by about 900 bytes per leap of two events, the log's rows held
+twice at once (200 bytes each) beside the summary's temporaries (about 440 bytes per leap).
+So the estimate is an upper one: its bytes per event and leap are about 1.4 times those
+measured, and it counts ``EVENTS_PER_LEAP`` events per leap where paper-sim logs 2, which
+makes it about 3 times paper-sim's peak growth.
 :func:`available` is the memory the operating system can give this process now.
 """
 

@@ -66,7 +66,7 @@ class FloquetResult:
     the fixed point's rise per leap.  ``ok`` is False (and ``message`` says why) where the
     map or the compiled engine failed; ``converged`` whether Newton reached ``tol``.
     ``transient`` is how the simulation from params.start ended ("completed", "fell", ...,
-    engine.STATUS): a design that falls before its steady state can still have a fixed
+    loop.STATUS): a design that falls before its steady state can still have a fixed
     point, found from the run's last sticking landing as limitcycle.limit_cycle does.
     ``transient_residual`` is the scaled |P(z) - z| at that landing (how far the run was
     from repeating itself; NaN without a landing).

@@ -54,14 +54,26 @@ def analytic_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     console.print(table)
 
 
+EVENTS_PER_LEAP = 20.0
+"""A long run's event cap per leap: the default cap (1e5 events) would end a 100,000-leap
+paper-sim run (two events per leap) half way."""
+
+
 @app.command("simulate")
 def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                  set_: Optional[list[str]] = SetOpt, as_json: bool = JsonOpt,
                  engine: str = EngineOpt,
-                 leaps: int = typer.Option(40, "--leaps", min=1, help="Leaps to simulate."),
+                 leaps: int = typer.Option(40, "--leaps", min=1, help="Leaps to simulate (the event "
+                                           "cap tolerances.max_events, unless set, rises to "
+                                           f"{EVENTS_PER_LEAP:g} events per leap)."),
                  t_end: Optional[float] = typer.Option(None, "--t-end", help="Stop at this time (s)."),
                  out: Optional[Path] = typer.Option(None, "--out", help="Write trajectory.npz, "
-                                                    "params.toml, summary.json and climb.png here."),
+                                                    "params.toml, summary.json and climb.png (the "
+                                                    "leaps whose samples are kept) here."),
+                 record: int = typer.Option(200, "--record", min=1, help="Keep the dense samples "
+                                            "of the last this many leaps only (all of them when "
+                                            "--leaps is no more); every event is kept. The motor "
+                                            "demands are taken over the steady leaps among them."),
                  stream: bool = typer.Option(False, "--stream", help="Summary only, for long runs: "
                                              "stream the leaps on the compiled engine in "
                                              "constant memory (no events or samples kept)."),
@@ -71,7 +83,7 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     """Simulate the full hybrid model; summarise it beside the closed form and the paper."""
     from dynaclimb.analysis.metrics import summarize
     from dynaclimb.analysis.tables import comparison_rows
-    from dynaclimb.simulation import simulate
+    from dynaclimb.simulation import budget, simulate
 
     if stream:
         if out is not None:
@@ -81,8 +93,13 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         _stream(preset, config, set_, as_json, leaps, t_end, transient)
         return
     try:
-        p = _load(preset, config, set_)
-        traj = simulate(p, leaps=leaps, t_end=t_end, engine=engine)
+        p = _event_cap(_load(preset, config, set_), leaps)
+        need, have = budget.estimate(p, leaps=leaps, t_end=t_end, record=record), budget.available()
+        if need.bytes > have:
+            raise ParameterError(f"--leaps {leaps}: the run would hold {need.describe()}, more than the "
+                                 f"{budget.format_bytes(have)} of memory free; ask fewer leaps or a "
+                                 "smaller --record, or use --stream (constant memory)")
+        traj = simulate(p, leaps=leaps, t_end=t_end, record=record, engine=engine)
     except ParameterError as exc:
         _fail(str(exc))
     summary = summarize(traj)
@@ -105,7 +122,8 @@ def simulate_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     console.print(table)
     console.print(f"engine: {ran['engine']} ({ran['handovers']} hand-overs to the reference)")
     if out is not None:
-        console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json, climb.png")
+        drawn = ", climb.png" if len(traj.t) else " (no samples kept: no climb.png)"
+        console.print(f"wrote {out}/trajectory.npz, params.toml, summary.json{drawn}")
 
 
 def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
@@ -143,6 +161,16 @@ def _stream(preset, config, set_, as_json, leaps, t_end, transient) -> None:
                   f"{s.leaps / wall:,.0f} leaps/s on the compiled engine, nothing kept per leap")
 
 
+def _event_cap(p: ClimberParams, leaps: int) -> ClimberParams:
+    """``p`` with tolerances.max_events raised to EVENTS_PER_LEAP per leap asked, where it is
+    the default and lower (a cap the user set stays)."""
+    tol = p.tolerances
+    default = type(tol)().max_events
+    if tol.max_events != default or EVENTS_PER_LEAP * leaps <= default:
+        return p
+    return dataclasses.replace(p, tolerances=dataclasses.replace(tol, max_events=EVENTS_PER_LEAP * leaps))
+
+
 def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
     from dynaclimb.plot.climb import plot_climb
     from dynaclimb.plot.style import save_figure
@@ -151,7 +179,8 @@ def _write_outputs(out: Path, p: ClimberParams, traj, summary) -> None:
     traj.save(out / "trajectory.npz")
     P.save_toml(p, out / "params.toml")
     (out / "summary.json").write_text(json.dumps(_clean(summary.to_dict()), indent=2))
-    save_figure(plot_climb(traj), out / "climb.png")
+    if len(traj.t):  # a long run draws the leaps it kept the samples of
+        save_figure(plot_climb(traj), out / "climb.png")
 
 
 @app.command("params")

@@ -35,7 +35,7 @@ from matplotlib.patches import Patch
 from dynaclimb.model import kinematics as model
 from dynaclimb.plot.robot import body_outline, walls
 from dynaclimb.plot.samples import phase_labels, require_samples, runs
-from dynaclimb.trajectory import Trajectory
+from dynaclimb.trajectory import EventLog, Trajectory
 
 __all__ = ["plot_climb"]
 
@@ -105,7 +105,10 @@ def _height_panel(ax, traj: Trajectory, com: np.ndarray, period: float) -> None:
         shaded.add("flight" if phase == "flight" else "multi")
     ax.plot(t, com[:, 1], color="black", linewidth=1.2, gid="com_height", label="CoM height",
             zorder=3)
-    impacts = [e for e in traj.events if e.kind == "impact"]
+    # the impacts the samples cover: all of them, or those of the last leaps a long run kept
+    log = EventLog.of(traj.events)
+    inside = np.flatnonzero(log.kind_is("impact") & (log.t >= t[0]) & (log.t <= t[-1]))
+    impacts = [log[k] for k in inside.tolist()]
     if impacts:
         ax.plot([e.t for e in impacts], [model.com(np.asarray(e.q_after), robot)[1] for e in impacts],
                 linestyle="none", marker="v", markersize=6, markerfacecolor="white",
@@ -122,8 +125,10 @@ def _height_panel(ax, traj: Trajectory, com: np.ndarray, period: float) -> None:
     ax.set_xlabel("t (s)")
     ax.set_ylabel("CoM height y (m)")
     ax.grid(True, color="0.85", linewidth=0.5)
-    ax.set_title(f"{len(impacts)} impacts, {traj.stats.get('leaps', '?')} leaps; "
-                 f"status: {traj.status.value}", fontsize=10)
+    leaps = traj.stats.get("leaps", "?")
+    if "recorded_leaps" in traj.stats:
+        leaps = f"the last {traj.stats['recorded_leaps']} of {leaps}"
+    ax.set_title(f"{len(impacts)} impacts, {leaps} leaps; status: {traj.status.value}", fontsize=10)
 
 
 def plot_climb(traj: Trajectory, *, trace_every: float | None = None) -> Figure:

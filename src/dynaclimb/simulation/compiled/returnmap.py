@@ -135,7 +135,7 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
 
     Fills z_out (3,) with the fixed point (varphi in [0, 2 pi)), J_out (3, 3) with DP there,
     and info = (code, corner, converged, residual, iterations, dy_per_leap, reason,
-    transient status, transient residual): the transient run's engine.STATUS index (0
+    transient status, transient residual): the transient run's loop.STATUS index (0
     completed, 1 fell, ...) and the scaled residual |P(z) - z| at its last landing, so that
     a caller can tell a design whose simulation from the start ends early (it falls before
     its steady state) or has not settled from one that has.

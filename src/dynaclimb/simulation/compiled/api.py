@@ -131,7 +131,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if t_end is None:
         t_end = default_t_end(params, leaps)
     out = _engine.run(P, start_vector(params), -1 if leaps is None else int(leaps), float(t_end),
-                      True, bool(record), 0, float(params.tolerances.max_events))
+                      True, bool(record), 0, float(params.tolerances.max_events), False)
     (code, reason, aux, t, q, qd, n_leaps, n_events, nfev, EV, n_ev, SM, n_sm, modes_c, _S) = out
     status = _engine.STATUS[code]
     if status == "bad_start":
@@ -241,7 +241,8 @@ def stream(params: ClimberParams, leaps: int, *, t_end: float | None = None, tra
     if t_end is None:
         t_end = default_t_end(params, leaps)
     cap = math.inf if max_events is None else float(max_events)
-    out = _engine.run(P, start_vector(params), int(leaps), float(t_end), False, False, int(transient), cap)
+    out = _engine.run(P, start_vector(params), int(leaps), float(t_end), False, False, int(transient), cap,
+                      False)
     (code, reason, aux, t, q, qd, n_leaps, n_events, nfev, _EV, _n, _SM, _m, modes_c, S) = out
     status = _engine.STATUS[code]
     if status == "bad_start":

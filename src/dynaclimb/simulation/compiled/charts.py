@@ -45,7 +45,7 @@ from dynaclimb.simulation.compiled.slide import slide_eval
 from dynaclimb.simulation.compiled.stance import stance_eval
 
 __all__ = ["N_GUARDS", "GAP0", "LIFT0", "ONSET0", "STOP0", "FALL", "TOP", "evaluate", "rhs", "guards",
-           "gap", "state_size"]
+           "gap", "guard_one", "state_size"]
 
 N_GUARDS = 22
 GAP0, LIFT0, ONSET0, STOP0, FALL, TOP = 0, 8, 12, 16, 20, 21
@@ -196,3 +196,29 @@ def guards(P, chart, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
     ycom = com_y(P, y, th, phi)
     out[FALL] = ycom - y_thr
     out[TOP] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0
+
+
+@njit(cache=True)
+def guard_one(P, chart, md, cf, t, yv, k, off, muted, y_thr, lam, vt):
+    """Guard k alone (what :func:`guards` puts in ``out[k]``): the root finder's function."""
+    if k < 8:
+        return gap(P, chart, md, cf, yv, k, off)
+    x, y, th, xd, yd, thd, phi, phid, tau, d0, d1, d2 = evaluate(P, chart, md, cf, t, yv, lam, vt)
+    if k >= FALL:
+        ycom = com_y(P, y, th, phi)
+        if k == FALL:
+            return ycom - y_thr
+        return P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0
+    i = (k - LIFT0) % 4
+    if i >= n_contacts(md):
+        return 1.0
+    if k < ONSET0:
+        return 1.0 if muted[i] else lam[i, 0] / P[FSCALE]
+    st = state_of(md, i)
+    if k < STOP0:
+        if st != _STICK or not math.isfinite(P[MU]):
+            return 1.0
+        return (P[MU] * lam[i, 0] - abs(lam[i, 1])) / P[FSCALE]
+    if st == _STICK:
+        return 1.0
+    return (1.0 if st == _SLIP_UP else -1.0) * vt[i] + _SLIP_MARGIN

@@ -90,15 +90,16 @@ def pair_kinematics(P, corner, wall, th, qd, J, vel, bias):
 
 @njit(cache=True)
 def _linsolve(A, b, n_contacts):
-    """z of A z = b: least norm (lstsq) for two or more contacts, as the reference; a direct
-    solve otherwise, falling back to lstsq where A is singular.
+    """(z, exact) of A z = b: least norm (lstsq) for two or more contacts, as the reference,
+    ``exact`` False; a direct solve otherwise (``exact`` True: no residual to check), falling
+    back to lstsq where A is singular.
 
     The rank-deficient least-norm solution gets one step of iterative refinement: lstsq's
     truncated singular values leave residuals of ~1e-12 in the equations of motion, which
     would show as energy that an impact neither dissipates nor the motor supplies."""
     if n_contacts >= 2:
         z = np.linalg.lstsq(A, b, _RCOND)[0]
-        return z + np.linalg.lstsq(A, b - A @ z, _RCOND)[0]
+        return z + np.linalg.lstsq(A, b - A @ z, _RCOND)[0], False
     n = A.shape[0]
     U = A.copy()
     z = b.copy()
@@ -108,7 +109,7 @@ def _linsolve(A, b, n_contacts):
             if abs(U[r, col]) > abs(U[piv, col]):
                 piv = r
         if U[piv, col] == 0.0:
-            return np.linalg.lstsq(A, b, _RCOND)[0]
+            return np.linalg.lstsq(A, b, _RCOND)[0], False
         if piv != col:
             for j in range(n):
                 U[col, j], U[piv, j] = U[piv, j], U[col, j]
@@ -124,7 +125,7 @@ def _linsolve(A, b, n_contacts):
         for j in range(r + 1, n):
             acc -= U[r, j] * z[j]
         z[r] = acc / U[r, r]
-    return z
+    return z, True
 
 
 @njit(cache=True)
@@ -260,26 +261,30 @@ def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rh
     verdict = np.zeros(total, dtype=np.int64)
     changes = np.zeros(total, dtype=np.int64)
     thr = _RESIDUAL * max(1.0, fscale)
+    zs = np.zeros((total, n))
     for c in range(total):
         _combo(c, nopt, opt, states)
         _assemble(M, N, J, states, targets, mu, phi_rhs, A, b)
-        z = _linsolve(A, b, k)
+        z, exact = _linsolve(A, b, k)
         finite = True
         for i in range(n):
             if not math.isfinite(z[i]):
                 finite = False
         if not finite:
             continue
+        # a direct solve leaves round-off only; a least-norm one may leave a real residual,
+        # a smooth function of the state that both engines know to ~1e-11: only one within
+        # 2 % of the threshold is too close to call
         res = 0.0
-        Az = A @ z
-        for i in range(n):
-            res = max(res, abs(Az[i] - b[i]))
-        # a residual is a smooth function of the state, which both engines know to ~1e-11:
-        # only one within 2 % of the threshold is too close to call
+        if not exact:
+            Az = A @ z
+            for i in range(n):
+                res = max(res, abs(Az[i] - b[i]))
         if res > 1.02 * thr:
             continue
         v = _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol)
         verdict[c] = -1 if (v == 1 and res > 0.98 * thr) else v
+        zs[c] = z
         for i in range(k):
             p = prev[i] if prev[i] >= 0 else STICK
             if p != states[i]:
@@ -291,9 +296,7 @@ def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rh
             if verdict[c] == -1:
                 return AMBIGUOUS
             _combo(c, nopt, opt, out_states)
-            _assemble(M, N, J, out_states, targets, mu, phi_rhs, A, b)
-            z = _linsolve(A, b, k)
-            z_out[:n] = z
+            z_out[:n] = zs[c]
             return OK
     return NONE
 
@@ -353,13 +356,13 @@ def solve(P, th, phi, qd, phidd, pc, pw, prev, forbid, impulse, mu, e, out_state
 def mode_dynamics(P, th, phi, qd, phidd, pc, pw, states, mu, z_out):
     """q_ddot, tau and the wall-frame forces of a fixed mode into ``z_out`` (the vector field
     of a mode: no enumeration, smooth in the state)."""
-    M, N, J, vel, bias, targets = _setup(P, th, phi, qd, phidd, pc, pw, False, 0.0)
+    M, N, J, vel, bias, targets = _setup(P, th, phi, qd, phidd, pc, pw, np.bool_(False), 0.0)
     k = pc.shape[0]
     n = 5 + 2 * k
     A = np.empty((n, n))
     b = np.empty(n)
     _assemble(M, N, J, states, targets, mu, phidd, A, b)
-    z_out[:n] = _linsolve(A, b, k)
+    z_out[:n] = _linsolve(A, b, k)[0]
 
 
 @njit(cache=True)
@@ -367,7 +370,7 @@ def project(P, th, phi, qd, pc, pw, states, mu, z_out):
     """The impulse that makes q_dot consistent with a mode (reference._enter_mode): closed
     contacts get zero normal velocity, sticking ones zero tangential velocity too, phi_dot
     kept.  Fills ``z_out`` with (Delta q_dot, I_tau, wall-frame impulses)."""
-    M, N, J, vel, bias, targets = _setup(P, th, phi, qd, 0.0, pc, pw, True, 0.0)
+    M, N, J, vel, bias, targets = _setup(P, th, phi, qd, 0.0, pc, pw, np.bool_(True), 0.0)
     k = pc.shape[0]
     for i in range(k):
         targets[i, 0] = -vel[i, 0]
@@ -376,4 +379,4 @@ def project(P, th, phi, qd, pc, pw, states, mu, z_out):
     A = np.empty((n, n))
     b = np.empty(n)
     _assemble(M, np.zeros(4), J, states, targets, mu, 0.0, A, b)
-    z_out[:n] = _linsolve(A, b, k)
+    z_out[:n] = _linsolve(A, b, k)[0]

@@ -19,7 +19,7 @@ from numba import njit
 
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
-from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, gap, guards, rhs, state_size
+from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, guard_one, guards, rhs, state_size
 from dynaclimb.simulation.compiled.kin import corner_ab, energies
 from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, n_contacts, pair_of
@@ -56,10 +56,7 @@ def record_sample(P, chart, md, cf, t, yv, wm0, wf0, loss, code, SM, n, lam, vt)
 @njit(cache=True)
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
-    if k < 8:
-        return gap(P, chart, md, cf, yw, k, off)
-    guards(P, chart, md, cf, t, yw, off, muted, y_thr, gv, gd, lam, vt)
-    return gv[k]
+    return guard_one(P, chart, md, cf, t, yw, k, off, muted, y_thr, lam, vt)
 
 
 @njit(cache=True)
@@ -93,20 +90,23 @@ def _root(P, chart, md, cf, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, g
 
 
 @njit(cache=True)
-def _dip_bound(P, chart, md, K, y, y_new, k):
-    """A bound on |x_c''| of pair k's corner over the step, from its stages: rotation about
-    the contact corner (STICK, SLIDE) or about the hinge plus the hinge's acceleration."""
-    a, b = corner_ab(P, k // 2)
-    if chart == GENERIC:
-        w2 = max(y[5] ** 2, y_new[5] ** 2)
-        acc = max(abs(K[0, 5]), abs(K[rk.N_STAGES, 5]))
-        xacc = max(abs(K[0, 3]), abs(K[rk.N_STAGES, 3]))
-        return 2.0 * (math.sqrt(a * a + b * b) * (w2 + acc) + xacc) + 1e-3
-    ca, cb = corner_ab(P, pair_of(md, 0) // 2)
-    rho = math.sqrt((a - ca) ** 2 + (b - cb) ** 2)
-    w2 = max(y[1] ** 2, y_new[1] ** 2)
-    acc = max(abs(K[0, 1]), abs(K[rk.N_STAGES, 1]))
-    return 2.0 * rho * (w2 + acc) + 1e-3
+def _dip_radii(P, chart, md, rho):
+    """Each pair's corner distance from the point the body turns about over a step: the
+    contact corner (STICK, SLIDE) or the hinge (GENERIC) (m)."""
+    ca, cb = (0.0, 0.0) if chart == GENERIC else corner_ab(P, pair_of(md, 0) // 2)
+    for k in range(8):
+        a, b = corner_ab(P, k // 2)
+        rho[k] = math.sqrt((a - ca) ** 2 + (b - cb) ** 2)
+
+
+@njit(cache=True)
+def _dip_rates(chart, K, y, y_new):
+    """(theta_dot^2, |theta_ddot|, |x_ddot|) bounds over the step from its end stages."""
+    i, j = (5, 3) if chart == GENERIC else (1, -1)
+    w2 = max(y[i] ** 2, y_new[i] ** 2)
+    acc = max(abs(K[0, i]), abs(K[rk.N_STAGES, i]))
+    xacc = max(abs(K[0, j]), abs(K[rk.N_STAGES, j])) if j >= 0 else 0.0
+    return w2, acc, xacc
 
 
 @njit(cache=True)
@@ -162,6 +162,8 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     is_open = np.ones(8, dtype=np.bool_)
     for i in range(n_contacts(md)):
         is_open[pair_of(md, i)] = False
+    rho = np.empty(8)
+    _dip_radii(P, chart, md, rho)
     t = t0
     nfev = 0
     if record:
@@ -213,7 +215,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
         rk.dense_prepare(K, h, y, y_new, Fd)
         guards(P, chart, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
         t_ev, k_ev = _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr,
-                                  g_old, g_new, gv, gd, lam, vt, is_open)
+                                  g_old, g_new, gv, gd, lam, vt, is_open, rho)
         t_end_seg = t_ev if k_ev >= 0 else t_new
         if record:
             last = k_ev >= 0 or t_new >= t_stop
@@ -248,10 +250,11 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
 
 @njit(cache=True)
 def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr, g_old, g_new,
-                 gv, gd, lam, vt, is_open):
+                 gv, gd, lam, vt, is_open, rho):
     """The first guard zero inside the accepted step [t, t_new]: (t, guard), or (inf, -1)."""
     t_ev = math.inf
     k_ev = -1
+    w2, acc, xacc = _dip_rates(chart, K, y, y_new)
     for k in range(N_GUARDS):
         if g_old[k] >= 0.0 and g_new[k] <= 0.0:
             tr = _root(P, chart, md, cf, Fd, y, t, h, yw, k, off, muted, y_thr, gv, gd, lam, vt, t, t_new)
@@ -259,7 +262,7 @@ def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted,
                 t_ev, k_ev = tr, k
         elif k < 8 and is_open[k] and g_old[k] > 0.0 and g_new[k] > 0.0:
             # a gap that dips below zero and recovers inside the step
-            bound = _dip_bound(P, chart, md, K, y, y_new, k)
+            bound = 2.0 * (rho[k] * (w2 + acc) + xacc) + 1e-3
             if min(g_old[k], g_new[k]) - bound * h * h / 8.0 <= 0.0:
                 n_scan = 32
                 prev_t = t

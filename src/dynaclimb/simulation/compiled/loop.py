@@ -64,18 +64,23 @@ _GAP_MARGIN = rules.GAP_MARGIN
 _TOUCH_LO, _TOUCH_HI = rules.TOUCH_BAND
 _ZENO_BAND = rules.ZENO_BAND
 _joining = njit(cache=True)(rules.joining_pairs)
-_R_AMBIGUOUS = int(Reason.AMBIGUOUS)
-_R_FORCE_GRAZES = int(Reason.FORCE_GRAZES)
-_R_FORCE_TOO_CLOSE = int(Reason.FORCE_TOO_CLOSE)
-_R_GAP_GRAZES = int(Reason.GAP_GRAZES)
-_R_GAP_STARTS_INSIDE = int(Reason.GAP_STARTS_INSIDE)
-_R_INCONSISTENT = int(Reason.INCONSISTENT)
-_R_KEEP_BAND = int(Reason.KEEP_BAND)
-_R_STEP_UNDERFLOW = int(Reason.STEP_UNDERFLOW)
-_R_TOO_MANY_CONTACTS = int(Reason.TOO_MANY_CONTACTS)
-_R_TOUCH_BAND = int(Reason.TOUCH_BAND)
-_R_ZENO_BAND = int(Reason.ZENO_BAND)
+_R_AMBIGUOUS = np.int64(Reason.AMBIGUOUS)
+_R_FORCE_GRAZES = np.int64(Reason.FORCE_GRAZES)
+_R_FORCE_TOO_CLOSE = np.int64(Reason.FORCE_TOO_CLOSE)
+_R_GAP_GRAZES = np.int64(Reason.GAP_GRAZES)
+_R_GAP_STARTS_INSIDE = np.int64(Reason.GAP_STARTS_INSIDE)
+_R_INCONSISTENT = np.int64(Reason.INCONSISTENT)
+_R_KEEP_BAND = np.int64(Reason.KEEP_BAND)
+_R_STEP_UNDERFLOW = np.int64(Reason.STEP_UNDERFLOW)
+_R_TOO_MANY_CONTACTS = np.int64(Reason.TOO_MANY_CONTACTS)
+_R_TOUCH_BAND = np.int64(Reason.TOUCH_BAND)
+_R_ZENO_BAND = np.int64(Reason.ZENO_BAND)
 _KIND_IMPACT, _KIND_TOUCHDOWN, _KIND_LIFTOFF, _KIND_SLIP, _KIND_STICK = 0.0, 1.0, 2.0, 3.0, 4.0
+
+# numba compiles a callee once per argument type, and a literal (True, 0, ...) is a type of
+# its own: the constants the loop passes are plain-typed so that each callee compiles once
+_YES, _NO = np.bool_(True), np.bool_(False)
+_DY, _LEAP_TIME, _THETA_TRANS, _FLIGHT_RISE = np.int64(1), np.int64(7), np.int64(13), np.int64(19)
 
 # the run's scalar state, in one float array X and one int array I
 (T, XW, YW, TH, XD, YD, THD, WM, WF, LOSS, PX, PY, WEDGED, YTHR) = range(14)
@@ -210,7 +215,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     qb, qdb = _qvec(X, phi, phid)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
-    out = _solve(P, X, phi, phid, 0.0, pairs, n, prev, np.full(n, -1, dtype=np.int64), True, states, z, I)
+    out = _solve(P, X, phi, phid, 0.0, pairs, n, prev, np.full(n, -1, dtype=np.int64), _YES, states, z, I)
     if out != cp.OK:
         _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
         return EV, n_ev, False
@@ -238,7 +243,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     # corners that rebound faster than zeno_velocity separate; the rest stay closed
     keep = np.empty(n, dtype=np.int64)
     kprev = np.empty(n, dtype=np.int64)
-    nk = 0
+    nk = np.int64(0)
     released = np.zeros(8, dtype=np.bool_)
     for i in range(n):
         vn_after = _corner(P, pairs[i], X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])[2]
@@ -256,7 +261,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     if nk > 0:
         kst = np.empty(nk, dtype=np.int64)
         zf = np.empty(5 + 2 * nk)
-        out = _solve(P, X, phi, phid, phidd, keep, nk, kprev, np.full(nk, -1, dtype=np.int64), False, kst,
+        out = _solve(P, X, phi, phid, phidd, keep, nk, kprev, np.full(nk, -1, dtype=np.int64), _NO, kst,
                      zf, I)
         if out != cp.OK:
             _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
@@ -324,7 +329,7 @@ def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
     forbid = np.full(n, -1, dtype=np.int64)
-    out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, False, states, z, I)
+    out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
     unchanged = out == cp.OK
     for i in range(n):
         if states[i] != prev[i]:
@@ -338,7 +343,7 @@ def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
             muted[i_ev] = True
         else:
             forbid[i_ev] = prev[i_ev]
-            out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, False, states, z, I)
+            out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
     if out != cp.OK:
         _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
         return EV, n_ev
@@ -490,7 +495,7 @@ def _start_contacts(P, X, I, md, off):
     gaps = np.empty(8)
     _gaps(P, X[XW], X[TH], gaps)
     pairs = np.empty(8, dtype=np.int64)
-    n = 0
+    n = np.int64(0)
     for k in range(8):
         if abs(gaps[k]) <= P[PENETRATION]:
             pairs[n] = k
@@ -505,7 +510,7 @@ def _start_contacts(P, X, I, md, off):
     none = np.full(n, -1, dtype=np.int64)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
-    out = _solve(P, X, phi, phid, 0.0, pairs, n, none, none, True, states, z, I)
+    out = _solve(P, X, phi, phid, 0.0, pairs, n, none, none, _YES, states, z, I)
     if out != cp.OK:
         _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
         return
@@ -513,7 +518,7 @@ def _start_contacts(P, X, I, md, off):
     X[YD] += z[1]
     X[THD] += z[2]
     closed = np.empty(n, dtype=np.int64)
-    nc = 0
+    nc = np.int64(0)
     for i in range(n):
         if states[i] != _SEPARATE:
             closed[nc] = pairs[i]
@@ -522,7 +527,7 @@ def _start_contacts(P, X, I, md, off):
         return
     st2 = np.empty(nc, dtype=np.int64)
     z2 = np.empty(5 + 2 * nc)
-    out = _solve(P, X, phi, phid, phidd, closed, nc, none, none, False, st2, z2, I)
+    out = _solve(P, X, phi, phid, phidd, closed, nc, none, none, _NO, st2, z2, I)
     if out != cp.OK:
         _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
         return
@@ -571,10 +576,10 @@ def _leap_summary(P, X, S, LT, transient, true_impact, w_hit, lift_wall):
                 S[0] = LT[LT_ROWS]
                 if LT[LT_ROWS] > transient:
                     lifted = LT[LT_LIFT] > 0
-                    _accumulate(S, 1, ycom - LT[LT_Y])
-                    _accumulate(S, 7, X[T] - LT[LT_T])
-                    _accumulate(S, 13, LT[LT_LTH] if lifted else math.nan)
-                    _accumulate(S, 19, (ycom - LT[LT_LY]) if lifted else math.nan)
+                    _accumulate(S, _DY, ycom - LT[LT_Y])
+                    _accumulate(S, _LEAP_TIME, X[T] - LT[LT_T])
+                    _accumulate(S, _THETA_TRANS, LT[LT_LTH] if lifted else math.nan)
+                    _accumulate(S, _FLIGHT_RISE, (ycom - LT[LT_LY]) if lifted else math.nan)
             LT[LT_HAVE] = 1.0
             LT[LT_T] = X[T]
             LT[LT_Y] = ycom
@@ -591,7 +596,7 @@ def _bad_start(P, X, aux):
     """True when a corner starts beyond a wall (aux: corner, wall, gap)."""
     gaps = np.empty(8)
     _gaps(P, X[XW], X[TH], gaps)
-    worst = 0
+    worst = np.int64(0)
     for k in range(8):
         if gaps[k] < gaps[worst]:
             worst = k
@@ -639,8 +644,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     """
     EV = np.empty((16 if want_events else 1, EVENT_COLS))
     SM = np.empty((256 if want_samples else 1, SAMPLE_COLS))
-    n_ev = 0
-    n_sm = 0
+    n_ev = np.int64(0)
+    n_sm = np.int64(0)
     S = np.zeros(SUMMARY_SIZE)
     LT = np.zeros(8)
     LT[LT_WALL] = -1.0
@@ -663,7 +668,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     _start_contacts(P, X, I, md, off)
     n_window = int(P[CHATTER_N])
     ring = np.empty(n_window)
-    nfev = 0
+    nfev = np.int64(0)
     while I[STATUS_I] == OK and X[T] < t_end:
         code = mode_code(md)
         seen = False

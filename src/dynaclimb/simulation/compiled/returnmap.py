@@ -62,7 +62,8 @@ def return_map_c(P, z, corner, z_out):
     t0 = st[6]
     t_end = t0 + 4.0 * math.pi / P[OMEGA]
     y0 = com_y(P, 0.0, st[2], drive(P, t0)[0])
-    out = run(P, st, 2, t_end, True, False, 0, math.inf, True)
+    out = run(P, st, np.int64(2), t_end, np.bool_(True), np.bool_(False), np.int64(0), math.inf,
+              np.bool_(True))
     status, reason, EV, n_ev = out[0], out[1], out[9], out[10]
     if status != OK:
         # an unsupported state before the landing is the compiled engine's limit, not the map's
@@ -142,7 +143,7 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
     """
     info[:] = math.nan
     out = run(P, start, transient, start[6] + (transient + 10) * 2.0 * math.pi / P[OMEGA],
-              True, False, 0, math.inf, False)
+              np.bool_(True), np.bool_(False), np.int64(0), math.inf, np.bool_(False))
     status, reason, EV, n_ev = out[0], out[1], out[9], out[10]
     info[6] = reason
     info[7] = status

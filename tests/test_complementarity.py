@@ -1,6 +1,7 @@
 """Unilateral contact along whole runs: the wall never pulls and no corner enters a wall."""
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from dynaclimb import params
@@ -8,8 +9,8 @@ from dynaclimb import simulation
 from dynaclimb.model import kinematics as model
 
 
-def _check_run(p, leaps=12):
-    traj = simulation.simulate(p, leaps=leaps)
+def _check_run(p, leaps=12, engine="auto"):
+    traj = simulation.simulate(p, leaps=leaps, engine=engine)
     scale = p.robot.m_total * (p.gravity.g_eff + p.robot.l_p * p.drive.A * p.drive.omega**2)
     for k in range(len(traj.t)):
         xc = model.corner_positions(traj.q[k], p.robot)[:, 0]
@@ -37,6 +38,20 @@ def test_paper_sim_family(A, omega, mu):
     p = params.ClimberParams.from_dict(
         {"drive": {"A": A, "omega": omega}, "contact": {"mu": mu}}, base=params.preset("paper-sim"))
     _check_run(p)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "reference"])
+def test_two_point_slide_whose_forces_vanish_together_lifts_both_corners(engine):
+    # both corners slide up the left wall and their normal forces reach zero at the same
+    # instant: the guard of one fires, the other's force starts at round-off zero and falls.
+    # Kept, that corner pulled on the wall (-0.025 N within 0.2 ms) and the robot fell.
+    p = params.ClimberParams.from_dict(
+        {"drive": {"A": 0.5546875, "omega": 61.0}, "contact": {"mu": 0.5}}, base=params.preset("paper-sim"))
+    traj = _check_run(p, engine=engine)
+    lifts = [e for e in traj.events if e.kind == "liftoff" and 0.2 < e.t < 0.21]
+    assert {e.corner for e in lifts} == {"top-left", "bottom-left"}
+    assert lifts[0].t == lifts[1].t and lifts[1].mode_after == "flight"
+    assert traj.status.value == "completed" and traj.stats["handovers"] == 0
 
 
 def test_paper_experiment_with_all_four_corners():

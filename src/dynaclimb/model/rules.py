@@ -30,9 +30,9 @@ import math
 import numpy as np
 
 __all__ = ["ContactState", "EventKind", "GuardKind", "Status", "RESET_OF", "MU_LIMIT", "GAP_MARGIN",
-           "TOUCH_GAP", "SLIP_MARGIN", "SLIP_TOL", "REL_TOL", "RESIDUAL_TOL", "LSTSQ_RCOND",
-           "DIP_GRID", "SIGN_BAND", "TOUCH_BAND", "ZENO_BAND", "scales", "start_state",
-           "default_t_end", "decide", "joining_pairs", "message_fell", "message_left_top",
+           "TOUCH_GAP", "SLIP_MARGIN", "SLIP_TOL", "REL_TOL", "RESIDUAL_TOL", "LSTSQ_RCOND", "DIP_GRID",
+           "SIGN_BAND", "TOUCH_BAND", "ZENO_BAND", "START_BAND", "FORCE_PROBE", "scales", "start_state",
+           "default_t_end", "decide", "joining_pairs", "lifts_at_once", "message_fell", "message_left_top",
            "message_missed_contact", "message_jammed", "message_chattering", "message_max_events",
            "message_completed"]
 
@@ -120,6 +120,13 @@ TOUCH_BAND = (0.9e-9, 1.1e-9)
 """m: the band around TOUCH_GAP in which the compiled engine does not decide who joins an impact."""
 ZENO_BAND = 1e-3
 """Relative band around zeno_velocity in which 'impact' against 'touchdown' is not decided."""
+START_BAND = 1.5e-9
+"""A kept contact whose normal force is below this (times the force scale) right after a
+contact reset starts at zero to round-off.  Neither engine's guard can see it fall through
+zero (it never crosses from above), so :func:`lifts_at_once` decides it at the reset."""
+FORCE_PROBE = 1e-7
+"""Forcing periods: the step of the forward difference that tells :func:`lifts_at_once`
+which way such a force is going."""
 
 
 def scales(robot, drive, g_eff: float) -> tuple[float, float, float, float]:
@@ -153,6 +160,14 @@ def decide(value, tol):
     if value < -1.5 * tol:
         return 0
     return -1
+
+
+def lifts_at_once(n_now: float, n_later: float, force_scale: float) -> bool:
+    """A kept contact with normal force ``n_now`` (N) at a contact reset, ``n_later`` one
+    FORCE_PROBE later along the mode's own motion, lifts in the same reset: its force starts
+    at zero (START_BAND) and is falling.  Kept, it would pull on the wall (for instance the
+    second corner of a two-point slide whose forces reach zero together)."""
+    return n_now < START_BAND * force_scale and n_later < n_now
 
 
 def joining_pairs(gaps, closed, struck, lo, hi, out):

@@ -72,10 +72,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         A start with a corner outside the channel raises :class:`ParameterError`.
     """
     sim = ModeSystem(params)
-    tol = sim.tol
     t, q, qd = initial_state(params)
     gaps0 = ct.gap(q, sim.robot, sim.d)
-    if np.any(gaps0 < -tol.penetration):
+    if np.any(gaps0 < -sim.tol.penetration):
         c, w = np.unravel_index(np.argmin(gaps0), gaps0.shape)
         raise ParameterError(
             f"start: corner {model.CORNERS[c]} is {-gaps0[c, w]:.3g} m beyond the {model.WALLS[w]} "
@@ -83,281 +82,370 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if t_end is None:
         t_end = rules.default_t_end(params, leaps)
     wall_clock = _time.perf_counter()
-
-    rec = _Recorder(record)
-    modes: list[str] = []
-    events: list[Event] = []
-    w_motor = w_fric = loss = 0.0
-    y_com0 = model.com(q, sim.robot)[1]
-    n_leaps = 0
-    last_impact_wall: int | None = None
-    event_times: list[float] = []
-    painleve_marks: list[int] = []  # large-mu resolutions so far, after each event
-    nfev = 0
-    status, message = Status.COMPLETED, ""
-
-    # initial contacts: corners touching a wall at the start
-    pairs0 = [(int(c), int(w)) for c, w in zip(*np.nonzero(np.abs(gaps0) <= tol.penetration))]
-    contacts: tuple[ct.ContactPoint, ...] = ()
-    if pairs0:
-        imp = sim.solve_impulse(q, qd, pairs0, {})
-        if not imp.ok:
-            status, message = Status.INCONSISTENT, imp.message
-        else:
-            qd = qd + imp.qdd_or_dqd
-            phi_ddot = sim.drive.phi(t)[2]
-            sol = sim.solve_force(q, qd, phi_ddot, [(c.corner, c.wall) for c in imp.contacts], {})
-            if not sol.ok:
-                status, message = Status.INCONSISTENT, sol.message
-            else:
-                contacts = sol.contacts
-                # the run's energy bookkeeping starts after this start-up projection
-                qd = _enter_mode(sim, q, qd, contacts)[0]
-                if contacts and len({c.wall for c in contacts}) == 1:
-                    # starting on one wall: reaching the other one is a leap (return maps)
-                    last_impact_wall = contacts[0].wall
-    release_gaps: dict[tuple[int, int], float] = {
-        (int(c), int(w)): float(gaps0[c, w]) for c, w in zip(*np.nonzero(np.abs(gaps0) <= 1e-9))}
-    wedged_since: float | None = None
-    muted: set[tuple[int, int]] = set()  # lift-off guards switched off in the current mode
-
-    def mode_index(label: str) -> int:
-        if label not in modes:
-            modes.append(label)
-        return modes.index(label)
-
-    while status is Status.COMPLETED and t < t_end:
-        label = mode_label(contacts)
-        mi = mode_index(label)
-        closed = {(c.corner, c.wall) for c in contacts}
-        walls = {c.wall for c in contacts}
-        if len(walls) == 2:
-            wedged_since = t if wedged_since is None else wedged_since
-        else:
-            wedged_since = None
-        t_stop = t_end
-        jam_deadline = None
-        if wedged_since is not None:
-            jam_deadline = wedged_since + tol.jam_time * sim.period
-            t_stop = min(t_stop, jam_deadline)
-
-        dyn, rhs = sim.vector_field(contacts)
-        guards = sim.guards(contacts, dyn, release_gaps, muted, y_com0)
-        kinds = [g.kind for g in guards]
-        events_fns = [g.for_solve_ivp() for g in guards]
-
-        s0 = np.array([q[0], q[1], q[2], qd[0], qd[1], qd[2], w_motor, w_fric])
-        t_seg = t
-        try:
-            with warnings.catch_warnings():
-                # a trial stage in a singular sliding state gives NaN, which makes DOP853
-                # reject and shrink the step (scipy warns about the NaN as it does so)
-                warnings.filterwarnings("ignore", category=RuntimeWarning, module="scipy.integrate")
-                sol = solve_ivp(rhs, (t, t_stop), s0, method="DOP853", rtol=tol.rtol, atol=tol.atol,
-                                events=events_fns, dense_output=True,
-                                max_step=sim.period * tol.max_step)
-        except Exception as exc:  # a failed linear solve or a NaN from a degenerate mode
-            status, message = Status.SOLVER_ERROR, f"integrator failed in {label} at t={t:.6g} s: {exc}"
+    run = _Run(sim, t, q, qd, _Recorder(record), model.com(q, sim.robot)[1])
+    _start_contacts(run, gaps0)
+    while run.status is Status.COMPLETED and run.t < t_end:
+        kind = _segment(run, t_end)
+        if kind is None:
             break
-        nfev += sol.nfev
-        if sol.status == -1:
-            status, message = Status.SOLVER_ERROR, f"integrator failed in {label}: {sol.message}"
+        reset = RESETS[_GUARD_KINDS[kind[0]]]
+        reset(run, kind)
+        if run.status is not Status.COMPLETED or _ends_after_event(run, leaps):
             break
-        fired = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
-        if fired:
-            t_ev, j = min(fired)
-            s_ev = sol.y_events[j][0]
-        else:
-            t_ev, j, s_ev = sol.t[-1], None, sol.y[:, -1]
-        dip = _first_dip(sol, guards, t, t_ev, sim.period / _DIP_GRID)
-        if dip is not None:
-            t_ev, j = dip
-            s_ev = sol.sol(t_ev)
-
-        if rec.enabled:
-            k0 = math.floor(t_seg / tol.sample_dt) + 1
-            k1 = math.ceil(t_ev / tol.sample_dt)
-            grid = [t_seg] + [k * tol.sample_dt for k in range(k0, k1)] + [t_ev]
-            for tt in grid:
-                ss = sol.sol(tt) if tt != t_ev else s_ev
-                q_, qd_, qdd, tau, lam = sim.dynamics(tt, ss, contacts)
-                rec.add(tt, q_, qd_, mi, sim.forces_world(contacts, lam), tau,
-                        model.kinetic_energy(q_, qd_, sim.robot),
-                        model.potential_energy(q_, sim.robot, sim.g), ss[6], ss[7], loss)
-
-        t = float(t_ev)
-        q, qd, phi_ddot = sim.full_state(t, s_ev)
-        w_motor, w_fric = float(s_ev[6]), float(s_ev[7])
-        release_gaps = {}
-
-        # a missed event: a corner outside the channel
-        gaps = ct.gap(q, sim.robot, sim.d)
-        for c in range(4):
-            for w in range(2):
-                if (c, w) not in closed and gaps[c, w] < -tol.penetration:
-                    status = Status.LEFT_CHANNEL
-                    message = rules.message_missed_contact(model.CORNERS[c], model.WALLS[w], -gaps[c, w], t)
-        if status is not Status.COMPLETED:
-            break
-
-        if j is None:
-            if jam_deadline is not None and t >= jam_deadline - 1e-12:
-                status = Status.JAMMED
-                message = rules.message_jammed(label, wedged_since, tol.jam_time)
-            break
-
-        kind = kinds[j]
-        q_before, qd_before = q.copy(), qd.copy()
-        if kind[0] == "fall":
-            status = Status.FELL
-            message = rules.message_fell(tol.fall_distance, t)
-            break
-        if kind[0] == "top":
-            status = Status.LEFT_CHANNEL
-            message = rules.message_left_top(params.channel.height, t)
-            break
-
-        previous = {(c.corner, c.wall): c.state for c in contacts}
-        if kind[0] == "gap":
-            _, c, w = kind
-            # every corner already touching takes part: a flat landing closes two gaps at once
-            closed_k = np.array([2 * cp.corner + cp.wall for cp in contacts] + [-1] * (4 - len(contacts)))
-            joined = np.empty(9, dtype=np.int64)
-            n_join = rules.joining_pairs(ct.gap(q, sim.robot, sim.d).ravel(), closed_k, 2 * c + w,
-                                         TOUCH_GAP, TOUCH_GAP, joined)
-            pairs = [(int(k) // 2, int(k) % 2) for k in joined[:n_join]]
-            vn = ct.contact_kinematics(q, qd, sim.robot, c, w)[1][0]
-            imp = sim.solve_impulse(q, qd, pairs, previous)
-            if not imp.ok:
-                status, message = Status.INCONSISTENT, f"impact at t={t:.6g} s: {imp.message}"
-                break
-            qd_after = qd + imp.qdd_or_dqd
-            qd_mid = 0.5 * (qd + qd_after)
-            impact_loss = 0.0
-            total_impulse = np.zeros(2)
-            for cp, lam in zip(imp.contacts, imp.wall_forces):
-                vm = ct.contact_kinematics(q, qd_mid, sim.robot, cp.corner, cp.wall)[1]
-                impact_loss -= float(lam @ vm)
-                if (cp.corner, cp.wall) == (c, w):
-                    total_impulse = ct.world_force(w, lam)
-            tau_impulse = imp.tau
-            w_motor += imp.tau * qd[3]
-            loss += impact_loss
-            # corners that rebound faster than zeno_velocity separate; the rest stay closed
-            # (every touching corner, not only those the impulse problem closed: one that
-            # needed no impulse may still need a force, as a body lying flat on a wall does)
-            keep = []
-            for cc, ww in pairs:
-                vn_after = ct.contact_kinematics(q, qd_after, sim.robot, cc, ww)[1][0]
-                if vn_after <= tol.zeno_velocity:
-                    keep.append((cc, ww))
-                else:
-                    release_gaps[(cc, ww)] = float(ct.gap(q, sim.robot, sim.d)[cc, ww])
-            states = {(cp.corner, cp.wall): cp.state for cp in imp.contacts}
-            qd = qd_after
-            sol_f = sim.solve_force(q, qd, phi_ddot, keep, states)
-            if not sol_f.ok:
-                status, message = Status.INCONSISTENT, f"after impact at t={t:.6g} s: {sol_f.message}"
-                break
-            new_contacts = sol_f.contacts
-            # a corner that touched at rest but that the force problem leaves open must
-            # not fire its gap guard again at this same instant (an endless touchdown)
-            kept_now = {(cp.corner, cp.wall) for cp in new_contacts}
-            gaps_after = ct.gap(q, sim.robot, sim.d)
-            for pair in pairs:
-                if pair not in kept_now and pair not in release_gaps:
-                    release_gaps[pair] = float(gaps_after[pair])
-            qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
-            tau_impulse += rest_tau
-            impact_loss += rest_loss
-            w_motor += rest_tau * qd[3]
-            loss += rest_loss
-            true_impact = vn < -tol.zeno_velocity
-            events.append(Event(t, "impact" if true_impact else "touchdown", model.CORNERS[c],
-                                model.WALLS[w], tuple(q_before), tuple(qd_before), tuple(q),
-                                tuple(qd), tuple(total_impulse), float(tau_impulse), impact_loss,
-                                mode_label(new_contacts)))
-            if true_impact:
-                if last_impact_wall is not None and w != last_impact_wall:
-                    n_leaps += 1
-                last_impact_wall = w
-            event_times.append(t)  # touchdowns too: a storm of them is chattering
-        else:
-            pairs = [(cp.corner, cp.wall) for cp in contacts]
-            # at a guard's zero both neighbouring states are consistent to round-off: prefer
-            # the one the guard is crossing into, or the mode would be re-entered forever
-            cp_ev = contacts[kind[1]]
-            pair_ev = (cp_ev.corner, cp_ev.wall)
-            prefer = dict(previous)
-            if kind[0] == "liftoff":
-                prefer[pair_ev] = ct.SEPARATE
-            elif kind[0] == "slip_onset":
-                lam_t = sim.dynamics(t, s_ev, contacts)[4][kind[1], 1]
-                prefer[pair_ev] = ct.SLIP_DOWN if lam_t > 0 else ct.SLIP_UP
-            else:
-                prefer[pair_ev] = ct.STICK
-            sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer)
-            wedged = len({cp.wall for cp in contacts}) == 2
-            if sol_f.ok and sol_f.contacts == contacts:
-                if wedged and kind[0] == "liftoff":
-                    # a wedge's wall forces are indeterminate: a squeeze along the line of
-                    # its two corners keeps every normal force positive, so a least-norm
-                    # force reaching zero is no lift-off while separating is inconsistent;
-                    # the wedge holds (self-locking) and this guard is muted in the mode
-                    muted.add(pair_ev)
-                else:
-                    # the guard's zero left the mode unchanged: the state being left must go
-                    sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer,
-                                            forbid={pair_ev: cp_ev.state})
-            if not sol_f.ok:
-                status, message = Status.INCONSISTENT, f"at t={t:.6g} s in {label}: {sol_f.message}"
-                break
-            new_contacts = sol_f.contacts
-            qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
-            w_motor += rest_tau * qd[3]
-            loss += rest_loss
-            kept = {(cp.corner, cp.wall) for cp in new_contacts}
-            for cp in contacts:
-                pair = (cp.corner, cp.wall)
-                if pair not in kept:
-                    release_gaps[pair] = float(ct.gap(q, sim.robot, sim.d)[cp.corner, cp.wall])
-                    events.append(Event(t, "liftoff", model.CORNERS[cp.corner], model.WALLS[cp.wall],
-                                        tuple(q), tuple(qd), tuple(q), tuple(qd),
-                                        mode_after=mode_label(new_contacts)))
-            for cp in new_contacts:
-                if previous.get((cp.corner, cp.wall)) not in (None, cp.state):
-                    events.append(Event(t, "stick" if cp.state == ct.STICK else "slip",
-                                        model.CORNERS[cp.corner], model.WALLS[cp.wall],
-                                        tuple(q), tuple(qd), tuple(q), tuple(qd),
-                                        mode_after=mode_label(new_contacts)))
-            event_times.append(t)
-        if new_contacts != contacts:
-            muted = set()
-        contacts = new_contacts
-        painleve_marks.extend([sim.painleve] * (len(events) - len(painleve_marks)))
-
-        # chattering: many events in a vanishing time
-        n_window = int(tol.chatter_impacts)
-        if len(event_times) >= n_window and event_times[-1] - event_times[-n_window] < tol.chatter_window:
-            status = Status.CHATTERING
-            message = rules.message_chattering(n_window, event_times[-1] - event_times[-n_window], t,
-                                               mode_label(contacts))
-            break
-        if len(events) >= tol.max_events:
-            status, message = Status.MAX_EVENTS, rules.message_max_events(len(events), t)
-            break
-        if leaps is not None and n_leaps >= leaps:
-            break
-
-    if status is Status.COMPLETED and not message:
-        message = rules.message_completed(n_leaps, t - params.start.t0, leaps)
-    events.append(Event(t, "end", None, None, tuple(q), tuple(qd), tuple(q), tuple(qd),
-                        mode_after=status.value))
-    painleve_marks.extend([sim.painleve] * (len(events) - len(painleve_marks)))
-    stats = {"nfev": int(nfev), "leaps": n_leaps, "events": len(events),
-             "painleve_fallbacks": sim.painleve, "painleve_after_event": painleve_marks,
+    if run.status is Status.COMPLETED and not run.message:
+        run.message = rules.message_completed(run.n_leaps, run.t - params.start.t0, leaps)
+    q, qd = run.q, run.qd
+    run.events.append(Event(run.t, "end", None, None, tuple(q), tuple(qd), tuple(q), tuple(qd),
+                            mode_after=run.status.value))
+    run.mark_painleve()
+    stats = {"nfev": int(run.nfev), "leaps": run.n_leaps, "events": len(run.events),
+             "painleve_fallbacks": sim.painleve, "painleve_after_event": run.painleve_marks,
              "wall_time": _time.perf_counter() - wall_clock}
-    return _build(params, rec, modes, events, status, message, stats)
+    return _build(params, run.rec, run.modes, run.events, run.status, run.message, stats)
+
+
+@dataclass
+class _Run:
+    """The reference run's state between events (SI units; works and losses in J)."""
+
+    sim: ModeSystem
+    t: float
+    q: np.ndarray
+    qd: np.ndarray
+    rec: "_Recorder"
+    y_com0: float
+    contacts: tuple = ()
+    w_motor: float = 0.0
+    w_fric: float = 0.0
+    loss: float = 0.0
+    n_leaps: int = 0
+    last_impact_wall: int | None = None
+    nfev: int = 0
+    status: Status = Status.COMPLETED
+    message: str = ""
+    wedged_since: float | None = None
+    s_ev: np.ndarray | None = None  # the integrated state at the last guard's zero
+    label: str = "flight"           # the mode the last segment ran in
+
+    def __post_init__(self) -> None:
+        self.modes: list[str] = []
+        self.events: list[Event] = []
+        self.event_times: list[float] = []   # guard zeros: a storm of them is chattering
+        self.painleve_marks: list[int] = []  # large-mu resolutions so far, after each event
+        self.release_gaps: dict[tuple[int, int], float] = {}
+        self.muted: set[tuple[int, int]] = set()  # lift-off guards off in the current mode
+
+    def fail(self, status: Status, message: str) -> None:
+        self.status, self.message = status, message
+
+    def mode_index(self, label: str) -> int:
+        if label not in self.modes:
+            self.modes.append(label)
+        return self.modes.index(label)
+
+    def mark_painleve(self) -> None:
+        self.painleve_marks.extend([self.sim.painleve] * (len(self.events) - len(self.painleve_marks)))
+
+
+def _start_contacts(run: _Run, gaps0: np.ndarray) -> None:
+    """The start's contacts: corners within tolerances.penetration of a wall take the impact
+    problem, then the force problem, and the velocities are projected onto the mode."""
+    sim, q = run.sim, run.q
+    pairs0 = [(int(c), int(w)) for c, w in zip(*np.nonzero(np.abs(gaps0) <= sim.tol.penetration))]
+    if pairs0:
+        imp = sim.solve_impulse(q, run.qd, pairs0, {})
+        if not imp.ok:
+            run.fail(Status.INCONSISTENT, imp.message)
+        else:
+            run.qd = run.qd + imp.qdd_or_dqd
+            phi_ddot = sim.drive.phi(run.t)[2]
+            sol = sim.solve_force(q, run.qd, phi_ddot, [(c.corner, c.wall) for c in imp.contacts], {})
+            if not sol.ok:
+                run.fail(Status.INCONSISTENT, sol.message)
+            else:
+                run.contacts = sol.contacts
+                # the run's energy bookkeeping starts after this start-up projection
+                run.qd = _enter_mode(sim, q, run.qd, run.contacts)[0]
+                if run.contacts and len({c.wall for c in run.contacts}) == 1:
+                    # starting on one wall: reaching the other one is a leap (return maps)
+                    run.last_impact_wall = run.contacts[0].wall
+    run.release_gaps = {(int(c), int(w)): float(gaps0[c, w])
+                        for c, w in zip(*np.nonzero(np.abs(gaps0) <= 1e-9))}
+
+
+def _segment(run: _Run, t_end: float):
+    """Integrate the current mode to its first guard zero (or t_end, or a wedge's jam
+    deadline) and record it.  Returns the guard's kind, or None when the run ends here."""
+    sim, tol, contacts = run.sim, run.sim.tol, run.contacts
+    label = mode_label(contacts)
+    run.label = label
+    mi = run.mode_index(label)
+    closed = {(c.corner, c.wall) for c in contacts}
+    if len({c.wall for c in contacts}) == 2:
+        run.wedged_since = run.t if run.wedged_since is None else run.wedged_since
+    else:
+        run.wedged_since = None
+    t_stop, jam_deadline = t_end, None
+    if run.wedged_since is not None:
+        jam_deadline = run.wedged_since + tol.jam_time * sim.period
+        t_stop = min(t_stop, jam_deadline)
+    dyn, rhs = sim.vector_field(contacts)
+    guards = sim.guards(contacts, dyn, run.release_gaps, run.muted, run.y_com0)
+    s0 = np.array([*run.q[:3], *run.qd[:3], run.w_motor, run.w_fric])
+    t_seg = run.t
+    try:
+        with warnings.catch_warnings():
+            # a trial stage in a singular sliding state gives NaN, which makes DOP853
+            # reject and shrink the step (scipy warns about the NaN as it does so)
+            warnings.filterwarnings("ignore", category=RuntimeWarning, module="scipy.integrate")
+            sol = solve_ivp(rhs, (run.t, t_stop), s0, method="DOP853", rtol=tol.rtol, atol=tol.atol,
+                            events=[g.for_solve_ivp() for g in guards], dense_output=True,
+                            max_step=sim.period * tol.max_step)
+    except Exception as exc:  # a failed linear solve or a NaN from a degenerate mode
+        run.fail(Status.SOLVER_ERROR, f"integrator failed in {label} at t={run.t:.6g} s: {exc}")
+        return None
+    run.nfev += sol.nfev
+    if sol.status == -1:
+        run.fail(Status.SOLVER_ERROR, f"integrator failed in {label}: {sol.message}")
+        return None
+    fired = [(te[0], j) for j, te in enumerate(sol.t_events) if len(te)]
+    if fired:
+        t_ev, j = min(fired)
+        s_ev = sol.y_events[j][0]
+    else:
+        t_ev, j, s_ev = sol.t[-1], None, sol.y[:, -1]
+    dip = _first_dip(sol, guards, run.t, t_ev, sim.period / _DIP_GRID)
+    if dip is not None:
+        t_ev, j = dip
+        s_ev = sol.sol(t_ev)
+    _record_segment(run, sol, t_seg, t_ev, s_ev, mi)
+    run.t = float(t_ev)
+    run.q, run.qd, _ = sim.full_state(run.t, s_ev)
+    run.w_motor, run.w_fric = float(s_ev[6]), float(s_ev[7])
+    run.s_ev = s_ev
+    run.release_gaps = {}
+    _check_missed_contact(run, closed)
+    if run.status is not Status.COMPLETED:
+        return None
+    if j is None:
+        if jam_deadline is not None and run.t >= jam_deadline - 1e-12:
+            run.fail(Status.JAMMED, rules.message_jammed(label, run.wedged_since, tol.jam_time))
+        return None
+    return guards[j].kind
+
+
+def _record_segment(run: _Run, sol, t_seg: float, t_ev: float, s_ev: np.ndarray, mi: int) -> None:
+    """The segment's dense samples: its start, every sample_dt, its end."""
+    if not run.rec.enabled:
+        return
+    sim, dt = run.sim, run.sim.tol.sample_dt
+    k0 = math.floor(t_seg / dt) + 1
+    k1 = math.ceil(t_ev / dt)
+    for tt in [t_seg] + [k * dt for k in range(k0, k1)] + [t_ev]:
+        ss = sol.sol(tt) if tt != t_ev else s_ev
+        q_, qd_, qdd, tau, lam = sim.dynamics(tt, ss, run.contacts)
+        run.rec.add(tt, q_, qd_, mi, sim.forces_world(run.contacts, lam), tau,
+                    model.kinetic_energy(q_, qd_, sim.robot),
+                    model.potential_energy(q_, sim.robot, sim.g), ss[6], ss[7], run.loss)
+
+
+def _check_missed_contact(run: _Run, closed: set) -> None:
+    """A corner outside the channel that is not in contact: a missed contact event."""
+    gaps = ct.gap(run.q, run.sim.robot, run.sim.d)
+    for c in range(4):
+        for w in range(2):
+            if (c, w) not in closed and gaps[c, w] < -run.sim.tol.penetration:
+                run.fail(Status.LEFT_CHANNEL,
+                         rules.message_missed_contact(model.CORNERS[c], model.WALLS[w], -gaps[c, w], run.t))
+
+
+def _on_fall(run: _Run, kind) -> None:
+    """The FALL guard's reset: the run ends, fallen."""
+    run.fail(Status.FELL, rules.message_fell(run.sim.tol.fall_distance, run.t))
+
+
+def _on_top(run: _Run, kind) -> None:
+    """The TOP guard's reset: the run ends above the channel."""
+    run.fail(Status.LEFT_CHANNEL, rules.message_left_top(run.sim.p.channel.height, run.t))
+
+
+def _on_gap(run: _Run, kind) -> None:
+    """The GAP guard's reset: the impact problem of every corner that touches, who stays
+    closed, the force problem and the projection onto the new mode, and the event."""
+    sim, tol, q, qd = run.sim, run.sim.tol, run.q, run.qd
+    _, c, w = kind
+    q_before, qd_before = q.copy(), qd.copy()
+    contacts = run.contacts
+    previous = {(cp.corner, cp.wall): cp.state for cp in contacts}
+    # every corner already touching takes part: a flat landing closes two gaps at once
+    closed_k = np.array([2 * cp.corner + cp.wall for cp in contacts] + [-1] * (4 - len(contacts)))
+    joined = np.empty(9, dtype=np.int64)
+    n_join = rules.joining_pairs(ct.gap(q, sim.robot, sim.d).ravel(), closed_k, 2 * c + w,
+                                 TOUCH_GAP, TOUCH_GAP, joined)
+    pairs = [(int(k) // 2, int(k) % 2) for k in joined[:n_join]]
+    vn = ct.contact_kinematics(q, qd, sim.robot, c, w)[1][0]
+    imp = sim.solve_impulse(q, qd, pairs, previous)
+    if not imp.ok:
+        return run.fail(Status.INCONSISTENT, f"impact at t={run.t:.6g} s: {imp.message}")
+    qd_after = qd + imp.qdd_or_dqd
+    qd_mid = 0.5 * (qd + qd_after)
+    impact_loss = 0.0
+    total_impulse = np.zeros(2)
+    for cp, lam in zip(imp.contacts, imp.wall_forces):
+        impact_loss -= float(lam @ ct.contact_kinematics(q, qd_mid, sim.robot, cp.corner, cp.wall)[1])
+        if (cp.corner, cp.wall) == (c, w):
+            total_impulse = ct.world_force(w, lam)
+    tau_impulse = imp.tau
+    run.w_motor += imp.tau * qd[3]
+    run.loss += impact_loss
+    # corners that rebound faster than zeno_velocity separate; the rest stay closed
+    # (every touching corner, not only those the impulse problem closed: one that
+    # needed no impulse may still need a force, as a body lying flat on a wall does)
+    keep = []
+    for cc, ww in pairs:
+        if ct.contact_kinematics(q, qd_after, sim.robot, cc, ww)[1][0] <= tol.zeno_velocity:
+            keep.append((cc, ww))
+        else:
+            run.release_gaps[(cc, ww)] = float(ct.gap(q, sim.robot, sim.d)[cc, ww])
+    states = {(cp.corner, cp.wall): cp.state for cp in imp.contacts}
+    qd = qd_after
+    sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], keep, states)
+    if not sol_f.ok:
+        return run.fail(Status.INCONSISTENT, f"after impact at t={run.t:.6g} s: {sol_f.message}")
+    new_contacts = sol_f.contacts
+    # a corner that touched at rest but that the force problem leaves open must
+    # not fire its gap guard again at this same instant (an endless touchdown)
+    kept_now = {(cp.corner, cp.wall) for cp in new_contacts}
+    gaps_after = ct.gap(q, sim.robot, sim.d)
+    for pair in pairs:
+        if pair not in kept_now and pair not in run.release_gaps:
+            run.release_gaps[pair] = float(gaps_after[pair])
+    qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
+    run.w_motor += rest_tau * qd[3]
+    run.loss += rest_loss
+    true_impact = vn < -tol.zeno_velocity
+    run.events.append(Event(run.t, "impact" if true_impact else "touchdown", model.CORNERS[c],
+                            model.WALLS[w], tuple(q_before), tuple(qd_before), tuple(q), tuple(qd),
+                            tuple(total_impulse), float(tau_impulse + rest_tau), impact_loss + rest_loss,
+                            mode_label(new_contacts)))
+    if true_impact:
+        if run.last_impact_wall is not None and w != run.last_impact_wall:
+            run.n_leaps += 1
+        run.last_impact_wall = w
+    run.event_times.append(run.t)  # touchdowns too: a storm of them is chattering
+    _enter(run, new_contacts, qd)
+
+
+def _on_contact(run: _Run, kind) -> None:
+    """The reset of a LIFTOFF, SLIP_ONSET or SLIP_STOP guard: the force problem, preferring
+    the state the guard crosses into, the events of the contacts that change."""
+    sim, q, qd, contacts = run.sim, run.q, run.qd, run.contacts
+    phi_ddot = sim.drive.phi(run.t)[2]
+    previous = {(cp.corner, cp.wall): cp.state for cp in contacts}
+    pairs = [(cp.corner, cp.wall) for cp in contacts]
+    # at a guard's zero both neighbouring states are consistent to round-off: prefer
+    # the one the guard is crossing into, or the mode would be re-entered forever
+    cp_ev = contacts[kind[1]]
+    pair_ev = (cp_ev.corner, cp_ev.wall)
+    prefer = dict(previous)
+    guard = _GUARD_KINDS[kind[0]]
+    if guard is rules.GuardKind.LIFTOFF:
+        prefer[pair_ev] = ct.SEPARATE
+    elif guard is rules.GuardKind.SLIP_ONSET:
+        lam_t = sim.dynamics(run.t, run.s_ev, contacts)[4][kind[1], 1]
+        prefer[pair_ev] = ct.SLIP_DOWN if lam_t > 0 else ct.SLIP_UP
+    else:
+        prefer[pair_ev] = ct.STICK
+    sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer)
+    if sol_f.ok and sol_f.contacts == contacts:
+        if len({cp.wall for cp in contacts}) == 2 and guard is rules.GuardKind.LIFTOFF:
+            # a wedge's wall forces are indeterminate: a squeeze along the line of
+            # its two corners keeps every normal force positive, so a least-norm
+            # force reaching zero is no lift-off while separating is inconsistent;
+            # the wedge holds (self-locking) and this guard is muted in the mode
+            run.muted.add(pair_ev)
+        else:
+            # the guard's zero left the mode unchanged: the state being left must go
+            sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer, forbid={pair_ev: cp_ev.state})
+    sol_f = _release_falling(run, pairs, prefer, sol_f)
+    if not sol_f.ok:
+        return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: {sol_f.message}")
+    new_contacts = sol_f.contacts
+    qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
+    run.w_motor += rest_tau * qd[3]
+    run.loss += rest_loss
+    kept = {(cp.corner, cp.wall) for cp in new_contacts}
+    after = mode_label(new_contacts)
+    for cp in contacts:
+        if (cp.corner, cp.wall) not in kept:
+            run.release_gaps[(cp.corner, cp.wall)] = float(ct.gap(q, sim.robot, sim.d)[cp.corner, cp.wall])
+            run.events.append(Event(run.t, "liftoff", model.CORNERS[cp.corner], model.WALLS[cp.wall],
+                                    tuple(q), tuple(qd), tuple(q), tuple(qd), mode_after=after))
+    for cp in new_contacts:
+        if previous.get((cp.corner, cp.wall)) not in (None, cp.state):
+            run.events.append(Event(run.t, "stick" if cp.state == ct.STICK else "slip",
+                                    model.CORNERS[cp.corner], model.WALLS[cp.wall],
+                                    tuple(q), tuple(qd), tuple(q), tuple(qd), mode_after=after))
+    run.event_times.append(run.t)
+    _enter(run, new_contacts, qd)
+
+
+def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f):
+    """The contact problem again with every kept contact whose force starts at zero and
+    falls (:func:`rules.lifts_at_once`) preferred open, until none is left."""
+    sim, q, qd = run.sim, run.q, run.qd
+    h = rules.FORCE_PROBE * sim.period
+    phi_ddot = sim.drive.phi(run.t)[2]
+    phi_ddot_later = sim.drive.phi(run.t + h)[2]
+    for _ in pairs:
+        if not sol_f.ok:
+            return sol_f
+        contacts = sol_f.contacts
+        qdd, _, lam = ct.mode_dynamics(q, qd, sim.robot, sim.g, phi_ddot, contacts, sim.mu)
+        _, _, lam_later = ct.mode_dynamics(q + h * qd, qd + h * qdd, sim.robot, sim.g, phi_ddot_later,
+                                           contacts, sim.mu)
+        falling = [(cp.corner, cp.wall) for i, cp in enumerate(contacts)
+                   if rules.lifts_at_once(lam[i, 0], lam_later[i, 0], sim.force_scale)]
+        if not falling:
+            return sol_f
+        prefer = {**prefer, **{pair: ct.SEPARATE for pair in falling}}
+        sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer)
+    return sol_f
+
+
+def _enter(run: _Run, new_contacts: tuple, qd: np.ndarray) -> None:
+    """The run goes on in ``new_contacts`` with the velocities ``qd``."""
+    if new_contacts != run.contacts:
+        run.muted = set()
+    run.contacts = new_contacts
+    run.qd = qd
+    run.mark_painleve()
+
+
+def _ends_after_event(run: _Run, leaps: int | None) -> bool:
+    """The ends checked after every event: chattering, the event cap, the leaps asked for."""
+    tol = run.sim.tol
+    n_window = int(tol.chatter_impacts)
+    times = run.event_times
+    if len(times) >= n_window and times[-1] - times[-n_window] < tol.chatter_window:
+        run.fail(Status.CHATTERING, rules.message_chattering(n_window, times[-1] - times[-n_window],
+                                                             run.t, mode_label(run.contacts)))
+        return True
+    if len(run.events) >= tol.max_events:
+        run.fail(Status.MAX_EVENTS, rules.message_max_events(len(run.events), run.t))
+        return True
+    return leaps is not None and run.n_leaps >= leaps
+
+
+_GUARD_KINDS = {"gap": rules.GuardKind.GAP, "liftoff": rules.GuardKind.LIFTOFF,
+                "slip_onset": rules.GuardKind.SLIP_ONSET, "slip_stop": rules.GuardKind.SLIP_STOP,
+                "fall": rules.GuardKind.FALL, "top": rules.GuardKind.TOP}
+"""The guard kinds of :mod:`dynaclimb.model.modes` by the names of :class:`rules.GuardKind`."""
+
+RESETS = {rules.GuardKind.GAP: _on_gap, rules.GuardKind.LIFTOFF: _on_contact,
+          rules.GuardKind.SLIP_ONSET: _on_contact, rules.GuardKind.SLIP_STOP: _on_contact,
+          rules.GuardKind.FALL: _on_fall, rules.GuardKind.TOP: _on_top}
+"""Each guard paired with its reset (:data:`dynaclimb.model.rules.RESET_OF` names them)."""
 
 
 def _enter_mode(sim, q, qd, contacts):

@@ -38,8 +38,8 @@ from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, f
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, STEP_UNDERFLOW, run_mode
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
 from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D, G,
-                                                  HEIGHT, IBODY, JAMT, MBODY, MU, PENETRATION, SAMPLE_DT,
-                                                  ZENO)
+                                                  FSCALE, HEIGHT, IBODY, JAMT, MBODY, MU, OMEGA, PENETRATION,
+                                                  SAMPLE_DT, ZENO)
 from dynaclimb.simulation.compiled.modeset import (FIXED, FLIGHT, GENERIC, SLIDE, STICK,
                                                    add_contact, chart_of, copy_mode, find_pair, mode_code,
                                                    new_mode, n_contacts, pair_of, same_mode, state_of,
@@ -64,6 +64,8 @@ _GAP_MARGIN = rules.GAP_MARGIN
 _TOUCH_LO, _TOUCH_HI = rules.TOUCH_BAND
 _ZENO_BAND = rules.ZENO_BAND
 _joining = njit(cache=True)(rules.joining_pairs)
+_lifts_at_once = njit(cache=True)(rules.lifts_at_once)
+_FORCE_PROBE = rules.FORCE_PROBE
 _R_AMBIGUOUS = np.int64(Reason.AMBIGUOUS)
 _R_FORCE_GRAZES = np.int64(Reason.FORCE_GRAZES)
 _R_FORCE_TOO_CLOSE = np.int64(Reason.FORCE_TOO_CLOSE)
@@ -305,6 +307,49 @@ def _mode_forces(P, X, md, phi, phid, phidd, lam):
 
 
 @njit(cache=True)
+def _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, out):
+    """The contact problem again with every kept contact whose force starts at zero and
+    falls (rules.lifts_at_once) preferred open, until none is left (reference:
+    _release_falling).  ``states`` holds the solution; returns the solve's outcome."""
+    h = _FORCE_PROBE * 2.0 * math.pi / P[OMEGA]
+    t = X[T]
+    phidd = drive(P, t)[2]
+    phidd_later = drive(P, t + h)[2]
+    pc = np.empty(n, dtype=np.int64)
+    pw = np.empty(n, dtype=np.int64)
+    for _ in range(n):
+        if out != cp.OK:
+            return out
+        k = 0
+        for i in range(n):
+            if states[i] != _SEPARATE:
+                pc[k], pw[k] = pairs[i] // 2, pairs[i] % 2
+                k += 1
+        st = states[states != _SEPARATE]
+        q, qd = _qvec(X, phi, phid)
+        now = np.empty(5 + 2 * k)
+        later = np.empty(5 + 2 * k)
+        cp.mode_dynamics(P, q[2], q[3], qd, phidd, pc[:k], pw[:k], st, P[MU], now)
+        qd_later = qd.copy()
+        for j in range(4):
+            qd_later[j] += h * now[j]
+        cp.mode_dynamics(P, q[2] + h * qd[2], q[3] + h * qd[3], qd_later, phidd_later, pc[:k], pw[:k], st,
+                         P[MU], later)
+        falling = False
+        j = 0
+        for i in range(n):
+            if states[i] != _SEPARATE:
+                if _lifts_at_once(now[5 + 2 * j], later[5 + 2 * j], P[FSCALE]):
+                    prefer[i] = _SEPARATE
+                    falling = True
+                j += 1
+        if not falling:
+            return out
+        out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
+    return out
+
+
+@njit(cache=True)
 def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     """The reset of a lift-off, slip-onset or slip-stop guard: the force problem, preferring
     the state the guard crosses into and, where that leaves the mode as it was, forbidding
@@ -344,6 +389,7 @@ def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
         else:
             forbid[i_ev] = prev[i_ev]
             out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
+    out = _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, out)
     if out != cp.OK:
         _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
         return EV, n_ev

@@ -16,7 +16,8 @@ In one process, for each case (a ``params.with_overrides`` of a preset, see ``CA
   (``traj.stats["handovers"]``) are printed;
 * the same with ``engine="reference"``.
 
-dy_leap of dynaclimb is ``dynaclimb.analysis.metrics.summarize(traj).dy_leap``.  One table
+dy_leap of dynaclimb is ``dynaclimb.analysis.metrics.summarize(traj).dy_leap``.  Below the
+table, the compiled and the reference runs of each case are compared event by event.  One table
 follows, with the machine (nproc, load average before and after, versions) and the date
 above it, and notes below it: the reasons for "not covered", how long each case's MuJoCo
 step search took, and MuJoCo's rebound at the steps used (``mjcf.contact_probe``: one
@@ -180,8 +181,9 @@ def mujoco_rows(case: str, p: P.ClimberParams, leaps: int, floor: float, log) ->
 
 
 def dynaclimb_row(case: str, p: P.ClimberParams, leaps: int, engine: str, repeat: int
-                  ) -> tuple[Row, str]:
-    """Best-of-``repeat`` simulate(record=False); (row, the reason it is not covered or '')."""
+                  ) -> tuple[Row, str, object]:
+    """Best-of-``repeat`` simulate(record=False); (row, the reason it is not covered or '',
+    the last run's trajectory or None)."""
     tol = p.tolerances
     label = f"dynaclimb {engine}, rtol {tol.rtol:g}, atol {tol.atol:g}"
     best, traj = math.inf, None
@@ -190,7 +192,7 @@ def dynaclimb_row(case: str, p: P.ClimberParams, leaps: int, engine: str, repeat
         try:
             traj = simulate(p, leaps=leaps, record=False, engine=engine)
         except P.ParameterError as exc:
-            return Row(case, label, math.nan, "-", "not covered"), str(exc)
+            return Row(case, label, math.nan, "-", "not covered"), str(exc), None
         best = min(best, time.perf_counter() - t0)
     s = summarize(traj)
     n = int(traj.stats.get("leaps", s.leaps))
@@ -198,7 +200,24 @@ def dynaclimb_row(case: str, p: P.ClimberParams, leaps: int, engine: str, repeat
     if engine != "reference":
         status += f"; ran {traj.stats['engine']}, {traj.stats['handovers']} handovers"
     dy = f"{s.dy_leap * 1e3:.4f}" if math.isfinite(s.dy_leap) else "-"
-    return Row(case, label, best / n if n else math.nan, dy, status), ""
+    return Row(case, label, best / n if n else math.nan, dy, status), "", traj
+
+
+def agreement(a, b) -> str:
+    """How the compiled run ``a`` and the reference run ``b`` of one case agree: the event
+    sequences (kind, corner, wall, mode after), the largest event-time difference, dy_leap."""
+    if a is None or b is None:
+        return "not compared (a run is missing)"
+    ka = [(e.kind, e.corner, e.wall, e.mode_after) for e in a.events]
+    kb = [(e.kind, e.corner, e.wall, e.mode_after) for e in b.events]
+    if ka != kb:
+        k = next((i for i, (x, y) in enumerate(zip(ka, kb)) if x != y), min(len(ka), len(kb)))
+        return (f"event sequences differ from event {k} (t = {b.events[min(k, len(kb) - 1)].t:.6g} s); "
+                f"{len(ka)} against {len(kb)} events")
+    dt = max(abs(x.t - y.t) for x, y in zip(a.events, b.events))
+    ddy = abs(summarize(a).dy_leap - summarize(b).dy_leap)
+    return (f"the same {len(ka)} events, max |t_compiled - t_reference| = {dt:.2g} s, "
+            f"|d dy_leap| = {ddy:.2g} m")
 
 
 def rebound(p: P.ClimberParams, timestep: float) -> list[float]:
@@ -277,7 +296,7 @@ def main(argv: list[str] | None = None) -> None:
     t_start = time.perf_counter()
     warm_up()
     rows: list[Row] = []
-    not_covered, searches, rebounds = [], [], []
+    not_covered, searches, rebounds, agreements = [], [], [], []
     for k in args.case_numbers:
         preset, items = CASES[k - 1]
         name = case_name(preset, items)
@@ -291,13 +310,16 @@ def main(argv: list[str] | None = None) -> None:
         rows += mj
         searches.append((name, search))
         rebounds.append((name, p.contact.e, [(dt, rebound(p, dt)) for dt in search["used"]]))
+        runs = []
         for engine in ("compiled", "reference"):
             log(f"{name}: dynaclimb {engine}")
-            row, why = dynaclimb_row(name, p, args.leaps, engine, args.repeat)
+            row, why, traj = dynaclimb_row(name, p, args.leaps, engine, args.repeat)
             if why:
                 not_covered.append((name, why))
                 row.status += f" (note {len(not_covered)})"
             rows.append(row)
+            runs.append(traj)
+        agreements.append((name, agreement(*runs)))
     elapsed = time.perf_counter() - t_start
 
     print(f"bench_engines: {args.leaps} leaps per run, dynaclimb best of {args.repeat}, MuJoCo "
@@ -313,6 +335,9 @@ def main(argv: list[str] | None = None) -> None:
     bm.print_table(*table(rows), text_columns=2, trailing_text=1)
     for i, (name, why) in enumerate(not_covered, start=1):
         print(f"note {i}: {name}: {why}")
+    print("The compiled engine against the reference, event by event:")
+    for name, text in agreements:
+        print(f"  {name}: {text}")
     print(f"MuJoCo's wall time per case: the {REFERENCE_STEP:g} s run, then the step search (halving "
           f"from {FIRST_STEP:g} s until dy_leap moves less than {SETTLE_TOL:.0%}):")
     for name, sr in searches:

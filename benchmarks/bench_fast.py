@@ -1,10 +1,10 @@
-"""Benchmark (not a test): the compiled compiled engine (dynaclimb.simulation.compiled) against the reference.
+"""Benchmark (not a test): the compiled engine (dynaclimb.simulation.compiled) against the reference.
 
 Prints one table with
 
-* leaps per second, fast vs general, on the same run (preset, leaps, record=False), and
-  their ratio; the compiled engine both as ``fast.simulate`` (a full Trajectory with its event
-  list) and as ``fast.stream`` (summaries only);
+* leaps per second, compiled vs reference, on the same run (preset, leaps, record=False), and
+  their ratio; the compiled engine both as ``compiled.simulate`` (a full Trajectory with its event
+  list) and as ``compiled.stream`` (summaries only);
 * the agreement of that run: largest event-time and per-leap dy difference;
 * designs per second of ``floquet.steady_and_floquet`` (steady state + Newton + Floquet
   multipliers), one at a time and as a numba-parallel ``floquet.floquet_map`` grid;
@@ -14,7 +14,7 @@ Prints one table with
 * the complete stability map over that box (``--map`` N x N, ``stability.stability_map``
   on ``--workers`` processes, what ``dynaclimb stability-map`` runs): wall time, designs
   settled on the compiled path, and the gait counts;
-* peak memory of ``fast.stream`` over 1e6 leaps against 1e4 (tracemalloc for Python
+* peak memory of ``compiled.stream`` over 1e6 leaps against 1e4 (tracemalloc for Python
   objects, and the process's peak RSS from a fresh subprocess for everything, compiled
   allocations included);
 * cold start (a subprocess with NUMBA_CACHE_DIR an empty temporary directory: compiles
@@ -23,7 +23,7 @@ Prints one table with
 
 Usage:  .venv/bin/python benchmarks/bench_fast.py [--leaps 2000] [--general-leaps 40]
         [--stream-leaps 1000000] [--grid 10] [--sweep 20] [--map 0] [--workers 2]
-        [--skip-cold]
+        [--skip-cold] [--only-start]
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ import tracemalloc
 import numpy as np
 
 from dynaclimb.analysis import floquet
-from dynaclimb.simulation import compiled as fast
+from dynaclimb.simulation import compiled
 from dynaclimb import simulation
 from dynaclimb.analysis import metrics
 from dynaclimb.simulation.compiled import returnmap
@@ -82,22 +82,23 @@ def leaps_rows(leaps: int, general_leaps: int) -> list[list[str]]:
     rows = []
     for name in PRESETS + (ROCKING,):
         p = design(name)
-        fast.simulate(p, leaps=2, record=False)           # load the compiled code
+        compiled.simulate(p, leaps=2, record=False)           # load the compiled code
         n = general_leaps
         tg, g = best_of(lambda p=p, n=n: simulation.simulate(p, leaps=n, record=False, engine="reference"), 2)
-        tf_same, f = best_of(lambda p=p, n=n: fast.simulate(p, leaps=n, record=False), 5)
+        tf_same, f = best_of(lambda p=p, n=n: compiled.simulate(p, leaps=n, record=False), 5)
         dt, ddy, same = agreement(f, g)
-        tf, f_long = best_of(lambda p=p: fast.simulate(p, leaps=leaps, record=False))
-        ts, s = best_of(lambda p=p: fast.stream(p, leaps))
+        tf, f_long = best_of(lambda p=p: compiled.simulate(p, leaps=leaps, record=False))
+        ts, s = best_of(lambda p=p: compiled.stream(p, leaps))
         n_g, n_f, n_s = g.stats["leaps"], f_long.stats["leaps"], s.leaps
-        rows.append([name, "general", str(n_g), f"{n_g / tg:,.0f}", "1", "", "", ""])
+        rows.append([name, "reference", str(n_g), f"{n_g / tg:,.0f}", "1", "", "", ""])
         n_same = f.stats["leaps"]
-        rows.append([name, "fast.simulate (same run)", str(n_same), f"{n_same / tf_same:,.0f}",
+        rows.append([name, "compiled.simulate (same run)", str(n_same), f"{n_same / tf_same:,.0f}",
                      f"{(n_same / tf_same) / (n_g / tg):,.0f}", f"{dt:.1e}", f"{ddy:.1e}",
                      "yes" if same else "NO"])
-        rows.append([name, "fast.simulate", str(n_f), f"{n_f / tf:,.0f}", f"{(n_f / tf) / (n_g / tg):,.0f}",
+        rows.append([name, "compiled.simulate", str(n_f), f"{n_f / tf:,.0f}",
+                     f"{(n_f / tf) / (n_g / tg):,.0f}",
                      "", "", ""])
-        rows.append([name, "fast.stream", str(n_s), f"{n_s / ts:,.0f}", f"{(n_s / ts) / (n_g / tg):,.0f}",
+        rows.append([name, "compiled.stream", str(n_s), f"{n_s / ts:,.0f}", f"{(n_s / ts) / (n_g / tg):,.0f}",
                      "", "", ""])
     return rows
 
@@ -158,22 +159,23 @@ def map_rows(n: int, workers: int) -> list[list[str]]:
 _CHILD = r"""
 import json, resource, sys, time, tracemalloc
 t0 = time.perf_counter()
-from dynaclimb.simulation import compiled as fast
+from dynaclimb.analysis import floquet
+from dynaclimb.simulation import compiled
 from dynaclimb.params import preset
 mode = sys.argv[1]
 p = preset("paper-sim")
 if mode == "start":
-    fast.simulate(p, leaps=40, record=False)
+    compiled.simulate(p, leaps=40, record=False)
     t1 = time.perf_counter()
     floquet.steady_and_floquet(p)
     print(json.dumps({"first_run": t1 - t0, "with_floquet": time.perf_counter() - t0}))
 else:
     n = int(sys.argv[2])
-    fast.stream(p, 10)
+    compiled.stream(p, 10)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     tracemalloc.start()
     t1 = time.perf_counter()
-    s = fast.stream(p, n)
+    s = compiled.stream(p, n)
     dt = time.perf_counter() - t1
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
@@ -232,10 +234,15 @@ def main() -> None:
     ap.add_argument("--grid", type=int, default=10)
     ap.add_argument("--sweep", type=int, default=20)
     ap.add_argument("--skip-cold", action="store_true")
+    ap.add_argument("--only-start", action="store_true", help="time the cold and warm start only")
     ap.add_argument("--map", type=int, default=0, help="also time the complete N x N stability-map")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
-    table(["preset", "engine", "leaps", "leaps / s", "x general", "max |dt| s", "max |d dy| m",
+    if a.only_start:
+        table(["start", "import + first 40 leaps s", "+ steady_and_floquet s", "process wall s"],
+              start_rows(), "cold vs warm start (subprocess, NUMBA_CACHE_DIR = a fresh temporary directory)")
+        return
+    table(["preset", "engine", "leaps", "leaps / s", "x reference", "max |dt| s", "max |d dy| m",
            "same events"], leaps_rows(a.leaps, a.general_leaps),
           "leaps per second (record=False, single thread, best of runs)")
     table(["preset", "what", "designs / s", "ms / design", "result"], floquet_rows(a.grid),
@@ -247,7 +254,8 @@ def main() -> None:
         table(["grid", "workers", "seconds", "designs / s", "what", "designs"], map_rows(a.map, a.workers),
               "dynaclimb stability-map of paper-sim over the same box, every design settled")
     table(["leaps", "seconds", "leaps / s", "tracemalloc peak KiB", "peak RSS before MiB",
-           "peak RSS after MiB"], memory_rows(a.stream_leaps), "fast.stream memory (fresh subprocess each)")
+           "peak RSS after MiB"], memory_rows(a.stream_leaps),
+          "compiled.stream memory (fresh subprocess each)")
     if not a.skip_cold:
         table(["start", "import + first 40 leaps s", "+ steady_and_floquet s", "process wall s"],
               start_rows(), "cold vs warm start (subprocess, NUMBA_CACHE_DIR = a fresh temporary directory)")

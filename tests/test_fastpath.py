@@ -1,4 +1,4 @@
-"""The compiled compiled engine (:mod:`dynaclimb.simulation.compiled`) against the reference and the laws.
+"""The compiled engine (:mod:`dynaclimb.simulation.compiled`) against the reference and the laws.
 
 The compiled engine is a different solver of the same model (closed-form flight, a one-degree-of-
 freedom stance ODE, a 3 x 3 impact map), so agreement with :func:`dynaclimb.simulation.reference.simulate`

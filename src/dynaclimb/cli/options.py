@@ -43,9 +43,10 @@ SetOpt = typer.Option(None, "--set", help="Override one parameter, NAME=VALUE (e
                       "robot.l_p=0.06); repeatable. `dynaclimb params --list` lists the names.")
 JsonOpt = typer.Option(False, "--json", help="Print one JSON object instead of a table.")
 EngineOpt = typer.Option("auto", "--engine", callback=_engine,
-                         help="Simulation engine: compiled, reference, or auto (the compiled "
-                              "engine where the parameters are inside its model, else the "
-                              "reference).")
+                         help="Simulation engine: compiled (numba; a leap with a state it "
+                              "does not decide runs on the reference), reference (scipy alone), "
+                              "or auto (compiled wherever it models the parameters, which today "
+                              "is every valid parameter set).")
 
 
 def _load(preset: str, config: Optional[Path], sets: Optional[list[str]]) -> ClimberParams:

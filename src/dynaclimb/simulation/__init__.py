@@ -70,8 +70,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         "compiled": the compiled engine; parameters outside its model raise
         :class:`ParameterError` naming them, and the leaps with a state it does not model
         run on the reference (each such hand-over is counted in ``stats["handovers"]``).
-        "reference": the scipy reference alone.  "auto": "compiled" where the parameters
-        are inside its model, else "reference" (``stats["fallback_reason"]`` says why).
+        "reference": the scipy reference alone.  "auto": "compiled" where
+        ``compiled.applicable(params)`` holds, which today is every valid parameter set,
+        else "reference" (``stats["fallback_reason"]`` says why).
 
     Returns
     -------

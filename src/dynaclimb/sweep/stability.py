@@ -77,7 +77,7 @@ def evaluate_design(params: ClimberParams, *, warmup_leaps: int = 40, engine: st
 
 def evaluate_design_fast(params: ClimberParams, *, warmup_leaps: int = 40, engine: str = "auto"
                          ) -> dict[str, Any]:
-    """:func:`evaluate_design` through the compiled compiled engine where it settles the design.
+    """:func:`evaluate_design` through the compiled engine where it settles the design.
 
     Where ``dynaclimb.simulation.compiled`` applies, one compiled call simulates the transient, solves
     for the symmetric period-1 fixed point and differences the map
@@ -151,7 +151,7 @@ def stability_map(params: ClimberParams, x_name: str, x_values: Sequence[float],
     progress : callable, optional
         Called as ``progress(done, total)`` after each design.
     use_fast : bool
-        Settle stable period-1 designs on the compiled compiled engine
+        Settle stable period-1 designs on the compiled engine
         (:func:`evaluate_design_fast`); False evaluates every design in full.
     engine : {"auto", "compiled", "reference"}
         The engine of every simulation and return map (:func:`dynaclimb.simulation.simulate`).

@@ -1,4 +1,4 @@
-"""Parameters of one run packed into a flat float64 vector for the compiled compiled engine.
+"""Parameters of one run packed into a flat float64 vector for the compiled engine.
 
 The compiled code reads the parameters by index (the names below are module constants,
 which numba freezes as literals).  :func:`pack` builds the vector from a validated

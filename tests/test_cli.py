@@ -185,7 +185,8 @@ def test_simulate_json_says_which_engine_ran_and_its_hand_overs():
     assert handed["dy_leap"] == pytest.approx(reference["dy_leap"], rel=1e-6)
     # friction and restitution run compiled too
     for sets in (["--set", "mu=0.5"], ["--set", "e=0.2"]):
-        assert (simulate(*sets)["engine"], simulate(*sets)["handovers"]) == ("compiled", 0)
+        data = simulate(*sets)
+        assert (data["engine"], data["handovers"]) == ("compiled", 0)
     data = json.loads(run("simulate", "--stream", "--leaps", "20", "--json").stdout)
     assert (data["engine"], data["handovers"]) == ("compiled", 0)
     proc = run("simulate", "--stream", "--engine", "reference", check=False)

@@ -13,9 +13,12 @@ separates; every combination of states is one linear system of size 5 + 2k,
 lam_t + sigma mu lam_n = 0; a separating one: lam_i = 0; at the impulse level N = 0, the
 targets are the velocity jumps to -e v_n and 0, and the phi row is 0), solved directly for
 one contact and in the least-norm sense (``numpy.linalg.lstsq``, rcond
-``rules.LSTSQ_RCOND``) for two or more, as the reference does.  The combinations are
-enumerated in the reference's order (``itertools.product`` of each contact's options), the
-consistent ones are kept, and the one with the fewest state changes from ``previous`` wins.
+``rules.LSTSQ_RCOND``) for two or more, as the reference does -- by LU wherever that is
+lstsq's answer (a well-conditioned system, or two sticking contacts' rank-deficient one
+through its known null vector), as one SVD costs more than the rest of an event.  The
+combinations are taken in the reference's order (``itertools.product`` of each contact's
+options), and the first consistent one with the fewest state changes from ``previous``
+wins; they are solved lazily, fewest changes first.
 With mu = inf and no consistent combination the problem is solved again at
 mu = ``rules.MU_LIMIT`` (the large-mu limit of a Painleve-type state).
 
@@ -88,16 +91,172 @@ def pair_kinematics(P, corner, wall, th, qd, J, vel, bias):
     vel[1] = qd[1] + J[1, 2] * qd[2]
 
 
+_COND_MAX = 0.1 / _RCOND
+"""The largest size times 1-norm condition number at which a least-norm system is solved by
+LU instead of lstsq: its 2-norm condition (<= n cond_1) is then below 0.1 / rcond, so lstsq
+truncates no singular value and its answer is the unique solution LU finds (to round-off).
+A contact that slips at the large-mu limit (mu 1e4) has n cond_1 ~ 3e7; two such, ~3e10,
+go to lstsq."""
+
+
+@njit(cache=True)
+def _lu(U, piv):
+    """LU factorization with partial pivoting in place (row swaps in ``piv``); False when a
+    pivot is exactly zero."""
+    n = U.shape[0]
+    for col in range(n):
+        p = col
+        for r in range(col + 1, n):
+            if abs(U[r, col]) > abs(U[p, col]):
+                p = r
+        piv[col] = p
+        if U[p, col] == 0.0:
+            return False
+        if p != col:
+            for j in range(n):
+                U[col, j], U[p, j] = U[p, j], U[col, j]
+        for r in range(col + 1, n):
+            f = U[r, col] / U[col, col]
+            U[r, col] = f
+            if f != 0.0:
+                for j in range(col + 1, n):
+                    U[r, j] -= f * U[col, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_apply(U, piv, b, z):
+    """z = A^-1 b from the factors of :func:`_lu`."""
+    n = U.shape[0]
+    for i in range(n):
+        z[i] = b[i]
+    # the factorization swapped whole rows (multipliers too): every swap comes first
+    for col in range(n):
+        p = piv[col]
+        if p != col:
+            z[col], z[p] = z[p], z[col]
+    for col in range(n):
+        for r in range(col + 1, n):
+            z[r] -= U[r, col] * z[col]
+    for r in range(n - 1, -1, -1):
+        acc = z[r]
+        for j in range(r + 1, n):
+            acc -= U[r, j] * z[j]
+        z[r] = acc / U[r, r]
+
+
+@njit(cache=True)
+def _lu_conditioned(A, U, piv):
+    """Factor A into (U, piv); True when A is well enough conditioned for :data:`_COND_MAX`
+    (the 1-norm condition from the exact inverse, column by column: n^3 flops, far below
+    one SVD)."""
+    n = A.shape[0]
+    U[:, :] = A
+    if not _lu(U, piv):
+        return False
+    a_norm = 0.0
+    for j in range(n):
+        a_norm = max(a_norm, np.sum(np.abs(A[:, j])))
+    e = np.zeros(n)
+    col = np.empty(n)
+    inv_norm = 0.0
+    for j in range(n):
+        e[j] = 1.0
+        _lu_apply(U, piv, e, col)
+        e[j] = 0.0
+        inv_norm = max(inv_norm, np.sum(np.abs(col)))
+    cond = a_norm * inv_norm
+    return math.isfinite(cond) and n * cond <= _COND_MAX
+
+
+@njit(cache=True)
+def _refined(A, U, piv, b):
+    """The LU solution of the (bordered) system with one step of iterative refinement."""
+    n = A.shape[0]
+    z = np.empty(n)
+    _lu_apply(U, piv, b, z)
+    r = b - A @ z
+    dz = np.empty(n)
+    _lu_apply(U, piv, r, dz)
+    return z + dz
+
+
+@njit(cache=True)
+def _two_stick_null(A):
+    """Unit null vector w of A (A w = 0 = A^T w) of two sticking contacts, or None.
+
+    Their four constraint rows act on three body coordinates, so A has rank n - 1: its null
+    vector (both ways) is the squeeze of the two contacts' forces, the null vector of the
+    force columns' block B = A[0:3, 5:9], from the 3 x 3 minors of B."""
+    n = A.shape[0]
+    if n != 9:
+        return None
+    w = np.zeros(n)
+    for j in range(4):
+        m = np.empty((3, 3))
+        c = 0
+        for jj in range(4):
+            if jj != j:
+                m[:, c] = A[0:3, 5 + jj]
+                c += 1
+        det = (m[0, 0] * (m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1])
+               - m[0, 1] * (m[1, 0] * m[2, 2] - m[1, 2] * m[2, 0])
+               + m[0, 2] * (m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]))
+        w[5 + j] = det if j % 2 == 0 else -det
+    nrm = math.sqrt(np.sum(w * w))
+    if not (nrm > 0.0 and math.isfinite(nrm)):
+        return None
+    w /= nrm
+    # only the two-sticking structure has w as its null vector on both sides
+    scale = np.max(np.abs(A))
+    if np.max(np.abs(A @ w)) > 1e-13 * scale or np.max(np.abs(A.T @ w)) > 1e-13 * scale:
+        return None
+    return w
+
+
+@njit(cache=True)
+def _least_norm(A, b):
+    """lstsq's least-norm least-squares solution, by LU where it is the same answer:
+    a well-conditioned A (a unique solution), or an A of rank n - 1 with a known null
+    vector w (two sticking contacts) through the bordered system [[A, w], [w^T, 0]], whose
+    solution z has A z = b - (w.b) w and w.z = 0, i.e. z = A^+ b.  None otherwise."""
+    n = A.shape[0]
+    # the null vector first: it is cheap, and a singular A needs no attempt at LU
+    w = _two_stick_null(A)
+    if w is None:
+        U = np.empty((n, n))
+        piv = np.empty(n, dtype=np.int64)
+        if _lu_conditioned(A, U, piv):
+            return _refined(A, U, piv, b)
+        return None
+    Ab = np.zeros((n + 1, n + 1))
+    Ab[:n, :n] = A
+    Ab[:n, n] = w
+    Ab[n, :n] = w
+    Ub = np.empty((n + 1, n + 1))
+    pb = np.empty(n + 1, dtype=np.int64)
+    if not _lu_conditioned(Ab, Ub, pb):
+        return None
+    bb = np.zeros(n + 1)
+    bb[:n] = b
+    return _refined(Ab, Ub, pb, bb)[:n]
+
+
 @njit(cache=True)
 def _linsolve(A, b, n_contacts):
     """(z, exact) of A z = b: least norm (lstsq) for two or more contacts, as the reference,
     ``exact`` False; a direct solve otherwise (``exact`` True: no residual to check), falling
     back to lstsq where A is singular.
 
-    The rank-deficient least-norm solution gets one step of iterative refinement: lstsq's
-    truncated singular values leave residuals of ~1e-12 in the equations of motion, which
-    would show as energy that an impact neither dissipates nor the motor supplies."""
+    The least-norm solution is found by LU where that is lstsq's answer (:func:`_least_norm`:
+    one SVD costs as much as the rest of an event), else by lstsq.  Either gets one step of
+    iterative refinement: lstsq's truncated singular values leave residuals of ~1e-12 in the
+    equations of motion, which would show as energy that an impact neither dissipates nor the
+    motor supplies."""
     if n_contacts >= 2:
+        z = _least_norm(A, b)
+        if z is not None:
+            return z, False
         z = np.linalg.lstsq(A, b, _RCOND)[0]
         return z + np.linalg.lstsq(A, b - A @ z, _RCOND)[0], False
     n = A.shape[0]
@@ -258,45 +417,47 @@ def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rh
     A = np.empty((n, n))
     b = np.empty(n)
     states = np.empty(k, dtype=np.int64)
-    verdict = np.zeros(total, dtype=np.int64)
-    changes = np.zeros(total, dtype=np.int64)
     thr = _RESIDUAL * max(1.0, fscale)
-    zs = np.zeros((total, n))
-    for c in range(total):
-        _combo(c, nopt, opt, states)
-        _assemble(M, N, J, states, targets, mu, phi_rhs, A, b)
-        z, exact = _linsolve(A, b, k)
-        finite = True
-        for i in range(n):
-            if not math.isfinite(z[i]):
-                finite = False
-        if not finite:
-            continue
-        # a direct solve leaves round-off only; a least-norm one may leave a real residual,
-        # a smooth function of the state that both engines know to ~1e-11: only one within
-        # 2 % of the threshold is too close to call
-        res = 0.0
-        if not exact:
-            Az = A @ z
-            for i in range(n):
-                res = max(res, abs(Az[i] - b[i]))
-        if res > 1.02 * thr:
-            continue
-        v = _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol)
-        verdict[c] = -1 if (v == 1 and res > 0.98 * thr) else v
-        zs[c] = z
-        for i in range(k):
-            p = prev[i] if prev[i] >= 0 else STICK
-            if p != states[i]:
-                changes[c] += 1
+    # the winner is the first combination (in product order) of the fewest state changes
+    # that is not inconsistent, and a too-close one there is AMBIGUOUS: each combination's
+    # verdict is its own, so they are solved lazily, fewest changes first, and the search
+    # stops at the first that decides
     for ch in range(k + 1):
         for c in range(total):
-            if changes[c] != ch or verdict[c] == 0:
+            _combo(c, nopt, opt, states)
+            changes = 0
+            for i in range(k):
+                p = prev[i] if prev[i] >= 0 else STICK
+                if p != states[i]:
+                    changes += 1
+            if changes != ch:
                 continue
-            if verdict[c] == -1:
+            _assemble(M, N, J, states, targets, mu, phi_rhs, A, b)
+            z, exact = _linsolve(A, b, k)
+            finite = True
+            for i in range(n):
+                if not math.isfinite(z[i]):
+                    finite = False
+            if not finite:
+                continue
+            # a direct solve leaves round-off only; a least-norm one may leave a real residual,
+            # a smooth function of the state that both engines know to ~1e-11: only one within
+            # 2 % of the threshold is too close to call
+            res = 0.0
+            if not exact:
+                Az = A @ z
+                for i in range(n):
+                    res = max(res, abs(Az[i] - b[i]))
+            if res > 1.02 * thr:
+                continue
+            v = _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol)
+            if v == 0:
+                continue
+            if v == -1 or res > 0.98 * thr:
                 return AMBIGUOUS
-            _combo(c, nopt, opt, out_states)
-            z_out[:n] = zs[c]
+            for i in range(k):
+                out_states[i] = states[i]
+            z_out[:n] = z
             return OK
     return NONE
 

@@ -120,7 +120,7 @@ def floquet_rows(grid: int) -> list[list[str]]:
         n = grid * grid
         rows.append([name, f"floquet_map {grid}x{grid} (parallel, {os.cpu_count()} cpus)", f"{n / tm:,.0f}",
                      f"{tm / n * 1e3:.2f}", f"ok {int(out['ok'].sum())}/{n}, stable "
-                     f"{int((out['ok'] & (out['max_abs_multiplier'] < 1)).sum())}"])
+                     f"{int((out['ok'] & out['converged'] & (out['max_abs_multiplier'] < 1)).sum())}"])
     return rows
 
 

@@ -40,7 +40,8 @@ from dynaclimb.model import rules
 from dynaclimb.simulation.compiled.complementarity import mode_dynamics
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import D, FSCALE, HEIGHT, MU
-from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, STICK, n_contacts, pair_of, state_of
+from dynaclimb.simulation.compiled.modeset import (GENERIC, SLIDE, STICK, contacts_of, n_contacts, pair_of,
+                                                   state_of)
 from dynaclimb.simulation.compiled.slide import slide_eval
 from dynaclimb.simulation.compiled.stance import stance_eval
 
@@ -88,13 +89,7 @@ def evaluate(P, chart, md, cf, t, yv, lam, vt):
         return cf[0] + r[0], yv[3] - r[1], yv[0], r[2], r[3], yv[1], r[9], r[10], r[6], r[4], r[5], 0.0
     n = n_contacts(md)
     phi, phid, phidd = drive(P, t)
-    pc = np.empty(n, dtype=np.int64)
-    pw = np.empty(n, dtype=np.int64)
-    st = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pc[i] = pair_of(md, i) // 2
-        pw[i] = pair_of(md, i) % 2
-        st[i] = state_of(md, i)
+    pc, pw, st = contacts_of(md)
     qd = np.empty(4)
     qd[0], qd[1], qd[2], qd[3] = yv[3], yv[4], yv[5], phid
     z = np.empty(5 + 2 * n)

@@ -41,9 +41,9 @@ from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, D, ERE
                                                   FSCALE, HEIGHT, IBODY, JAMT, MBODY, MU, OMEGA, PENETRATION,
                                                   SAMPLE_DT, ZENO)
 from dynaclimb.simulation.compiled.modeset import (FIXED, FLIGHT, GENERIC, SLIDE, STICK,
-                                                   add_contact, chart_of, copy_mode, find_pair, mode_code,
-                                                   new_mode, n_contacts, pair_of, same_mode, state_of,
-                                                   walls_touched)
+                                                   add_contact, chart_of, contacts_of, copy_mode, find_pair,
+                                                   mode_code, new_mode, n_contacts, pair_of, same_mode,
+                                                   state_of, walls_touched)
 from dynaclimb.simulation.compiled.reasons import Reason
 
 __all__ = ["run", "STATUS", "SUMMARY_SIZE"]
@@ -144,11 +144,7 @@ def _enter(P, X, phi, phid, md):
     n = n_contacts(md)
     if n == 0:
         return 0.0, 0.0
-    pc = np.empty(n, dtype=np.int64)
-    pw = np.empty(n, dtype=np.int64)
-    st = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pc[i], pw[i], st[i] = pair_of(md, i) // 2, pair_of(md, i) % 2, state_of(md, i)
+    pc, pw, st = contacts_of(md)
     q, qd = _qvec(X, phi, phid)
     z = np.empty(5 + 2 * n)
     cp.project(P, X[TH], phi, qd, pc, pw, st, P[MU], z)
@@ -294,11 +290,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
 def _mode_forces(P, X, md, phi, phid, phidd, lam):
     """The wall-frame forces of the mode at the run's state (the reference's sim.dynamics)."""
     n = n_contacts(md)
-    pc = np.empty(n, dtype=np.int64)
-    pw = np.empty(n, dtype=np.int64)
-    st = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pc[i], pw[i], st[i] = pair_of(md, i) // 2, pair_of(md, i) % 2, state_of(md, i)
+    pc, pw, st = contacts_of(md)
     q, qd = _qvec(X, phi, phid)
     z = np.empty(5 + 2 * n)
     cp.mode_dynamics(P, X[TH], phi, qd, phidd, pc, pw, st, P[MU], z)

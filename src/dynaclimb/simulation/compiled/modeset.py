@@ -34,7 +34,7 @@ from dynaclimb.model import rules
 __all__ = ["sticking_stance", "MODE_SIZE", "FLIGHT", "STICK", "SLIDE", "FIXED", "GENERIC", "new_mode",
            "n_contacts",
            "pair_of", "state_of", "add_contact", "mode_code", "chart_of", "walls_touched", "same_mode",
-           "copy_mode", "find_pair"]
+           "copy_mode", "find_pair", "contacts_of"]
 
 MODE_SIZE = 9
 FLIGHT, STICK, SLIDE, FIXED, GENERIC = 0, 1, 2, 3, 4
@@ -61,6 +61,19 @@ def pair_of(md, i):
 @njit(cache=True)
 def state_of(md, i):
     return md[2 + 2 * i]
+
+
+@njit(cache=True)
+def contacts_of(md):
+    """(corners, walls, states) of the mode's contacts, as the arrays the contact
+    problem's kernels (complementarity.mode_dynamics, project) take."""
+    n = md[0]
+    pc = np.empty(n, dtype=np.int64)
+    pw = np.empty(n, dtype=np.int64)
+    st = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        pc[i], pw[i], st[i] = md[1 + 2 * i] // 2, md[1 + 2 * i] % 2, md[2 + 2 * i]
+    return pc, pw, st
 
 
 @njit(cache=True)

@@ -79,6 +79,16 @@ def assert_same_run(a, b, *, dt=1e-10, ddy=1e-9):
     return la
 
 
+def assert_same_gait_and_velocities(a, b, *, impulse: str):
+    """Same gait and steady dy_leap (to 1e-9 m), every event's post-event velocities (to
+    1e-7) and its ``impulse`` field (an Event attribute such as "energy_loss", to 1e-9)."""
+    sa, sb = metrics.summarize(a), metrics.summarize(b)
+    assert sa.gait == sb.gait and abs(sa.dy_leap - sb.dy_leap) < 1e-9
+    for x, y in zip(a.events, b.events):
+        np.testing.assert_allclose(x.qd_after, y.qd_after, rtol=0, atol=1e-7)
+        assert getattr(x, impulse) == pytest.approx(getattr(y, impulse), abs=1e-9)
+
+
 def check_flight_laws(tr) -> int:
     p, r = tr.params, tr.params.robot
     g = p.gravity.g_eff

@@ -18,12 +18,11 @@ import pytest
 from hypothesis import HealthCheck, Phase, given, settings, strategies as st
 
 from dynaclimb import simulation
-from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, preset, with_overrides
 from dynaclimb.trajectory import Status
-from lawhelpers import (assert_within_reference_error, check_energy_law, check_flight_laws, check_stance,
-                        contacts_of, segments)
+from lawhelpers import (assert_same_gait_and_velocities, assert_within_reference_error, check_energy_law,
+                        check_flight_laws, check_stance, contacts_of, segments)
 from test_contact_cases import wedged_params
 
 ROWS = {"mu=1": ["mu=1"], "e=0.1": ["e=0.1"], "mu=0.5, e=0.3": ["mu=0.5", "e=0.3"]}
@@ -51,11 +50,7 @@ def test_compiled_gives_the_references_run(name):
     assert_within_reference_error(a, b)
     assert a.stats["painleve_fallbacks"] == b.stats["painleve_fallbacks"]
     if name != "mu=0.5, e=0.3":
-        sa, sb = metrics.summarize(a), metrics.summarize(b)
-        assert sa.gait == sb.gait and abs(sa.dy_leap - sb.dy_leap) < 1e-9
-        for x, y in zip(a.events, b.events):
-            np.testing.assert_allclose(x.qd_after, y.qd_after, rtol=0, atol=1e-7)
-            assert x.energy_loss == pytest.approx(y.energy_loss, abs=1e-9)
+        assert_same_gait_and_velocities(a, b, impulse="energy_loss")
 
 
 def test_the_rows_exercise_what_they_name():

@@ -19,7 +19,8 @@ from dynaclimb import simulation
 from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, preset, with_overrides
-from lawhelpers import assert_same_run, check_energy_law, check_flight_laws, check_stance, segments
+from lawhelpers import (assert_same_gait_and_velocities, assert_same_run, check_energy_law, check_flight_laws,
+                        check_stance, segments)
 
 BOB = ["I_p=6.8445e-5"]
 """The bob with its own inertia (a 0.2 kg disc of 26 mm radius)."""
@@ -40,11 +41,7 @@ def test_compiled_gives_the_references_run(sets):
     assert a.stats["handovers"] == 0
     rows = assert_same_run(a, b, dt=1e-10, ddy=1e-9)
     assert len(rows) == 40
-    sa, sb = metrics.summarize(a), metrics.summarize(b)
-    assert sa.gait == sb.gait and abs(sa.dy_leap - sb.dy_leap) < 1e-9
-    for x, y in zip(a.events, b.events):
-        np.testing.assert_allclose(x.qd_after, y.qd_after, rtol=0, atol=1e-7)
-        assert x.motor_impulse == pytest.approx(y.motor_impulse, abs=1e-9)
+    assert_same_gait_and_velocities(a, b, impulse="motor_impulse")
 
 
 def test_the_mass_distribution_moves_the_gait():

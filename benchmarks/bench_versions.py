@@ -78,8 +78,13 @@ def compare_maps(a: Path, b: Path) -> str:
                 f"max |d multiplier| {dm:.2g}")
 
 
+class Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, not usage + message
+        sys.exit(f"bench_versions: {message}; see --help")
+
+
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = Parser(description=__doc__.splitlines()[0])
     ap.add_argument("--other", required=True, help="the other version's src directory")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--leaps", type=int, default=2000)

@@ -139,7 +139,8 @@ def sweep_rows(n: int) -> list[list[str]]:
 
 def map_rows(n: int, workers: int) -> list[list[str]]:
     """The complete ``dynaclimb stability-map`` over the same box: every design labelled and
-    its multipliers found, compiled engine or not (stability.stability_map, a process pool)."""
+    its multipliers found, compiled engine or not (stability.stability_map on local Dask
+    workers, the sweep's back-end)."""
     from dynaclimb.sweep import stability
 
     p = preset("paper-sim")

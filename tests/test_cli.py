@@ -111,6 +111,18 @@ def test_stability_map_command(tmp_path):
     assert proc.returncode == 2 and "drive.A" in proc.stderr
 
 
+def test_stability_map_kept_in_a_store_is_resumed_and_another_map_refused(tmp_path):
+    store = tmp_path / "map.zarr"
+    args = ["stability-map", "--x", "A=0.5", "--y", "omega=70", "--workers", "1",
+            "--store", str(store), "--out", str(tmp_path / "map.nc"), "--json"]
+    first = json.loads(run(*args).stdout)
+    assert store.is_dir() and first["stable"] == 1
+    assert json.loads(run(*args).stdout)["stable"] == 1
+    proc = run(*[a if a != "omega=70" else "omega=75" for a in args], check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().count("\n") == 0 and "--store" in proc.stderr
+
+
 def test_bifurcation_command(tmp_path):
     out = tmp_path / "bif.png"
     data = json.loads(run("bifurcation", "--param", "l_p=0.057,0.0585", "--workers", "1",

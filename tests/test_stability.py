@@ -8,7 +8,11 @@ from dynaclimb.analysis import floquet
 from dynaclimb import params
 from dynaclimb.plot import maps, style
 from dynaclimb.sweep import stability
-from dynaclimb.params import preset, with_overrides
+from dynaclimb.sweep.evaluate import Settings, evaluate_design
+from dynaclimb.params import ParameterError, preset, with_overrides
+
+FAST = stability.map_settings()
+FULL = stability.map_settings(use_fast=False)
 
 
 @pytest.fixture(scope="module")
@@ -24,14 +28,14 @@ def test_map_matches_single_designs(small_map):
     for omega in (70.0, 75.0):
         for A in (0.3, 0.5):
             d = params.with_overrides(p, [f"A={A}", f"omega={omega}"])
-            single = stability.evaluate_design_fast(d)
+            single = evaluate_design(d, FAST)
             cell = ds.sel(A=A, omega=omega)
             assert str(cell["gait"].values) == single["gait"]
             for key in ("dy_leap", "max_abs_multiplier", "theta_trans"):
                 np.testing.assert_allclose(float(cell[key]), single[key], rtol=1e-12, equal_nan=True)
             # the fast settlement and the full evaluation describe the same gait; they differ
             # by what is left of the transient after 40 leaps (0.646^40 ~ 3e-8 of the start)
-            full = stability.evaluate_design(d)
+            full = evaluate_design(d, FULL)
             assert full["gait"] == single["gait"]
             np.testing.assert_allclose(full["dy_leap"], single["dy_leap"], atol=2e-7, equal_nan=True)
             np.testing.assert_allclose(full["max_abs_multiplier"], single["max_abs_multiplier"],
@@ -82,5 +86,48 @@ def test_fast_map_labels_runs_that_fall_or_do_not_settle_as_the_simulation_does(
     res = floquet.steady_and_floquet(p)
     assert res.ok and res.stable
     assert res.transient == "fell" if gait == "falling" else res.transient_residual > 1e-4
-    out = stability.evaluate_design_fast(p)
-    assert out["gait"] == stability.evaluate_design(p, engine="reference")["gait"] == gait
+    out = evaluate_design(p, FAST)
+    ref = stability.map_settings(use_fast=False, engine="reference")
+    assert out["gait"] == evaluate_design(p, ref)["gait"] == gait
+
+
+def test_a_map_in_this_process_equals_the_map_on_dask_workers(small_map):
+    p, on_dask = small_map
+    here = stability.stability_map(p, "A", [0.3, 0.5], "omega", [70.0, 75.0], workers=1)
+    for key in stability.METRICS + ("gait", "message", "stable"):
+        np.testing.assert_array_equal(here[key].values, on_dask[key].values)
+
+
+def test_a_map_kept_in_a_store_resumes_and_refuses_another_map(tmp_path):
+    p = params.preset("paper-sim")
+    path = tmp_path / "map.zarr"
+    first = stability.stability_map(p, "A", [0.5], "omega", [70.0, 75.0], store=path)
+    calls = []
+    again = stability.stability_map(p, "A", [0.5], "omega", [70.0, 75.0], store=path,
+                                    progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(2, 2)]  # both designs read back from the store, none computed
+    np.testing.assert_array_equal(again["dy_leap"].values, first["dy_leap"].values)
+    with pytest.raises(ParameterError, match=r"^--store .* holds a different sweep"):
+        stability.stability_map(p, "A", [0.5], "omega", [80.0], store=path)
+
+
+def test_settling_needs_a_run_without_samples():
+    with pytest.raises(ParameterError, match="settle=True needs samples=False"):
+        Settings(settle=True, samples=True)
+    with pytest.raises(ParameterError, match="warmup_leaps 0 is out of range"):
+        Settings(warmup_leaps=0)
+
+
+def test_a_map_design_whose_newton_does_not_converge_has_no_multiplier(monkeypatch):
+    # a multiplier read at a point that is not a fixed point describes no cycle
+    from dynaclimb.analysis import limitcycle as lc
+
+    real = lc.limit_cycle
+
+    def unreachable_tolerance(*args, **kwargs):
+        return real(*args, **{**kwargs, "tol": 1e-300})
+
+    monkeypatch.setattr(lc, "limit_cycle", unreachable_tolerance)
+    out = evaluate_design(params.preset("paper-sim"), FULL)
+    assert out["gait"] == "period-1 climbing" and np.isnan(out["max_abs_multiplier"])
+    assert out["message"].startswith("Newton:") and np.isfinite(out["residual"])

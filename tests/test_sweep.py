@@ -132,6 +132,23 @@ def test_other_arguments_on_an_existing_store_are_refused(reference):
         sweep.run_sweep(BASE, other, reference[0], settings=FAST, workers=1)
 
 
+def test_a_store_of_another_format_is_refused_with_its_format(reference, tmp_path):
+    import json
+    import shutil
+
+    import zarr
+
+    old = tmp_path / "old.zarr"
+    shutil.copytree(reference[0], old)
+    group = zarr.open_group(old, mode="r+", zarr_format=2)
+    spec = json.loads(group.attrs["sweep_spec"])
+    group.attrs["sweep_spec"] = json.dumps({**spec, "format": 1}, sort_keys=True)
+    zarr.consolidate_metadata(old, zarr_format=2)
+    with pytest.raises(ParameterError, match=r"^--out .* store format 1, and this version "
+                                             r"writes format 2; use a new --out"):
+        sweep.run_sweep(BASE, SPACE, old, settings=FAST, workers=1)
+
+
 def test_the_command_line_sweeps_resumes_and_refuses_bad_input(tmp_path):
     import json
     import subprocess

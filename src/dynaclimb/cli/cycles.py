@@ -124,13 +124,24 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
                       y: str = typer.Option("omega=50:90:9", "--y", help="Second parameter."),
                       metric: str = typer.Option("dy_leap", "--metric", help="Variable drawn: "
                                                  f"{', '.join(MAP_METRICS)}."),
-                      workers: int = typer.Option(2, "--workers", min=1, help="Processes."),
+                      workers: int = typer.Option(2, "--workers", min=1,
+                                                  help="Local Dask worker processes (1: in "
+                                                       "this process)."),
+                      scheduler: Optional[str] = typer.Option(
+                          None, "--scheduler", help="Address of an existing Dask scheduler "
+                                                    "(e.g. tcp://host:8786) instead of local "
+                                                    "workers."),
+                      store: Optional[Path] = typer.Option(
+                          None, "--store", help="Keep the designs' Zarr store here; run again "
+                                                "with the same arguments to resume (default: "
+                                                "a temporary store)."),
                       warmup: int = typer.Option(40, "--warmup", min=1, help="Leaps per design."),
                       out: Path = typer.Option(Path("out/stability-map.nc"), "--out",
                                                help="netCDF file of the map (an xarray Dataset)."),
                       png: Optional[Path] = typer.Option(None, "--png", help="Figure file "
                                                          "(default: --out with .png).")) -> None:
-    """Gait, climb and largest Floquet multiplier over a grid of two parameters."""
+    """Gait, climb and largest Floquet multiplier over a grid of two parameters (a
+    two-parameter sweep, on the same Dask back-end as `dynaclimb sweep`)."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeRemainingColumn
 
     from dynaclimb.plot.maps import plot_stability_map
@@ -149,9 +160,13 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
                   TimeRemainingColumn(), console=Console(stderr=True), disable=as_json,
                   transient=True) as bar:
         task = bar.add_task(f"{total} designs", total=total)
-        ds = stability.stability_map(p, xn, xv, yn, yv, workers=workers, warmup_leaps=warmup,
-                                     progress=lambda done, _: bar.update(task, completed=done),
-                                     engine=engine)
+        try:
+            ds = stability.stability_map(
+                p, xn, xv, yn, yv, workers=workers, warmup_leaps=warmup, engine=engine,
+                progress=lambda done, _: bar.update(task, completed=done), store=store,
+                scheduler=scheduler)
+        except ParameterError as exc:
+            _fail(str(exc))
     out.parent.mkdir(parents=True, exist_ok=True)
     stability.save_map(ds, out)
     png = png or out.with_suffix(".png")

@@ -64,7 +64,7 @@ def sweep_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                             "arguments is resumed."),
               engine: str = EngineOpt,
               workers: int = typer.Option(2, "--workers", min=1,
-                                          help="Local Dask worker processes."),
+                                          help="Local Dask worker processes (1: in this process)."),
               scheduler: Optional[str] = typer.Option(
                   None, "--scheduler", help="Address of an existing Dask scheduler "
                                             "(e.g. tcp://host:8786) instead of a local cluster."),

@@ -6,8 +6,9 @@ Zarr store (:mod:`.store`) from this process as soon as the task finishes.  So:
 
 * **One code path.**  Without ``scheduler`` it starts a ``distributed.LocalCluster`` of
   ``workers`` single-threaded worker processes on this machine; with ``scheduler`` (an
-  address such as ``tcp://10.0.0.5:8786``) it connects to an existing cluster.  The tasks,
-  the writes and the results are the same.
+  address such as ``tcp://10.0.0.5:8786``) it connects to an existing cluster.  With
+  ``workers=1`` and no scheduler it evaluates the chunks in this process, without a
+  cluster to start.  The chunks, the writes and the results are the same.
 * **Failures are results.**  A design that fails is a row with its reason
   (:func:`~.evaluate.evaluate_design` never raises).  A worker that dies has its task
   rescheduled by Dask on another worker (``retries`` more times); a chunk whose task
@@ -39,7 +40,9 @@ from dynaclimb.sweep.space import DesignSpace
 
 __all__ = ["SweepSummary", "run_sweep", "spec_json", "summarize_store", "default_chunk"]
 
-FORMAT = 1
+FORMAT = 2
+"""Store format: 2 added the ``message`` text variable and the ``samples`` and ``settle``
+settings."""
 
 
 def spec_json(base: ClimberParams, space: DesignSpace, settings: Settings) -> str:
@@ -133,20 +136,23 @@ def _failed_rows(n: int, why: str) -> tuple[list[dict[str, Any]], list[bool]]:
 def run_sweep(base: ClimberParams, space: DesignSpace, out: str | Path, *,
               settings: Settings = Settings(), workers: int | None = 2,
               scheduler: str | None = None, chunk: int | None = None, client=None,
-              retries: int = 3,
+              retries: int = 3, out_flag: str = "--out",
               progress: Callable[[int, int, int], None] | None = None) -> SweepSummary:
     """Evaluate every design of ``space`` on ``base`` into the Zarr store ``out``.
 
+    ``workers``: local Dask worker processes; 1 (without ``scheduler`` or ``client``)
+    evaluates the chunks in this process, with the same chunks, writes and results.
     ``progress(done, total, failed)`` is called once at the start (designs already done)
     and after each chunk.  ``client``: an existing ``distributed.Client`` to use (then
-    ``workers`` and ``scheduler`` are ignored).  Returns the summary of the whole store.
+    ``workers`` and ``scheduler`` are ignored).  ``out_flag``: the option that named ``out``,
+    for error messages.  Returns the summary of the whole store.
     """
     out = Path(out)
     spec = spec_json(base, space, settings)
     if workers is not None and workers < 1:
         raise ParameterError(f"--workers {workers} is out of range; allowed: >= 1")
     if out.exists():
-        chunk_used = store.open_existing(out, spec)
+        chunk_used = store.open_existing(out, spec, out_flag)
         done = store.done_mask(out)
     else:
         chunk_used = int(chunk or default_chunk(space.size, workers or 2))
@@ -159,30 +165,16 @@ def run_sweep(base: ClimberParams, space: DesignSpace, out: str | Path, *,
     starts = [a for a in range(0, space.size, chunk_used)
               if not done[a:a + chunk_used].all()]
     t0 = time.perf_counter()
-    finished, failed_now, task_failures = resumed, 0, 0
     tick = progress or (lambda done_, total, failed: None)
-    tick(finished, space.size, 0)
-    if starts:
-        from distributed import as_completed
-
+    tick(resumed, space.size, 0)
+    counts = {"finished": resumed, "failed": 0, "task_failures": 0}
+    jobs = [(a, space.table[a:a + chunk_used]) for a in starts]
+    if jobs and client is None and scheduler is None and workers == 1:
+        _write_all(out, _in_process(base, space.names, jobs, settings), counts, space.size, tick)
+    elif jobs:
         with _client(workers, scheduler, client) as cl:
-            futures = {}
-            for a in starts:
-                block = space.table[a:a + chunk_used]
-                fut = cl.submit(evaluate_chunk, base, space.names, block, settings,
-                                retries=retries, pure=False)
-                futures[fut] = (a, len(block))
-            for fut in as_completed(futures):
-                a, n = futures.pop(fut)
-                try:
-                    rows, failed = fut.result()
-                except Exception as exc:  # the task itself failed: its designs fail
-                    task_failures += 1
-                    rows, failed = _failed_rows(n, f"task failed: {type(exc).__name__}: {exc}")
-                store.write_chunk(out, a, rows, failed)
-                finished += n
-                failed_now += sum(failed)
-                tick(finished, space.size, failed_now)
+            results = _on_dask(cl, base, space.names, jobs, settings, retries)
+            _write_all(out, results, counts, space.size, tick)
     wall = time.perf_counter() - t0
     summary = summarize_store(out)
     summary.computed = space.size - resumed
@@ -190,8 +182,49 @@ def run_sweep(base: ClimberParams, space: DesignSpace, out: str | Path, *,
     summary.wall_time = wall
     summary.workers = None if scheduler or client is not None else workers
     summary.scheduler = scheduler
-    summary.task_failures = task_failures
+    summary.task_failures = counts["task_failures"]
     return summary
+
+
+_Result = tuple[int, list[dict[str, Any]], list[bool], bool]
+"""(first design, rows, failed flags, did the task itself fail) of one chunk."""
+
+
+def _in_process(base: ClimberParams, names: tuple[str, ...], jobs, settings: Settings
+                ) -> Iterator[_Result]:
+    for a, block in jobs:
+        rows, failed = evaluate_chunk(base, names, block, settings)
+        yield a, rows, failed, False
+
+
+def _on_dask(cl, base: ClimberParams, names: tuple[str, ...], jobs, settings: Settings,
+             retries: int) -> Iterator[_Result]:
+    """One task per chunk, in the order they finish; a task that still fails after its
+    retries gives failed designs with the task's error."""
+    from distributed import as_completed
+
+    futures = {cl.submit(evaluate_chunk, base, names, block, settings, retries=retries,
+                         pure=False): (a, len(block)) for a, block in jobs}
+    for fut in as_completed(futures):
+        a, n = futures.pop(fut)
+        try:
+            rows, failed = fut.result()
+        except Exception as exc:
+            rows, failed = _failed_rows(n, f"task failed: {type(exc).__name__}: {exc}")
+            yield a, rows, failed, True
+            continue
+        yield a, rows, failed, False
+
+
+def _write_all(out: Path, results: Iterator[_Result], counts: dict[str, int], total: int,
+               tick: Callable[[int, int, int], None]) -> None:
+    """Write each chunk's results to the store as soon as it is done."""
+    for a, rows, failed, task_failed in results:
+        store.write_chunk(out, a, rows, failed)
+        counts["task_failures"] += int(task_failed)
+        counts["finished"] += len(rows)
+        counts["failed"] += sum(failed)
+        tick(counts["finished"], total, counts["failed"])
 
 
 def summarize_store(path: str | Path) -> SweepSummary:

@@ -6,7 +6,7 @@ Layout (Zarr format 2, readable by xarray, zarr-python and other Zarr libraries)
   chunked by the sweep's chunk size, so that every task writes whole Zarr chunks;
 * a coordinate per varied parameter along ``design`` (units in its attributes);
 * one float64 variable per metric of :data:`~.evaluate.FLOAT_METRICS`, text variables
-  ``gait``, ``status`` and ``reason`` (fixed width), ``failed`` (int8) and ``done``
+  ``gait``, ``status``, ``reason`` and ``message`` (fixed width), ``failed`` (int8) and ``done``
   (int8: 1 once the design's results are written);
 * attributes: ``sweep_spec`` (JSON: the base parameters, the space and the evaluation
   settings; a resumed sweep must match it), ``chunk``, and the grid's axes.
@@ -30,7 +30,7 @@ from dynaclimb.sweep.space import DesignSpace
 
 __all__ = ["create", "open_existing", "write_chunk", "done_mask", "load", "TEXT_WIDTH"]
 
-TEXT_WIDTH = {"gait": 48, "status": 24, "reason": 240}
+TEXT_WIDTH = {"gait": 48, "status": 24, "reason": 240, "message": 240}
 """Characters kept of each text field (a longer reason is cut)."""
 
 
@@ -65,20 +65,33 @@ def create(path: Path, space: DesignSpace, spec_json: str, chunk: int, preset: s
     ds.to_zarr(path, mode="w-", zarr_format=2, consolidated=True, encoding=encoding)
 
 
-def open_existing(path: Path, spec_json: str) -> int:
-    """Check that the store at ``path`` holds this sweep; return its chunk size."""
+def open_existing(path: Path, spec_json: str, flag: str = "--out") -> int:
+    """Check that the store at ``path`` holds this sweep; return its chunk size.  ``flag``:
+    the option that named the path, for the error message."""
     xr = _xr()
     try:
         with xr.open_zarr(path, consolidated=True) as ds:
             old, chunk = ds.attrs.get("sweep_spec"), int(ds.attrs.get("chunk", 0))
     except Exception as exc:
-        raise ParameterError(f"--out {str(path)!r} exists but is not a dynaclimb sweep store "
+        raise ParameterError(f"{flag} {str(path)!r} exists but is not a dynaclimb sweep store "
                              f"({type(exc).__name__}); choose another path") from None
+    old_format, new_format = _format_of(old), _format_of(spec_json)
+    if old_format != new_format:
+        raise ParameterError(f"{flag} {str(path)!r} holds a sweep written in store format "
+                             f"{old_format}, and this version writes format {new_format}; "
+                             f"use a new {flag} (the old store still loads with store.load)")
     if old != spec_json:
-        raise ParameterError(f"--out {str(path)!r} holds a different sweep (other preset, "
-                             "parameters, designs or settings); use a new --out to start "
+        raise ParameterError(f"{flag} {str(path)!r} holds a different sweep (other preset, "
+                             f"parameters, designs or settings); use a new {flag} to start "
                              "afresh, or the same arguments to resume")
     return chunk
+
+
+def _format_of(spec_json: str | None) -> int | None:
+    try:
+        return int(json.loads(spec_json or "{}").get("format"))
+    except (TypeError, ValueError):
+        return None
 
 
 def done_mask(path: Path) -> np.ndarray:

@@ -123,6 +123,28 @@ def _states_for(v_t: float, mu: float, slip_tol: float) -> tuple[str, ...]:
     return ((SLIP_UP if v_t > 0 else SLIP_DOWN), SEPARATE)
 
 
+def _consistent(state: str, kin_i, dq: np.ndarray, lam_i: np.ndarray, impulse: bool, mu: float,
+                e: float, slip_tol: float, ftol: float, atol_: float) -> bool:
+    """Is one contact's ``state`` consistent with the solved motion ``dq`` (accelerations,
+    or velocity jumps at an impact) and its force ``lam_i`` = (normal, tangential)?"""
+    Jw, v, bias = kin_i
+    motion = Jw @ dq + (v if impulse else bias)  # post velocity / acceleration
+    ln, lt = lam_i
+    if state == SEPARATE:
+        vn_target = (-e * v[0] if (impulse and v[0] < 0) else 0.0)
+        return not motion[0] < vn_target - atol_
+    if ln < -ftol:
+        return False
+    if state == STICK and not math.isinf(mu) and abs(lt) > mu * ln + ftol:
+        return False
+    # a corner starting to slide must accelerate the way it slides; one already sliding
+    # keeps its direction from its velocity, whatever its acceleration
+    starting = impulse or abs(v[1]) <= slip_tol
+    if starting and state == SLIP_UP and motion[1] < -atol_:
+        return False
+    return not (starting and state == SLIP_DOWN and motion[1] > atol_)
+
+
 def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, phi_ddot: float,
                    pairs: list[tuple[int, int]], *, mu: float, e: float = 0.0,
                    level: str = "force", previous: dict[tuple[int, int], str] | None = None,
@@ -183,32 +205,9 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         z, residual = sol
         if residual > rules.RESIDUAL_TOL * max(1.0, force_scale):
             continue
-        dq = z[:4]
         lam = z[5:].reshape(k, 2) if k else np.zeros((0, 2))
-        good = True
-        for i, state in enumerate(combo):
-            Jw, v, bias = kin[i]
-            motion = Jw @ dq + (v if impulse else bias)  # post velocity / acceleration
-            ln, lt = lam[i]
-            vn_target = (-e * v[0] if (impulse and v[0] < 0) else 0.0)
-            if state == SEPARATE:
-                if motion[0] < vn_target - atol_:
-                    good = False
-            else:
-                if ln < -ftol:
-                    good = False
-                if state == STICK and not math.isinf(mu) and abs(lt) > mu * ln + ftol:
-                    good = False
-                # a corner starting to slide must accelerate the way it slides; one already
-                # sliding keeps its direction from its velocity, whatever its acceleration
-                starting = impulse or abs(v[1]) <= slip_tol
-                if starting and state == SLIP_UP and motion[1] < -atol_:
-                    good = False
-                if starting and state == SLIP_DOWN and motion[1] > atol_:
-                    good = False
-            if not good:
-                break
-        if good:
+        if all(_consistent(state, kin[i], z[:4], lam[i], impulse, mu, e, slip_tol, ftol, atol_)
+               for i, state in enumerate(combo)):
             changes = sum(previous.get(pairs[i], STICK) != s for i, s in enumerate(combo))
             candidates.append((changes, combo, z))
 

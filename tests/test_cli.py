@@ -88,6 +88,7 @@ def test_misspelt_toml_key(tmp_path):
 
 def test_limit_cycle_json():
     data = json.loads(run("limit-cycle", "--preset", "paper-sim", "--json").stdout)
+    assert list(data["engines_ran"]) == ["compiled"] and data["handovers"] == 0
     for key in ("fixed_point", "period", "multipliers", "max_abs_multiplier", "theta_trans",
                 "dy_leap", "stable"):
         assert key in data
@@ -214,6 +215,8 @@ def test_a_stability_map_on_the_reference_says_so_and_finds_the_same_gait(tmp_pa
         data = json.loads(run("stability-map", "--x", "A=0.5", "--y", "omega=70", "--workers", "1",
                               "--engine", engine, "--out", str(out), "--json").stdout)
         assert data["engine"] == engine and load_map(out).attrs["engine"] == engine
+        # what ran the design, from the design's own row
+        assert data["engines_ran"] == {engine: 1} and data["handovers"] == 0
         maps[engine] = data
     assert maps["reference"]["gaits"] == maps["compiled"]["gaits"] == {"period-1 climbing": 1}
     assert maps["reference"]["stable"] == maps["compiled"]["stable"] == 1

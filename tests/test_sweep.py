@@ -165,6 +165,7 @@ def test_the_command_line_sweeps_resumes_and_refuses_bad_input(tmp_path):
     assert first.returncode == 0, first.stderr
     data = json.loads(first.stdout)
     assert data["designs"] == 2 and data["computed"] == 2 and data["failed"] == 0
+    assert data["engines_ran"] == {"compiled": 2} and data["handovers"] == 0
     assert data["best"]["gait"] == "period-1 climbing" and (tmp_path / "cli.dy_leap.png").exists()
     again = json.loads(run(*args).stdout)
     assert again["computed"] == 0 and again["resumed"] == 2

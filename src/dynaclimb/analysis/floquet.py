@@ -22,6 +22,7 @@ from dynaclimb.simulation.compiled.api import FastPathUnsupported, start_vector
 from dynaclimb.simulation.compiled.loop import STATUS
 from dynaclimb.simulation.compiled.reasons import MESSAGES, Reason
 from dynaclimb.simulation.compiled.layout import applicable, pack
+from dynaclimb.simulation.tally import record_counts, record_run
 
 __all__ = ["return_map", "steady_and_floquet", "FloquetResult", "floquet_map"]
 
@@ -45,12 +46,16 @@ def return_map(params: ClimberParams, z, corner: int, *, fallback: bool = True
     z = np.asarray(z, dtype=float)
     z_next = np.empty(3)
     code, corner_next, dy, _t, reason = _rm.return_map_c(pack(params), z, int(corner), z_next)
+    if code != _rm.MAP_UNSUPPORTED:
+        record_run("compiled")
     if code == _rm.MAP_OK:
         return z_next, int(corner_next), float(dy)
     if code == _rm.MAP_UNSUPPORTED:
         if not fallback:
             raise FastPathUnsupported(f"return map from z={np.round(z, 6).tolist()}: "
                                       f"{MESSAGES[Reason(reason)]}")
+        # the leap is handed to the reference, whose run the tally counts itself
+        record_counts({"handovers": 1})
         land, dy = section.return_map(params, z, corner, engine="reference")
         return land.z, land.corner, dy
     raise MapError(f"no sticking landing on the other wall from z={np.round(z, 6).tolist()}: "
@@ -120,6 +125,7 @@ def steady_and_floquet(params: ClimberParams, *, transient_leaps: int = 40, tol:
     z, J, info = np.zeros(3), np.zeros((3, 3)), np.zeros(9)
     _rm.steady_floquet_c(pack(params), start_vector(params), int(transient_leaps), float(tol),
                          int(max_iter), float(rel_step), z, J, info)
+    record_run("compiled")
     return _result(z, J, info)
 
 
@@ -142,6 +148,7 @@ def floquet_map(params: ClimberParams, A, omega, *, transient_leaps: int = 40, t
     Z, Js, infos = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 9))
     _rm.steady_floquet_many(Ps, starts, int(transient_leaps), float(tol), int(max_iter),
                             float(rel_step), Z, Js, infos)
+    record_counts({"runs": {"compiled": n}})
     code = np.where(np.isfinite(infos[:, 0]), infos[:, 0], _rm.MAP_NO_START).astype(int)
     ok = code == _rm.MAP_OK
     mult = np.full((n, 3), np.nan + 0j)

@@ -2,7 +2,9 @@
 
 A thin layer over :mod:`dynaclimb.analysis.limitcycle`, :mod:`dynaclimb.sweep.stability`
 and :mod:`dynaclimb.analysis.bifurcation` (no physics here).  Each runs many simulations:
-its ``--json`` says which engine it asked :func:`dynaclimb.simulation.simulate` for.
+its ``--json`` says which engine it asked :func:`dynaclimb.simulation.simulate` for, which
+engines ran the simulations (``engines_ran``) and how many leaps were handed to the
+reference (``handovers``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,8 @@ from rich.table import Table
 from dynaclimb import params as P
 from dynaclimb.cli.app import app, console
 from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean,
-                                   _closed_form_or_none, _fail, _fmt, _load)
+                                   _closed_form_or_none, _fail, _fmt, _load, _ran, _ran_line)
+from dynaclimb.simulation import tally
 from dynaclimb.model import analytic
 from dynaclimb.params import ClimberParams, ParameterError
 
@@ -50,7 +53,7 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         p = _load(preset, config, set_)
         spinner = (console.status("Newton iterations on the return map...") if not as_json
                    else contextlib.nullcontext())
-        with spinner:
+        with spinner, tally() as ran:
             cyc = lc.limit_cycle(p, period=period, warmup_leaps=warmup, saltation=True, engine=engine)
     except (ParameterError, lc.MapError) as exc:
         _fail(str(exc))
@@ -58,7 +61,7 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     cf = _closed_form_or_none(p)
     if as_json:
         typer.echo(json.dumps(_clean({
-            "preset": p.name, "engine": engine,
+            "preset": p.name, "engine": engine, **_ran(ran),
             "fixed_point": {"theta": fp.z[0], "theta_dot": fp.z[1], "varphi": fp.z[2],
                             "landing_corner": cyc.details["corner"]},
             "period": fp.period, "converged": fp.converged, "residual": fp.residual,
@@ -75,6 +78,7 @@ def limit_cycle_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         })))
         return
     _print_limit_cycle(p, cyc, cf, engine)
+    console.print(_ran_line(ran))
 
 
 def _print_limit_cycle(p: ClimberParams, cyc, cf, engine: str) -> None:
@@ -147,6 +151,7 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     from dynaclimb.plot.maps import plot_stability_map
     from dynaclimb.plot.style import save_figure
     from dynaclimb.sweep import stability
+    from dynaclimb.sweep.run import ran_of_rows
 
     try:
         p = _load(preset, config, set_)
@@ -180,9 +185,11 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
         idx = np.unravel_index(int(np.nanargmax(dy.values)), dy.shape)
         best = {yn: float(ds[yn].values[idx[0]]), xn: float(ds[xn].values[idx[1]]),
                 "dy_leap": float(dy.values[idx])}
+    ran = ran_of_rows(ds["engine"].values.ravel(), ds["handovers"].values.ravel())
     if as_json:
         typer.echo(json.dumps(_clean({"designs": total, "stable": stable, "gaits": counts,
-                                      "best_stable": best, "engine": engine, "out": str(out),
+                                      "best_stable": best, "engine": engine, **ran,
+                                      "out": str(out),
                                       "figure": str(png)})))
         return
     table = Table(title=f"{p.name}: stability map over {xn} x {yn}, engine {engine}")
@@ -194,6 +201,9 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     if best:
         table.add_row("best stable dy_leap", f"{best['dy_leap']:.4g} m at {xn}={best[xn]:.4g}, "
                       f"{yn}={best[yn]:.4g}")
+    table.add_row("designs by the engines that ran them",
+                  ", ".join(f"{e}: {n}" for e, n in ran["engines_ran"].items()))
+    table.add_row("hand-overs to the reference", str(ran["handovers"]))
     console.print(table)
     console.print(f"wrote {out} and {png}")
 
@@ -226,8 +236,10 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
                                  "inf (a sticking landing); use --no-continuation")
     except ParameterError as exc:
         _fail(str(exc))
-    brute_res, cont, lines = _bifurcation_runs(p, name, values, brute=brute, continuation=continuation,
-                                               workers=workers, engine=engine, quiet=as_json)
+    with tally() as ran:
+        brute_res, cont, lines = _bifurcation_runs(p, name, values, brute=brute,
+                                                   continuation=continuation, workers=workers,
+                                                   engine=engine, quiet=as_json)
     save_figure(plot_bifurcation(cont, brute_res, title=f"{p.name}: bifurcations in {name}"), out)
     bifs = [{"kind": b.kind, "value": b.value, "bracket": list(b.bracket), "period": b.period,
              "smooth": b.smooth, "multipliers": _complex_pairs(b.multipliers)}
@@ -236,11 +248,13 @@ def bifurcation_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
     if as_json:
         typer.echo(json.dumps(_clean({
             "preset": p.name, "parameter": name, "values": len(values), "engine": engine,
+            **_ran(ran),
             "bifurcations": bifs, "cascade": cascade,
             "feigenbaum": cont.feigenbaum().tolist() if cont is not None else [],
             "figure": str(out), "log": lines})))
         return
     _print_bifurcations(p, name, values, bifs, cont, cascade)
+    console.print(_ran_line(ran))
     console.print(f"wrote {out}")
 
 

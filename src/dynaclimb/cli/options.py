@@ -86,3 +86,16 @@ def _closed_form_or_none(p: ClimberParams) -> analytic.ClosedForm | None:
         return analytic.closed_form(p)
     except ParameterError:
         return None
+
+
+def _ran(t) -> dict[str, Any]:
+    """The ``--json`` fields of a :class:`~dynaclimb.simulation.tally.Tally`: runs per engine
+    that ran them, and the hand-overs to the reference."""
+    return {"engines_ran": dict(t.runs), "handovers": int(t.handovers)}
+
+
+def _ran_line(t) -> str:
+    """One line for the console: what ran an analysis's simulations."""
+    runs = ", ".join(f"{n} on {e}" for e, n in t.runs.items()) or "none"
+    return f"runs: {runs}; {t.handovers} hand-overs to the reference"
+

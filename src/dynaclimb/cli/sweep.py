@@ -138,6 +138,9 @@ def _print_sweep(name: str, space, out: Path, summary, where, figure: Optional[P
         table.add_row("fastest stable design", f"{at}: climb_rate {_fmt(b['climb_rate'], 'm/s')}, "
                       f"dy_leap {_fmt(b['dy_leap'], 'm')}, max|multiplier| "
                       f"{_fmt(b['max_abs_multiplier'])}")
+    table.add_row("designs by the engines that ran them",
+                  ", ".join(f"{e}: {n}" for e, n in summary.engines_ran.items()))
+    table.add_row("hand-overs to the reference", str(summary.handovers))
     if figure:
         table.add_row("figure", str(figure))
     console.print(table)

@@ -6,7 +6,9 @@
 * :mod:`dynaclimb.simulation.handover`: the leaps of a compiled run that meet a state the
   compiled engine does not model, run on the reference and joined back;
 * :mod:`dynaclimb.simulation.tail`: long runs that keep the dense samples of their last
-  leaps only (``record=K``).
+  leaps only (``record=K``);
+* :mod:`dynaclimb.simulation.tally`: which engine ran, and how many hand-overs, over the
+  runs of an analysis.
 
 :func:`simulate` owns the choice of engine; nothing else picks one.
 """
@@ -20,11 +22,12 @@ import numpy as np
 
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.simulation import handover, tail
+from dynaclimb.simulation.tally import Tally, record_run, tally
 from dynaclimb.simulation.compiled import api as compiled_api
 from dynaclimb.simulation.compiled.layout import applicable
 from dynaclimb.trajectory import Trajectory
 
-__all__ = ["simulate", "ENGINES", "check_engine", "check_record"]
+__all__ = ["simulate", "ENGINES", "check_engine", "check_record", "tally", "Tally"]
 
 ENGINES = ("auto", "compiled", "reference")
 """The engines :func:`simulate` (and every analysis) accepts."""
@@ -85,9 +88,12 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     check_engine(engine)
     keep = check_record(record)
     if keep is not None:
-        return tail.simulate(functools.partial(_simulate, engine=engine), params, leaps=leaps,
+        traj = tail.simulate(functools.partial(_simulate, engine=engine), params, leaps=leaps,
                              t_end=t_end, keep=keep)
-    return _simulate(params, leaps=leaps, t_end=t_end, record=record, engine=engine)
+    else:
+        traj = _simulate(params, leaps=leaps, t_end=t_end, record=record, engine=engine)
+    record_run(str(traj.stats["engine"]), int(traj.stats["handovers"]))
+    return traj
 
 
 def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, record: bool,

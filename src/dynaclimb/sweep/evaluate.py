@@ -36,7 +36,7 @@ import numpy as np
 
 from dynaclimb.model import analytic
 from dynaclimb.analysis import limitcycle as lc
-from dynaclimb.simulation import check_engine, simulate
+from dynaclimb.simulation import check_engine, simulate, tally
 from dynaclimb.analysis.metrics import summarize
 from dynaclimb.params import ClimberParams, ParameterError, with_overrides
 
@@ -45,17 +45,19 @@ __all__ = ["Settings", "FLOAT_METRICS", "TEXT_FIELDS", "UNITS", "STEADY_TOL", "e
 
 FLOAT_METRICS = ("dy_leap", "climb_rate", "theta_trans", "max_abs_multiplier", "tau_peak",
                  "power_peak", "energy_per_metre", "dy_closed_form", "theta_trans_closed_form",
-                 "leap_time", "period", "leaps", "residual")
+                 "leap_time", "period", "leaps", "residual", "handovers")
 """Numeric results of a design (float64; NaN where undefined)."""
 
-TEXT_FIELDS = ("gait", "status", "reason", "message")
+TEXT_FIELDS = ("gait", "status", "reason", "message", "engine")
 """Text results: the gait label, the simulator status (or 'error'), for a failed design
-why (empty otherwise), and what the simulator or the fixed-point search said."""
+why (empty otherwise), what the simulator or the fixed-point search said, and the engines
+that ran the design's simulations ("compiled", "compiled+reference", "reference", or
+several joined by "/"; :mod:`dynaclimb.simulation.tally`)."""
 
 UNITS = {"dy_leap": "m", "climb_rate": "m/s", "theta_trans": "rad", "max_abs_multiplier": "1",
          "tau_peak": "N m", "power_peak": "W", "energy_per_metre": "J/m", "dy_closed_form": "m",
          "theta_trans_closed_form": "rad", "leap_time": "s", "period": "leaps",
-         "leaps": "leaps", "residual": "1"}
+         "leaps": "leaps", "residual": "1", "handovers": "1"}
 
 DESCRIPTIONS = {
     "dy_leap": "steady CoM height gain per leap",
@@ -71,6 +73,7 @@ DESCRIPTIONS = {
     "period": "gait period in leaps (0: irregular)",
     "leaps": "leaps simulated",
     "residual": "Newton residual of the fixed point (scaled)",
+    "handovers": "leaps handed from the compiled engine to the reference, over the design's runs",
 }
 
 STEADY_TOL = 1e-4
@@ -124,7 +127,7 @@ class Settings:
 
 def _empty() -> dict[str, Any]:
     out: dict[str, Any] = {k: math.nan for k in FLOAT_METRICS}
-    out.update(gait="error", status="error", reason="", message="")
+    out.update(gait="error", status="error", reason="", message="", engine="")
     return out
 
 
@@ -137,7 +140,15 @@ def _closed_form(params: ClimberParams, out: dict[str, Any]) -> None:
 
 
 def evaluate_design(params: ClimberParams, settings: Settings = Settings()) -> dict[str, Any]:
-    """Evaluate one design (see the module docstring); never raises."""
+    """Evaluate one design (see the module docstring); never raises.  The row's ``engine``
+    and ``handovers`` say what ran every simulation and return map the design needed."""
+    with tally() as ran:
+        out = _evaluate(params, settings)
+    out["engine"], out["handovers"] = ran.engine, float(ran.handovers)
+    return out
+
+
+def _evaluate(params: ClimberParams, settings: Settings) -> dict[str, Any]:
     out = _empty()
     _closed_form(params, out)
     if settings.settle:
@@ -233,6 +244,7 @@ def evaluate_overrides(base: ClimberParams, overrides: list[str],
     except Exception as exc:
         out = _empty()
         out["reason"] = out["message"] = f"{type(exc).__name__}: {exc}"
+        out["handovers"] = 0.0  # nothing ran
         return out
     return evaluate_design(params, settings)
 

@@ -32,6 +32,7 @@ import numpy as np
 from dynaclimb.params import ClimberParams, ParameterError, with_overrides
 from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.sweep.evaluate import Settings, evaluate_overrides
+from dynaclimb.sweep.run import ran_of_rows
 from dynaclimb.trajectory import Trajectory
 
 __all__ = ["OBJECTIVES", "PENALTY", "Problem", "OptimizeResult", "optimize", "score"]
@@ -142,6 +143,8 @@ class OptimizeResult:
                 "baseline": {**{n: float(getattr_flat(self.problem.base, n))
                                 for n in self.problem.names},
                              **{k: self.baseline[k] for k in keys}},
+                **ran_of_rows([r["engine"] for r in self.history + [self.baseline]],
+                              [r["handovers"] for r in self.history + [self.baseline]]),
                 "feasible_found": self.found_feasible, "evaluations": self.evaluations,
                 "wall_time": self.wall_time, "best_per_generation": self.best_per_generation,
                 "message": self.message}

@@ -38,11 +38,12 @@ from dynaclimb.sweep import store
 from dynaclimb.sweep.evaluate import Settings, evaluate_overrides, is_failed
 from dynaclimb.sweep.space import DesignSpace
 
-__all__ = ["SweepSummary", "run_sweep", "spec_json", "summarize_store", "default_chunk"]
+__all__ = ["SweepSummary", "run_sweep", "spec_json", "summarize_store", "default_chunk",
+           "ran_of_rows"]
 
 FORMAT = 2
-"""Store format: 2 added the ``message`` text variable and the ``samples`` and ``settle``
-settings."""
+"""Store format: 2 added the ``message`` and ``engine`` text variables, ``handovers``, and
+the ``samples`` and ``settle`` settings."""
 
 
 def spec_json(base: ClimberParams, space: DesignSpace, settings: Settings) -> str:
@@ -84,6 +85,8 @@ class SweepSummary:
     chunk: int
     task_failures: int = 0
     reasons: dict[str, int] = field(default_factory=dict)
+    engines_ran: dict[str, int] = field(default_factory=dict)
+    handovers: int = 0
 
     @property
     def designs_per_second(self) -> float:
@@ -239,6 +242,10 @@ def summarize_store(path: str | Path) -> SweepSummary:
     gaits: dict[str, int] = {}
     for g in gait[done]:
         gaits[str(g)] = gaits.get(str(g), 0) + 1
+    if "engine" in ds:
+        ran = ran_of_rows(ds["engine"].values[done], ds["handovers"].values[done])
+    else:  # a store of format 1 did not record the engines
+        ran = {"engines_ran": {}, "handovers": 0}
     reasons: dict[str, int] = {}
     for r in ds["reason"].values[failed]:
         key = str(r).split(":")[0]
@@ -254,4 +261,15 @@ def summarize_store(path: str | Path) -> SweepSummary:
     return SweepSummary(path=str(path), designs=int(done.size), computed=0, resumed=0,
                         failed=int(failed.sum()), stable=int(stable.sum()), gaits=gaits,
                         best=best, wall_time=0.0, workers=None, scheduler=None,
-                        chunk=int(ds.attrs.get("chunk", 0)), reasons=reasons)
+                        chunk=int(ds.attrs.get("chunk", 0)), reasons=reasons,
+                        engines_ran=ran["engines_ran"], handovers=ran["handovers"])
+
+
+def ran_of_rows(engines, handovers) -> dict[str, Any]:
+    """``engines_ran`` (designs per engine text, "" for a design that ran nothing) and the
+    summed ``handovers`` of a sweep's rows (NaN counts: a task that failed)."""
+    counts: dict[str, int] = {}
+    for e in engines:
+        counts[str(e) or "none"] = counts.get(str(e) or "none", 0) + 1
+    h = np.asarray(handovers, float)
+    return {"engines_ran": counts, "handovers": int(np.nansum(h))}

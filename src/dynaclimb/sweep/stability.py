@@ -124,6 +124,9 @@ def map_of_store(ds):
     message = np.where(ds["message"].values != "", ds["message"].values, ds["reason"].values)
     data["message"] = ((y_name, x_name), message.astype(str))
     data["status"] = ((y_name, x_name), ds["status"].values.astype(str))
+    data["engine"] = ((y_name, x_name), ds["engine"].values.astype(str))
+    data["handovers"] = ((y_name, x_name), ds["handovers"].values,
+                         {"units": "1", "long_name": ds["handovers"].attrs.get("long_name", "")})
     stable = (data["max_abs_multiplier"][1] < 1.0) & (data["dy_leap"][1] > 0)
     data["stable"] = ((y_name, x_name), stable.astype(np.int8),
                       {"meaning": "1: a periodic climbing gait with max |multiplier| < 1"})

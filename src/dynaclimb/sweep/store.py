@@ -6,7 +6,7 @@ Layout (Zarr format 2, readable by xarray, zarr-python and other Zarr libraries)
   chunked by the sweep's chunk size, so that every task writes whole Zarr chunks;
 * a coordinate per varied parameter along ``design`` (units in its attributes);
 * one float64 variable per metric of :data:`~.evaluate.FLOAT_METRICS`, text variables
-  ``gait``, ``status``, ``reason`` and ``message`` (fixed width), ``failed`` (int8) and ``done``
+  ``gait``, ``status``, ``reason``, ``message`` and ``engine`` (fixed width), ``failed`` (int8) and ``done``
   (int8: 1 once the design's results are written);
 * attributes: ``sweep_spec`` (JSON: the base parameters, the space and the evaluation
   settings; a resumed sweep must match it), ``chunk``, and the grid's axes.
@@ -30,7 +30,7 @@ from dynaclimb.sweep.space import DesignSpace
 
 __all__ = ["create", "open_existing", "write_chunk", "done_mask", "load", "TEXT_WIDTH"]
 
-TEXT_WIDTH = {"gait": 48, "status": 24, "reason": 240, "message": 240}
+TEXT_WIDTH = {"gait": 48, "status": 24, "reason": 240, "message": 240, "engine": 48}
 """Characters kept of each text field (a longer reason is cut)."""
 
 

@@ -12,7 +12,8 @@ import numpy as np
 from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
-from dynaclimb.simulation import check_engine, simulate
+from dynaclimb.simulation import check_engine, simulate, tally
+from dynaclimb.simulation.tally import record_counts
 from dynaclimb.params import ClimberParams
 from dynaclimb.analysis.bifurcation.family import (
     ParameterPath,
@@ -195,6 +196,15 @@ def _brute_star(args):
     return _brute_one(*args)
 
 
+def _brute_in_worker(args):
+    """:func:`_brute_one` in a worker process, with the tally of its runs (the parent's
+    tally cannot see them)."""
+    with tally() as ran:
+        row = _brute_one(*args)
+    row["ran"] = ran.to_dict()
+    return row
+
+
 def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequence[float], *,
                 transient_leaps: int = 60, record_leaps: int = 16,
                 events_per_leap: float | None = 50.0, follow: bool = False,
@@ -242,7 +252,9 @@ def brute_force(params: ClimberParams, name: str | ParameterPath, values: Sequen
 
         with ProcessPoolExecutor(max_workers=processes) as pool:
             # pool.map yields in order; small chunks keep the bar moving
-            for row in pool.map(_brute_star, jobs, chunksize=max(1, len(jobs) // (8 * processes))):
+            for row in pool.map(_brute_in_worker, jobs,
+                                chunksize=max(1, len(jobs) // (8 * processes))):
+                record_counts(row.pop("ran"))
                 rows.append(row)
                 tick(len(rows), len(jobs))
     else:

@@ -67,6 +67,8 @@ def _same_run(g, a, t_tol=1e-10):
         [(e.kind, e.corner, e.wall, e.mode_after) for e in g.events]
     assert max(abs(x.t - y.t) for x, y in zip(g.events, a.events)) < t_tol
     assert a.status is g.status and a.stats["leaps"] == g.stats["leaps"]
+    if g.status.value == "completed":  # "N leaps in T s": over the whole joined run
+        assert a.message == g.message
     assert a.stats["painleve_fallbacks"] == g.stats["painleve_fallbacks"]
     for x, y in zip(g.events, a.events):
         # a run's end (a fall, mid-flight) is a root of the reference's dense output to

@@ -39,6 +39,7 @@ import numpy as np
 
 from dynaclimb.model import contact
 from dynaclimb.model import kinematics as model
+from dynaclimb.model import rules
 from dynaclimb.params import ClimberParams
 from dynaclimb.simulation.compiled import api
 from dynaclimb.trajectory import Event, EventLog, Status, Trajectory
@@ -184,7 +185,9 @@ class _Joined:
             self.modes.append(label)
         return self.modes.index(label)
 
-    def build(self, last: Trajectory, wall_clock: float) -> Trajectory:
+    def build(self, last: Trajectory, wall_clock: float, leaps: int | None) -> Trajectory:
+        """The joined run, ending as ``last`` (the last piece) ends; ``leaps``: the leaps
+        the whole run was asked for."""
         cat = {}
         for k, parts in self.cols.items():
             if parts:
@@ -203,8 +206,13 @@ class _Joined:
                  "engine": "compiled+reference", "handovers": self.handovers,
                  "reference_span": self.general_span,
                  "fallback_reason": "; ".join(self.reasons)}
+        message = last.message
+        if last.status is Status.COMPLETED and len(events):
+            # the last piece's message counts its own leaps and time only
+            message = rules.message_completed(self.leaps, events[-1].t - self.params.start.t0,
+                                              leaps)
         return Trajectory(params=self.params, modes=self.modes, events=events, status=last.status,
-                          message=last.message, stats=stats, **cat)
+                          message=message, stats=stats, **cat)
 
 
 def leaps_upto(traj: Trajectory, upto: int) -> int:
@@ -268,7 +276,7 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
                 # no clean landing in the longest window: the rest of the run on the reference
                 g = general(current, leaps=left, t_end=sim_t_end, record=record)
             joined.add(g, None, general=True)
-            return joined.build(g, wall_clock)
+            return joined.build(g, wall_clock, leaps)
         joined.add(g, cut, general=True)
         current = restart(params, g.events[cut], joined.n_events)
         # the cut lies before the general window's last leap, so leaps are still left
@@ -279,4 +287,4 @@ def simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, r
             error, t_u, partial = str(exc), exc.t, exc.partial
             continue
         joined.add(f, None)
-        return joined.build(f, wall_clock)
+        return joined.build(f, wall_clock, leaps)

@@ -96,8 +96,9 @@ def test_limit_cycle_json():
     assert data["max_abs_multiplier"] == pytest.approx(max(data["multipliers_abs"]))
     assert len(data["multipliers"]) == 3 and data["theta_trans_eq10"] == pytest.approx(0.3303, abs=1e-4)
     assert data["jacobian_agreement"] < 1e-4, "finite-difference and saltation Jacobians agree"
-    proc = run("limit-cycle", "--set", "mu=0.5", check=False)
-    assert proc.returncode == 2 and "contact.mu" in proc.stderr
+    proc = run("limit-cycle", "--set", "mu=0.3", check=False)  # slides through every stance
+    assert proc.returncode == 2 and "without sticking" in proc.stderr
+    assert "Traceback" not in proc.stderr
 
 
 def test_stability_map_command(tmp_path):

@@ -105,9 +105,12 @@ def test_experiment_symmetric_cycle_has_doubled_into_period_two():
     assert abs(lead.imag) < 1e-9 and lead.real < -1, f"period doubling: multiplier {lead}"
 
 
-def test_section_needs_sticking_landing():
-    with pytest.raises(params.ParameterError, match="contact.e = 0"):
-        lc.limit_cycle(params.with_overrides(params.preset("paper-sim"), ["e=0.2"]))
+def test_saltation_needs_the_sticking_impact_section():
+    # restitution: the section is where the bouncing corner sticks, and the multipliers
+    # come from finite differences only (test_limitcycle_contact.py)
+    cyc = lc.limit_cycle(params.with_overrides(params.preset("paper-sim"), ["e=0.1"]),
+                         saltation=True)
+    assert cyc.fixed_point.converged and "e = 0 and mu = inf" in cyc.details["saltation"]
 
 
 def test_period_two_multipliers_two_ways():

@@ -1,8 +1,10 @@
 """Limit cycles of the climber: the leap-to-leap return map, its fixed points, Floquet multipliers.
 
-The Poincaré section is the instant right after a leap ends: a corner has just struck
-the wall opposite the one the robot left, and (e = 0, no slip) sticks there.  On it the
-state is fixed by three numbers, because
+The Poincaré section is the instant a leap ends: a corner on the wall opposite the one
+the robot left enters sticking stance there (right after a sticking impact with the paper's
+e = 0 and mu = inf; with finite friction or restitution, after the slide or the bounces
+that follow the impact: :func:`dynaclimb.analysis.section.is_landing`).  On it the state
+is fixed by three numbers, because
 
 * y does not enter the dynamics (the walls are uniform in height), so it is dropped;
 * the landing corner sits on the wall, which fixes x given theta;
@@ -34,14 +36,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dynaclimb.analysis import variational
-from dynaclimb.analysis.section import (Landing, Leap, MapError, is_sticking_landing, landing_from_trajectory,
-                                        leap, return_map, section_start)
+from dynaclimb.analysis.section import (Landing, Leap, MapError, is_landing, is_sticking_landing,
+                                        landing_from_trajectory, leap, return_map, section_start)
 from dynaclimb.model import kinematics as model
-from dynaclimb.params import ClimberParams, ParameterError
+from dynaclimb.params import ClimberParams
 from dynaclimb.simulation import simulate
 
 __all__ = ["Landing", "MapError", "BorderError", "Leap", "leap", "section_start", "return_map",
-           "is_sticking_landing", "landing_from_trajectory",
+           "is_sticking_landing", "is_landing", "landing_from_trajectory",
            "FixedPoint", "find_fixed_point", "jacobian_fd", "jacobian_saltation", "floquet",
            "LimitCycle", "cycle_quantities", "has_section", "last_landing", "cycle_of_run",
            "limit_cycle"]
@@ -214,13 +216,18 @@ def cycle_quantities(params: ClimberParams, z: np.ndarray, corner: int, *, engin
 
 
 def has_section(params: ClimberParams) -> bool:
-    """Does the 3-D landing section exist: e = 0 and mu = inf, so a landing corner sticks?"""
+    """Is the section the sticking impact (e = 0 and mu = inf)?  The saltation Jacobian,
+    the compiled return map (:mod:`dynaclimb.analysis.floquet`) and the continuation of
+    :mod:`dynaclimb.analysis.bifurcation` need it; limit cycles and finite-difference
+    multipliers (:func:`limit_cycle`) exist for every contact law whose gait enters a
+    sticking stance each leap."""
     return params.contact.e == 0 and math.isinf(params.contact.mu)
 
 
 def last_landing(params: ClimberParams, traj) -> Landing:
-    """The section point of a run's last sticking landing (MapError if it has none)."""
-    landings = [e for e in traj.events if is_sticking_landing(e)]
+    """The section point of a run's last landing (:func:`is_landing`; MapError if it has
+    none)."""
+    landings = [e for e in traj.events if is_landing(e, params)]
     if not landings:
         raise MapError(f"no sticking landing to start from: {traj.status.value}: {traj.message}")
     return landing_from_trajectory(params, landings[-1])
@@ -262,9 +269,6 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     Jacobian is also computed from the variational equations, and ``details`` holds it,
     its multipliers and the largest difference between the two Jacobians over the norm.
     """
-    if not has_section(params):
-        raise ParameterError("limit-cycle: the 3-D landing section needs contact.e = 0 and "
-                             "contact.mu = inf (a landing corner that sticks)")
     if z0 is None or corner is None:
         z0, corner = guess_from_simulation(params, warmup_leaps, engine=engine)
     fp = find_fixed_point(params, z0, corner, period=period, tol=tol, engine=engine)
@@ -278,7 +282,10 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     # quantities on the cycle: one leap from the fixed point, with its lift-off
     theta_trans, leap_time = cycle_quantities(params, fp.z, corner, engine=engine)
     details: dict = {"corner": model.CORNERS[corner]}
-    if saltation and fp.converged:
+    if saltation and not has_section(params):
+        details["saltation"] = ("not computed: the saltation matrices are derived for "
+                                "e = 0 and mu = inf")
+    elif saltation and fp.converged:
         Js = jacobian_saltation(params, fp.z, corner, n=period, engine=engine)
         details.update(jacobian_saltation=Js, multipliers_saltation=floquet(Js),
                        jacobian_agreement=float(np.max(np.abs(Js - J)) / np.linalg.norm(J)))

@@ -1,7 +1,11 @@
 """The Poincaré section of the climber and one leap of its return map.
 
-The section is the instant right after a leap ends: a corner has just struck the wall
-opposite the one the robot left and (e = 0, no slip) sticks there.  A point on it is
+The section is the instant a leap ends: the first instant, after the robot left one wall,
+at which a corner is in sticking stance on the other.  With the paper's contact law
+(e = 0, mu = inf) that is right after a sticking impact.  With finite friction a landing
+corner may slide first and stick when its slip stops (a ``stick`` event); with
+restitution it bounces first, and the section is the impact or touchdown after which it
+sticks.  Either way the corner is at rest on its wall there, so a point on it is
 
     z = (theta, theta_dot, varphi),   varphi = omega t + phase   (rad, rad/s, rad)
 
@@ -21,7 +25,8 @@ from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, Start
 from dynaclimb.simulation import simulate
 
-__all__ = ["MapError", "Landing", "section_start", "is_sticking_landing", "landing_from_trajectory",
+__all__ = ["MapError", "Landing", "section_start", "is_sticking_landing", "is_landing",
+           "landing_from_trajectory",
            "Leap", "leap", "return_map"]
 
 
@@ -85,17 +90,32 @@ def _normalise(params: ClimberParams, q, qd, t: float, wall: str, corner: str) -
     return Landing(np.array([-q[2], -qd[2], varphi - math.pi]), _mirror_corner(c), y_com, t)
 
 
+def _sticks_after(event) -> bool:
+    return event.mode_after.startswith("stance[") and ":stick]" in event.mode_after
+
+
 def is_sticking_landing(event) -> bool:
-    """An impact after which the struck corner sticks (the section's kind of landing)."""
-    return (event.kind == "impact" and event.mode_after.startswith("stance[")
-            and ":stick]" in event.mode_after)
+    """An impact after which the struck corner sticks (the section's event for the
+    paper's contact law, e = 0 and mu = inf)."""
+    return event.kind == "impact" and _sticks_after(event)
+
+
+def is_landing(event, params: ClimberParams) -> bool:
+    """A section event: a sticking impact, or, where the contact law lets a landing slide
+    or bounce first (finite mu or e > 0), the ``stick`` or ``touchdown`` after which the
+    corner sticks.  (With e = 0 and mu = inf a ``stick`` only ends a large-mu slide of a
+    Painleve state, and the section stays the sticking impact.)"""
+    if is_sticking_landing(event):
+        return True
+    ideal = params.contact.e == 0 and math.isinf(params.contact.mu)
+    return not ideal and event.kind in ("stick", "touchdown") and _sticks_after(event)
 
 
 def landing_from_trajectory(params: ClimberParams, event) -> Landing:
-    """The mirror-normalised section point of a landing impact event."""
-    if not is_sticking_landing(event):
-        raise MapError(f"the landing at t={event.t:.6g} s is not a sticking stance "
-                       f"({event.mode_after}); the 3-D section needs e = 0 and no slip at landing")
+    """The mirror-normalised section point of a landing event (:func:`is_landing`)."""
+    if not is_landing(event, params):
+        raise MapError(f"the event at t={event.t:.6g} s ({event.kind}, {event.mode_after}) does "
+                       "not enter a sticking stance; the 3-D section is a corner at rest")
     return _normalise(params, event.q_after, event.qd_after, event.t, event.wall, event.corner)
 
 
@@ -122,8 +142,9 @@ def leap(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "au
     t_end = p.start.t0 + 2 * 2 * math.pi / params.drive.omega
     y0 = float(model.com(np.array([p.start.x, 0.0, p.start.theta,
                                    params.drive.phi(p.start.t0)[0]]), params.robot)[1])
-    # leaps=1 ends at the first impact on the left wall; only if that one bounces is the
-    # run repeated with leaps=2, which goes on past it (a bounce is not a new leap)
+    # leaps=1 ends at the first impact on the left wall; only if that one bounces or
+    # slides is the run repeated with leaps=2, which goes on past it (a bounce is not a
+    # new leap, and a slide ends in a stick event later)
     for leaps in (1, 2):
         traj = simulate(p, leaps=leaps, t_end=t_end, record=False, engine=engine)
         sig: list[str] = []
@@ -133,10 +154,10 @@ def leap(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "au
                 continue
             if e.kind == "impact" and e.wall == "right" and left:
                 raise MapError(f"no sticking landing on the other wall from "
-                               f"z={np.round(z, 6).tolist()}: the robot bounced off it and "
-                               f"came back")
+                               f"z={np.round(z, 6).tolist()}: the robot left it without "
+                               f"sticking (bounced or slid off) and came back")
             sig.append(f"{e.kind}:{e.corner}:{e.wall}:{e.mode_after}")
-            if e.wall == "left" and is_sticking_landing(e):
+            if e.wall == "left" and is_landing(e, params):
                 land = landing_from_trajectory(params, e)
                 return Leap(land, land.y_com - y0, traj, k, tuple(sig))
             left = left or (e.kind == "impact" and e.wall == "left")
@@ -149,10 +170,12 @@ def leap(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "au
 def return_map(params: ClimberParams, z: np.ndarray, corner: int, *, engine: str = "auto"
                ) -> tuple[Landing, float]:
     """P(z): the next sticking landing on the other wall after the section point ``z``
-    (and the leap's CoM rise dy, m).
+    (and the leap's CoM rise dy, m): the first event there after which a corner sticks
+    (:func:`is_landing`).
 
-    Usually the first impact on the other wall sticks.  When it bounces (e = 0, but the
-    wall would have to pull, so the corner leaves at once) the leap goes on to the next
+    With e = 0 and mu = inf, usually the first impact on the other wall sticks.  When it
+    bounces (e = 0, but the wall would have to pull, so the corner leaves at once) the leap
+    goes on to the next
     impact on that wall after which a corner sticks, often at the other end of the body,
     so the returned landing corner may differ from ``corner``.  Raises :class:`MapError`
     if there is none within two forcing periods, the robot comes back to the wall it

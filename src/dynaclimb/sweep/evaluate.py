@@ -174,7 +174,7 @@ def _evaluate(params: ClimberParams, settings: Settings) -> dict[str, Any]:
         why = "event cap reached (the per-design limit)" if s.status == "max_events" else s.status
         out["reason"] = f"{why}: {s.message}"
         return out
-    if settings.floquet and s.period >= 1 and s.gait.endswith("climbing") and lc.has_section(params):
+    if settings.floquet and s.period >= 1 and s.gait.endswith("climbing"):
         _add_cycle(params, traj, s.period, settings.engine, out)
     return out
 

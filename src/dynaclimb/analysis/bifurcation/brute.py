@@ -111,7 +111,7 @@ class BruteForceResult:
 
 def _landing_of(params: ClimberParams, e) -> lc.Landing:
     """The mirror-normalised section point of any impact event (sticking or not)."""
-    if lc.is_sticking_landing(e):
+    if lc.is_landing(e, params):
         return lc.landing_from_trajectory(params, e)
     c = model.CORNERS.index(e.corner)
     varphi = params.drive.omega * e.t + params.drive.phase
@@ -125,15 +125,17 @@ def _landing_of(params: ClimberParams, e) -> lc.Landing:
 def landings(params: ClimberParams, traj) -> list[lc.Landing]:
     """The trajectory's leap landings, mirror-normalised (``limitcycle.Landing``).
 
-    A leap to the other wall lands at its first impact there after which a corner sticks (as in
-    :func:`dynaclimb.analysis.limitcycle.return_map`); a leap with no sticking impact there (a
-    finite mu that lets the corner slide, or bounces only) lands at its first impact there.
+    A leap to the other wall lands at its first event there after which a corner sticks (as in
+    :func:`dynaclimb.analysis.limitcycle.return_map`: a sticking impact, or the stick that ends
+    a slide or the impact that ends a bounce series); a leap that never sticks there (a
+    finite mu that lets the corner slide through the stance, or bounces only) lands at its
+    first impact there.
     """
     out: list[lc.Landing] = []
     wall = None
     pending = None  # the first, non-sticking, impact on the other wall
     for e in traj.events:
-        if e.kind != "impact":
+        if e.kind != "impact" and not lc.is_landing(e, params):
             continue
         if pending is not None and e.wall != pending.wall:
             # on to another wall without sticking on the pending one: that was the leap
@@ -141,7 +143,7 @@ def landings(params: ClimberParams, traj) -> list[lc.Landing]:
             wall, pending = pending.wall, None
         if e.wall == wall:
             continue
-        if lc.is_sticking_landing(e):
+        if lc.is_landing(e, params):
             out.append(lc.landing_from_trajectory(params, e))
             wall, pending = e.wall, None
         elif pending is None:

@@ -20,9 +20,10 @@ def orbit_events(params: ClimberParams, z: np.ndarray, corner: int, leaps: int, 
     (a leap from the left wall is mirrored): e.g. ``["liftoff bottom-right@right",
     "impact top-right@right", "liftoff top-right@right", "impact bottom-left@left"]``.
 
-    A leap ends, as in :func:`dynaclimb.analysis.limitcycle.return_map`, at the first impact on the
-    other wall after which a corner sticks.  An impact after which the corner does not stay on the
-    wall is written ``impact*`` (a bounce: with e = 0 the wall would have to pull).
+    A leap ends, as in :func:`dynaclimb.analysis.limitcycle.return_map`, at the first event on
+    the other wall after which a corner sticks (:func:`dynaclimb.analysis.section.is_landing`).
+    An impact after which the corner does not stay on the wall is written ``impact*`` (a
+    bounce: with e = 0 the wall would have to pull).
     ``engine`` ("auto", "compiled" or "reference") runs the simulation
     (:func:`dynaclimb.simulation.simulate`).
     """
@@ -42,7 +43,7 @@ def orbit_events(params: ClimberParams, z: np.ndarray, corner: int, leaps: int, 
         if kind in ("impact", "touchdown") and e.mode_after == "flight":
             kind += "*"
         out[-1].append(f"{kind} {model.CORNERS[c]}@{wall}")
-        if e.wall != wall_from and lc.is_sticking_landing(e):
+        if e.wall != wall_from and lc.is_landing(e, p):
             wall_from = e.wall
             if len(out) >= leaps:
                 break

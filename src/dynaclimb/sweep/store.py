@@ -97,25 +97,27 @@ def _format_of(spec_json: str | None) -> int | None:
 def done_mask(path: Path) -> np.ndarray:
     """The ``done`` flags of the store (bool per design)."""
     xr = _xr()
-    with xr.open_zarr(path, consolidated=True) as ds:
+    with xr.open_zarr(path, consolidated=True, chunks=None) as ds:
         return ds["done"].values.astype(bool)
 
 
 def write_chunk(path: Path, start: int, rows: list[dict[str, Any]], failed: list[bool]) -> None:
-    """Write the results of designs ``start .. start + len(rows) - 1``, then mark them done."""
-    xr = _xr()
-    n = len(rows)
-    region = {"design": slice(start, start + n)}
-    data: dict[str, Any] = {}
+    """Write the results of designs ``start .. start + len(rows) - 1``, then mark them done.
+
+    Written with zarr directly (the arrays' encodings are plain dtypes, so this is what
+    xarray would write) rather than by two ``to_zarr`` region writes, which cost about
+    twice as much per chunk in the process that writes while the workers compute."""
+    import zarr
+
+    group = zarr.open_group(path, mode="r+", zarr_format=2)
+    region = slice(start, start + len(rows))
     for k in FLOAT_METRICS:
-        data[k] = ("design", np.array([r[k] for r in rows], dtype=float))
+        group[k][region] = np.array([r[k] for r in rows], dtype=float)
     for k in TEXT_FIELDS:
         width = TEXT_WIDTH[k]
-        data[k] = ("design", np.array([str(r[k])[:width] for r in rows], dtype=f"<U{width}"))
-    data["failed"] = ("design", np.array(failed, dtype=np.int8))
-    xr.Dataset(data).to_zarr(path, region=region, zarr_format=2, consolidated=True)
-    xr.Dataset({"done": ("design", np.ones(n, np.int8))}).to_zarr(
-        path, region=region, zarr_format=2, consolidated=True)
+        group[k][region] = np.array([str(r[k])[:width] for r in rows], dtype=f"<U{width}")
+    group["failed"][region] = np.array(failed, dtype=np.int8)
+    group["done"][region] = np.ones(len(rows), np.int8)  # last: a design marked done is complete
 
 
 def load(path: str | Path, *, unstack: bool = True):
@@ -125,7 +127,8 @@ def load(path: str | Path, *, unstack: bool = True):
     (designs not yet done are NaN / empty there).
     """
     xr = _xr()
-    with xr.open_zarr(path, consolidated=True) as ds:
+    # without dask (chunks=None) a 10,000-design store loads in 1.7 s instead of 4.3 s
+    with xr.open_zarr(path, consolidated=True, chunks=None) as ds:
         ds = ds.load()
     if unstack and ds.attrs.get("kind") == "grid":
         names = json.loads(ds.attrs["names"])

@@ -20,7 +20,8 @@ large-mu (Painleve) resolutions so far.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from dynaclimb.simulation.compiled.jit import kernel
 
 __all__ = ["SAMPLE_COLS", "EVENT_COLS", "grow", "push_sample", "push_event"]
 
@@ -28,7 +29,7 @@ SAMPLE_COLS = 24
 EVENT_COLS = 26
 
 
-@njit(cache=True)
+@kernel
 def grow(buf, n):
     """buf, or a copy with twice the rows when its n rows are all used."""
     if n < buf.shape[0]:
@@ -38,7 +39,7 @@ def grow(buf, n):
     return new
 
 
-@njit(cache=True)
+@kernel
 def push_sample(SM, n, t, x, y, th, phi, xd, yd, thd, phid, mode, forces, tau, T, V, wm, loss):
     """Append one dense sample; returns (buffer, new count)."""
     SM = grow(SM, n)
@@ -58,7 +59,7 @@ def push_sample(SM, n, t, x, y, th, phi, xd, yd, thd, phid, mode, forces, tau, T
     return SM, n + 1
 
 
-@njit(cache=True)
+@kernel
 def push_event(EV, n, t, kind, corner, wall, qb, qdb, qa, qda, ix, iy, motor_impulse, loss, mode_after,
                painleve):
     """Append one event; returns (buffer, new count)."""

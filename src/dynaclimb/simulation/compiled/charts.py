@@ -34,10 +34,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.model import rules
 from dynaclimb.simulation.compiled.complementarity import mode_dynamics
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import D, FSCALE, HEIGHT, MU
 from dynaclimb.simulation.compiled.modeset import (GENERIC, SLIDE, STICK, contacts_of, n_contacts, pair_of,
@@ -55,7 +55,7 @@ _STICK = int(rules.ContactState.STICK)
 _SLIP_UP = int(rules.ContactState.SLIP_UP)
 
 
-@njit(cache=True)
+@kernel
 def state_size(chart):
     """Length of the chart's integrated state."""
     if chart == STICK:
@@ -65,7 +65,7 @@ def state_size(chart):
     return 8
 
 
-@njit(cache=True)
+@kernel
 def evaluate(P, chart, md, cf, t, yv, lam, vt):
     """The full state and dynamics of the chart at (t, yv).
 
@@ -102,7 +102,7 @@ def evaluate(P, chart, md, cf, t, yv, lam, vt):
     return yv[0], yv[1], yv[2], yv[3], yv[4], yv[5], phi, phid, z[4], z[0], z[1], z[2]
 
 
-@njit(cache=True)
+@kernel
 def rhs(P, chart, md, cf, t, yv, out, lam, vt):
     """d/dt of the chart's state into ``out``."""
     if chart == STICK:
@@ -129,7 +129,7 @@ def rhs(P, chart, md, cf, t, yv, out, lam, vt):
     out[6], out[7] = power, friction
 
 
-@njit(cache=True)
+@kernel
 def gap(P, chart, md, cf, yv, k, off):
     """The gap guard of pair k alone, from the chart's positions (no dynamics): the dense
     output's scans for dips and its root finding evaluate only this."""
@@ -145,7 +145,7 @@ def gap(P, chart, md, cf, yv, k, off):
     return sw * xc + 0.5 * P[D] + off[k]
 
 
-@njit(cache=True)
+@kernel
 def guards(P, chart, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
     """Every guard value (module docstring) into ``out`` (N_GUARDS,), the gap guards' rates
     into ``ders[0:8]``.  ``off`` (8,) offsets the gap of a just-released pair by its release
@@ -193,7 +193,7 @@ def guards(P, chart, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
     out[TOP] = P[HEIGHT] - ycom if P[HEIGHT] < math.inf else 1.0
 
 
-@njit(cache=True)
+@kernel
 def guard_one(P, chart, md, cf, t, yv, k, off, muted, y_thr, lam, vt):
     """Guard k alone (what :func:`guards` puts in ``out[k]``): the root finder's function."""
     if k < 8:

@@ -34,9 +34,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.model import rules
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import bias4, corner_ab, inertia3, wall_sign
 from dynaclimb.simulation.compiled.layout import ASCALE, FSCALE, IFSCALE, IPH, IVSCALE, MT
 
@@ -54,10 +54,10 @@ _RESIDUAL = rules.RESIDUAL_TOL
 _RCOND = rules.LSTSQ_RCOND
 _SLIP_TOL = rules.SLIP_TOL
 _MU_LIMIT = rules.MU_LIMIT
-_decide = njit(cache=True)(rules.decide)
+_decide = kernel(rules.decide)
 
 
-@njit(cache=True)
+@kernel
 def mass_matrix(P, th, phi, M):
     """Fill M (4, 4) with the inertia matrix of eq. (1) at (theta, phi)."""
     m02, m12, m22, m03, m13 = inertia3(P, th, th + phi)
@@ -72,7 +72,7 @@ def mass_matrix(P, th, phi, M):
     M[2, 3] = M[3, 2] = M[3, 3] = iph
 
 
-@njit(cache=True)
+@kernel
 def pair_kinematics(P, corner, wall, th, qd, J, vel, bias):
     """The wall-frame Jacobian J (2, 4) of one pair (rows: gap rate, +y velocity), its
     velocity J q_dot (2,) and the bias acceleration J_dot q_dot (2,)."""
@@ -99,7 +99,7 @@ A contact that slips at the large-mu limit (mu 1e4) has n cond_1 ~ 3e7; two such
 go to lstsq."""
 
 
-@njit(cache=True)
+@kernel
 def _lu(U, piv):
     """LU factorization with partial pivoting in place (row swaps in ``piv``); False when a
     pivot is exactly zero."""
@@ -124,7 +124,7 @@ def _lu(U, piv):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _lu_apply(U, piv, b, z):
     """z = A^-1 b from the factors of :func:`_lu`."""
     n = U.shape[0]
@@ -145,7 +145,7 @@ def _lu_apply(U, piv, b, z):
         z[r] = acc / U[r, r]
 
 
-@njit(cache=True)
+@kernel
 def _lu_conditioned(A, U, piv):
     """Factor A into (U, piv); True when A is well enough conditioned for :data:`_COND_MAX`
     (the 1-norm condition from the exact inverse, column by column: n^3 flops, far below
@@ -169,7 +169,7 @@ def _lu_conditioned(A, U, piv):
     return math.isfinite(cond) and n * cond <= _COND_MAX
 
 
-@njit(cache=True)
+@kernel
 def _refined(A, U, piv, b):
     """The LU solution of the (bordered) system with one step of iterative refinement."""
     n = A.shape[0]
@@ -181,7 +181,7 @@ def _refined(A, U, piv, b):
     return z + dz
 
 
-@njit(cache=True)
+@kernel
 def _two_stick_null(A):
     """Unit null vector w of A (A w = 0 = A^T w) of two sticking contacts, or None.
 
@@ -214,7 +214,7 @@ def _two_stick_null(A):
     return w
 
 
-@njit(cache=True)
+@kernel
 def _least_norm(A, b):
     """lstsq's least-norm least-squares solution, by LU where it is the same answer:
     a well-conditioned A (a unique solution), or an A of rank n - 1 with a known null
@@ -242,7 +242,7 @@ def _least_norm(A, b):
     return _refined(Ab, Ub, pb, bb)[:n]
 
 
-@njit(cache=True)
+@kernel
 def _linsolve(A, b, n_contacts):
     """(z, exact) of A z = b: least norm (lstsq) for two or more contacts, as the reference,
     ``exact`` False; a direct solve otherwise (``exact`` True: no residual to check), falling
@@ -287,7 +287,7 @@ def _linsolve(A, b, n_contacts):
     return z, True
 
 
-@njit(cache=True)
+@kernel
 def _assemble(M, N, J, states, targets, mu, phi_rhs, A, b):
     """The (5 + 2k) system of one combination of states (module docstring)."""
     k = states.shape[0]
@@ -324,7 +324,7 @@ def _assemble(M, N, J, states, targets, mu, phi_rhs, A, b):
             A[col + 1, col] = sigma * mu_eff
 
 
-@njit(cache=True)
+@kernel
 def _and(d1, d2):
     """Both sign tests: 0 when either fails, -1 when either is too close to call, else 1."""
     if d1 == 0 or d2 == 0:
@@ -334,7 +334,7 @@ def _and(d1, d2):
     return 1
 
 
-@njit(cache=True)
+@kernel
 def _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol):
     """The reference's consistency tests of one solved combination: 1, 0, or -1 (too close)."""
     k = states.shape[0]
@@ -370,7 +370,7 @@ def _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol):
     return verdict
 
 
-@njit(cache=True)
+@kernel
 def _options(vel, impulse, mu, forbid, opt, nopt):
     """Each contact's candidate states in the reference's order, less the forbidden one;
     False when a tangential speed is too close to the 'not sliding' speed to call."""
@@ -392,7 +392,7 @@ def _options(vel, impulse, mu, forbid, opt, nopt):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _combo(c, nopt, opt, states):
     """The states of combination number c in itertools.product order (last contact fastest)."""
     k = nopt.shape[0]
@@ -401,7 +401,7 @@ def _combo(c, nopt, opt, states):
         c //= nopt[i]
 
 
-@njit(cache=True)
+@kernel
 def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rhs, ftol, atol, fscale,
                out_states, z_out):
     """The reference's choice among all combinations at friction ``mu`` (module docstring)."""
@@ -462,7 +462,7 @@ def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rh
     return NONE
 
 
-@njit(cache=True)
+@kernel
 def _setup(P, th, phi, qd, phidd, pc, pw, impulse, e):
     """M, N, the pairs' kinematics and the targets of the normal and tangential rows."""
     k = pc.shape[0]
@@ -488,7 +488,7 @@ def _setup(P, th, phi, qd, phidd, pc, pw, impulse, e):
     return M, N, J, vel, bias, targets
 
 
-@njit(cache=True)
+@kernel
 def solve(P, th, phi, qd, phidd, pc, pw, prev, forbid, impulse, mu, e, out_states, z_out):
     """The contact problem of the pairs (pc, pw) at the state (theta, phi, q_dot).
 
@@ -513,7 +513,7 @@ def solve(P, th, phi, qd, phidd, pc, pw, prev, forbid, impulse, mu, e, out_state
     return out, False
 
 
-@njit(cache=True)
+@kernel
 def mode_dynamics(P, th, phi, qd, phidd, pc, pw, states, mu, z_out):
     """q_ddot, tau and the wall-frame forces of a fixed mode into ``z_out`` (the vector field
     of a mode: no enumeration, smooth in the state)."""
@@ -526,7 +526,7 @@ def mode_dynamics(P, th, phi, qd, phidd, pc, pw, states, mu, z_out):
     z_out[:n] = _linsolve(A, b, k)[0]
 
 
-@njit(cache=True)
+@kernel
 def project(P, th, phi, qd, pc, pw, states, mu, z_out):
     """The impulse that makes q_dot consistent with a mode (reference._enter_mode): closed
     contacts get zero normal velocity, sticking ones zero tangential velocity too, phi_dot

@@ -37,10 +37,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.simulation.compiled.buffers import push_sample
 from dynaclimb.simulation.compiled.charts import FALL, LIFT0, ONSET0, TOP
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, drive_jerk, energies, wall_sign
 from dynaclimb.simulation.compiled.layout import FSCALE, G, HEIGHT, IPH, MC, MPL, MT, MU, OMEGA, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import pair_of
@@ -57,14 +57,14 @@ _NG = 6
 _INDEX = (LIFT0, LIFT0 + 1, ONSET0, ONSET0 + 1, FALL, TOP)
 
 
-@njit(cache=True)
+@kernel
 def _jcol(P, corner, th):
     a, b = corner_ab(P, corner)
     s, c = math.sin(th), math.cos(th)
     return a * c - b * s, -a * s - b * c
 
 
-@njit(cache=True)
+@kernel
 def weights(P, c1, w1, c2, w2, th, out):
     """Fill out (4, 3) with the rows of A^T (A A^T)^-1: lam = out @ b (least norm)."""
     jx1, jy1 = _jcol(P, c1, th)
@@ -95,7 +95,7 @@ def weights(P, c1, w1, c2, w2, th, out):
         out[2 * r + 1, 2] = i12 + jy * i22
 
 
-@njit(cache=True)
+@kernel
 def _terms(P, th, t):
     """(b0, b1, b2, b0', b1', b2', phi, phi_dot, phi_ddot, psi) at t with the body fixed."""
     phi, phid, phidd = drive(P, t)
@@ -113,7 +113,7 @@ def _terms(P, th, t):
     return b0, b1, b2, mpl * s3, mpl * c3, iph * phiddd - g * mpl * cp * phid, phi, phid, phidd, psi
 
 
-@njit(cache=True)
+@kernel
 def forces(P, th, t, Wt):
     """(n_1, t_1, n_2, t_2, tau, phi, phi_dot, psi) at t; Wt from :func:`weights`."""
     b0, b1, b2, _d0, _d1, _d2, phi, phid, phidd, psi = _terms(P, th, t)
@@ -124,7 +124,7 @@ def forces(P, th, t, Wt):
     return lam[0], lam[1], lam[2], lam[3], tau, phi, phid, psi
 
 
-@njit(cache=True)
+@kernel
 def _guards(P, th, y, y_thr, t, Wt, stick, muted, vals, ders):
     """Values and rates of the local guards (``_NG``; 1 and 0 where a guard is off)."""
     b0, b1, b2, d0, d1, d2, phi, phid, phidd, psi = _terms(P, th, t)
@@ -147,7 +147,7 @@ def _guards(P, th, y, y_thr, t, Wt, stick, muted, vals, ders):
     vals[5], ders[5] = (P[HEIGHT] - ycom, -ycd) if P[HEIGHT] < math.inf else (1.0, 0.0)
 
 
-@njit(cache=True)
+@kernel
 def _bounds(P, Wt, muted):
     """Bounds of |g''| of the local guards over all time."""
     a, b, c = drive_jerk(P)
@@ -170,7 +170,7 @@ def _bounds(P, Wt, muted):
     return K
 
 
-@njit(cache=True)
+@kernel
 def _refine(P, th, y, y_thr, Wt, stick, muted, k, lo, hi, vals, ders):
     """Root of local guard k in [lo, hi] (> 0 at lo, <= 0 at hi): safeguarded Newton."""
     x = hi
@@ -182,7 +182,7 @@ def _refine(P, th, y, y_thr, Wt, stick, muted, k, lo, hi, vals, ders):
     return x
 
 
-@njit(cache=True)
+@kernel
 def bob_energy(P, th, t):
     """I_ph phi'^2 / 2 + m_p g l_p cos psi: the bob's energy with the body fixed; the motor
     work in the FIXED chart is its change (J)."""
@@ -190,7 +190,7 @@ def bob_energy(P, th, t):
     return 0.5 * P[IPH] * phid * phid + P[G] * P[MPL] * math.cos(th + phi)
 
 
-@njit(cache=True)
+@kernel
 def _record(P, md, x, y, th, t, Wt, wm, wf, loss, code, SM, n):
     n1, t1, n2, t2, tau, phi, phid, psi = forces(P, th, t, Wt)
     fx = np.zeros(8)
@@ -204,7 +204,7 @@ def _record(P, md, x, y, th, t, Wt, wm, wf, loss, code, SM, n):
     return SM, n
 
 
-@njit(cache=True)
+@kernel
 def _march(P, th, y, y_thr, Wt, stick, muted, K, t0, t_stop, vals, ders):
     """(outcome, t, local guard): the first downward zero of a local guard by safe marching."""
     steps = np.empty(_NG)
@@ -236,7 +236,7 @@ def _march(P, th, y, y_thr, Wt, stick, muted, K, t0, t_stop, vals, ders):
     return GRAZING, t, -1
 
 
-@njit(cache=True)
+@kernel
 def run_fixed(P, md, x, y, th, t0, t_stop, y_thr, muted, record, SM, n_sm, wm0, wf0, loss, code):
     """The FIXED chart from t0 to its first guard zero or t_stop.
 

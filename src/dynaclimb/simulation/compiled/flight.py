@@ -41,8 +41,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import (com_offset, corner_ab, drive, drive_jerk, energies, inertia3,
                                                 wall_sign)
 from dynaclimb.simulation.compiled.layout import (FOURIER, IPH, KA, KB, KG, MC, MPL, MT, NF, OMEGA,
@@ -57,7 +57,7 @@ FLIGHT_SIZE = 9
 """Length of a flight record F (module docstring)."""
 
 
-@njit(cache=True)
+@kernel
 def _k(P, phi):
     """(K22, K23, dK22/dphi, dK23/dphi) at phi (kg m^2, kg m^2 per rad); constants, with no
     sine to take, when no body mass lies off the hinge (KB = 0)."""
@@ -68,7 +68,7 @@ def _k(P, phi):
     return P[KA] - kb * c, P[KG] - 0.5 * kb * c, kb * s, 0.5 * kb * s
 
 
-@njit(cache=True)
+@kernel
 def _series(P, t):
     """S(u) = sum_{k >= 1} h_k sin(2 k u) / (2 k) at u = omega t + phase."""
     n = int(P[NF])
@@ -84,7 +84,7 @@ def _series(P, t):
     return acc
 
 
-@njit(cache=True)
+@kernel
 def _g_phi(P, phi):
     """G(phi), the integral of K23 / K22 over phi (rad)."""
     ka, kb, kg = P[KA], P[KB], P[KG]
@@ -95,7 +95,7 @@ def _g_phi(P, phi):
         math.atan2(math.sqrt(ka + kb) * math.sin(h), math.sqrt(ka - kb) * math.cos(h))
 
 
-@njit(cache=True)
+@kernel
 def flight_init(P, t, x, y, theta, xd, yd, thd, F):
     """Fill F with the flight through the state (x, y, theta, x_dot, y_dot, theta_dot) at t."""
     phi, phid, _ = drive(P, t)
@@ -116,7 +116,7 @@ def flight_init(P, t, x, y, theta, xd, yd, thd, F):
     F[8] = _g_phi(P, phi)
 
 
-@njit(cache=True)
+@kernel
 def _state(P, F, t):
     """The flight's state at t with the sines the hot loops reuse: (x, y, theta, x_dot,
     y_dot, theta_dot, phi, phi_dot, phi_ddot, sin theta, cos theta, sin psi, cos psi,
@@ -145,14 +145,14 @@ def _state(P, F, t):
     return x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, xdd
 
 
-@njit(cache=True)
+@kernel
 def flight_eval(P, F, t):
     """(x, y, theta, x_dot, y_dot, theta_dot, phi, phi_dot, phi_ddot) at time t of flight F."""
     r = _state(P, F, t)
     return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]
 
 
-@njit(cache=True)
+@kernel
 def flight_accel(P, th, thd, phi, phid, phidd):
     """(theta_ddot, x_ddot of the hinge) in flight at the given state (see :func:`_state`)."""
     k22, k23, k22p, k23p = _k(P, phi)
@@ -165,7 +165,7 @@ def flight_accel(P, th, thd, phi, phid, phidd):
     return thdd, -oxdd
 
 
-@njit(cache=True)
+@kernel
 def _rate_bounds(P, L):
     """Bounds over a flight of momentum L of |theta_dot|, |theta_ddot|, |theta_dddot|,
     |psi_dot|, |psi_ddot| and |psi_dddot| (rad/s, rad/s^2, rad/s^3), from the extreme
@@ -188,7 +188,7 @@ def _rate_bounds(P, L):
     return w1, w2, w3, p1, w2 + o2, w3 + o3
 
 
-@njit(cache=True)
+@kernel
 def _bounds(P, F, corner):
     """(K, J): bounds of |g''| and |g'''| of this corner's gaps over the whole flight F."""
     a, b = corner_ab(P, corner)
@@ -202,7 +202,7 @@ def _bounds(P, F, corner):
     return K * (1.0 + 1e-12) + 1e-300, J * (1.0 + 1e-12) + 1e-300
 
 
-@njit(cache=True)
+@kernel
 def _all_gaps(P, F, t, off, vals, ders, curv):
     """Gap guard values (offsets included), rates and second derivatives of all eight pairs."""
     x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, hxdd = _state(P, F, t)
@@ -220,7 +220,7 @@ def _all_gaps(P, F, t, off, vals, ders, curv):
         curv[2 * corner + 1] = -xcdd
 
 
-@njit(cache=True)
+@kernel
 def _one_gap(P, F, t, k, off):
     x, y, th, xd, yd, thd, phi, phid, phidd, s, c, sp, cp, thdd, hxdd = _state(P, F, t)
     corner, wall = k // 2, k % 2
@@ -231,7 +231,7 @@ def _one_gap(P, F, t, k, off):
     return sw * xc + 0.5 * P[D] + off[k], sw * xcd
 
 
-@njit(cache=True)
+@kernel
 def _refine(P, F, k, off, lo, hi):
     """Root of gap guard k in [lo, hi] (value > 0 at lo, <= 0 at hi): safeguarded Newton."""
     x = hi
@@ -243,7 +243,7 @@ def _refine(P, F, k, off, lo, hi):
     return x
 
 
-@njit(cache=True)
+@kernel
 def next_gap_event(P, F, t0, t_lim, off, closed):
     """First downward zero of a gap guard in (t0, t_lim] on flight F.
 
@@ -319,7 +319,7 @@ def next_gap_event(P, F, t0, t_lim, off, closed):
     return -1, t, -1
 
 
-@njit(cache=True)
+@kernel
 def ballistic_root(y0, v0, g, level, rising):
     """First tau > 0 where y0 + v0 tau - g tau^2 / 2 crosses ``level`` downward in the
     guard's sense: falling through it (rising=False, guard y - level) or rising through it
@@ -346,7 +346,7 @@ def ballistic_root(y0, v0, g, level, rising):
     return -2.0 * c / (v0 + sq)
 
 
-@njit(cache=True)
+@kernel
 def flight_energy(P, F, t):
     """Kinetic plus potential energy (J) at time t of flight F: gravity is the only external
     force, so the motor's work over the flight is this energy's change."""
@@ -355,7 +355,7 @@ def flight_energy(P, F, t):
     return T + V
 
 
-@njit(cache=True)
+@kernel
 def flight_tau(P, th, thd, phi, phid, phidd):
     """The motor torque in flight (N m), the phi row of eq. (1): M[phi, :3] v_dot
     + I_ph phi_ddot + N3 (zero for the paper's massless body, whose robot flies as a free

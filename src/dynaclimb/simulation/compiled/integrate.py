@@ -15,11 +15,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
 from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, guard_one, guards, rhs, state_size
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import corner_ab, energies
 from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, n_contacts, pair_of
@@ -30,7 +30,7 @@ GUARD_FIRED, STOPPED, STEP_UNDERFLOW = 1, 0, -1
 """Outcomes of :func:`run_mode`."""
 
 
-@njit(cache=True)
+@kernel
 def record_sample(P, chart, md, cf, t, yv, wm0, wf0, loss, code, SM, n, lam, vt):
     """One dense sample of the chart's state (motor and friction work offset by the run's
     totals at the segment start, wm0 and wf0)."""
@@ -53,13 +53,13 @@ def record_sample(P, chart, md, cf, t, yv, wm0, wf0, loss, code, SM, n, lam, vt)
     return SM, n
 
 
-@njit(cache=True)
+@kernel
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
     return guard_one(P, chart, md, cf, t, yw, k, off, muted, y_thr, lam, vt)
 
 
-@njit(cache=True)
+@kernel
 def _root(P, chart, md, cf, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt, lo, hi):
     """Zero of guard k on the step's dense output in [lo, hi] (>= 0 at lo, <= 0 at hi)."""
     flo = _guard_at(P, chart, md, cf, lo, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt)
@@ -89,7 +89,7 @@ def _root(P, chart, md, cf, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, g
     return hi
 
 
-@njit(cache=True)
+@kernel
 def _dip_radii(P, chart, md, rho):
     """Each pair's corner distance from the point the body turns about over a step: the
     contact corner (STICK, SLIDE) or the hinge (GENERIC) (m)."""
@@ -99,7 +99,7 @@ def _dip_radii(P, chart, md, rho):
         rho[k] = math.sqrt((a - ca) ** 2 + (b - cb) ** 2)
 
 
-@njit(cache=True)
+@kernel
 def _dip_rates(chart, K, y, y_new):
     """(theta_dot^2, |theta_ddot|, |x_ddot|) bounds over the step from its end stages."""
     i, j = (5, 3) if chart == GENERIC else (1, -1)
@@ -109,7 +109,7 @@ def _dip_rates(chart, K, y, y_new):
     return w2, acc, xacc
 
 
-@njit(cache=True)
+@kernel
 def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
     """scipy's select_initial_step (order 7): (step, rhs evaluations)."""
     rtol, atol = P[RTOL], P[ATOL]
@@ -132,7 +132,7 @@ def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
     return min(100.0 * h0, h1, interval, P[MAX_STEP])
 
 
-@njit(cache=True)
+@kernel
 def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_sm, wm0, wf0, loss,
              code):
     """Integrate the mode from (t0, y0) to its first guard zero or t_stop.
@@ -248,7 +248,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
             g_old[k] = g_new[k]
 
 
-@njit(cache=True)
+@kernel
 def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr, g_old, g_new,
                  gv, gd, lam, vt, is_open, rho):
     """The first guard zero inside the accepted step [t, t_new]: (t, guard), or (inf, -1)."""

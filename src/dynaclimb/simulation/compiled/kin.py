@@ -21,8 +21,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.layout import (AMP, HH, IBH, IPH, MC, MPL, MT, OMEGA, PHASE,
                                                    L, W, G)
 
@@ -30,7 +29,7 @@ __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y
            "inertia3", "inertia3_t", "bias4", "bias4_t"]
 
 
-@njit(cache=True)
+@kernel
 def drive(P, t):
     """(phi, phi_dot, phi_ddot) of phi(t) = A sin(omega t + phase) (rad, rad/s, rad/s^2)."""
     arg = P[OMEGA] * t + P[PHASE]
@@ -40,14 +39,14 @@ def drive(P, t):
     return A * s, A * w * c, -A * w * w * s
 
 
-@njit(cache=True)
+@kernel
 def drive_jerk(P):
     """Bounds (A omega, A omega^2, A omega^3) of |phi_dot|, |phi_ddot|, |phi_dddot|."""
     A, w = P[AMP], P[OMEGA]
     return A * w, A * w * w, A * w * w * w
 
 
-@njit(cache=True)
+@kernel
 def corner_ab(P, corner):
     """(a, b) of a corner (model.CORNERS order): it sits at H + a e + b n (m)."""
     a = -P[HH] if corner < 2 else P[L] - P[HH]
@@ -55,13 +54,13 @@ def corner_ab(P, corner):
     return a, b
 
 
-@njit(cache=True)
+@kernel
 def wall_sign(wall):
     """+1 for the left wall (x = -d/2), -1 for the right: the wall normal into the channel."""
     return 1.0 if wall == 0 else -1.0
 
 
-@njit(cache=True)
+@kernel
 def com_offset(P, theta, psi):
     """(ox, oy): the CoM relative to the hinge, (mc e + mpl (sin psi, cos psi)) / m (m)."""
     m = P[MT]
@@ -69,13 +68,13 @@ def com_offset(P, theta, psi):
             (P[MC] * math.cos(theta) + P[MPL] * math.cos(psi)) / m)
 
 
-@njit(cache=True)
+@kernel
 def com_y(P, y, theta, phi):
     """Height of the CoM (m) with the hinge at height y."""
     return y + (P[MC] * math.cos(theta) + P[MPL] * math.cos(theta + phi)) / P[MT]
 
 
-@njit(cache=True)
+@kernel
 def inertia3_t(P, s, c, sp, cp):
     """(M02, M12, M22, M03, M13): the entries of M (module docstring) that depend on the
     pose, from s, c = sin, cos theta and sp, cp = sin, cos psi (the hot loops take each
@@ -84,13 +83,13 @@ def inertia3_t(P, s, c, sp, cp):
     return mc * c + mpl * cp, -(mc * s + mpl * sp), P[IBH] + P[IPH], mpl * cp, -mpl * sp
 
 
-@njit(cache=True)
+@kernel
 def inertia3(P, theta, psi):
     """:func:`inertia3_t` at the angles theta and psi."""
     return inertia3_t(P, math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi))
 
 
-@njit(cache=True)
+@kernel
 def bias4_t(P, s, c, sp, cp, thd, psid):
     """N(q, q_dot) of eq. (1): (N0, N1, N2, N3), Coriolis, centrifugal and gravity terms
     (:func:`dynaclimb.model.kinematics.bias_forces`), from the sines as :func:`inertia3_t`."""
@@ -100,13 +99,13 @@ def bias4_t(P, s, c, sp, cp, thd, psid):
             -g * (mc * s + mpl * sp), -g * mpl * sp)
 
 
-@njit(cache=True)
+@kernel
 def bias4(P, theta, psi, thd, psid):
     """:func:`bias4_t` at the angles theta and psi."""
     return bias4_t(P, math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi), thd, psid)
 
 
-@njit(cache=True)
+@kernel
 def energies(P, x, y, theta, phi, xd, yd, thd, phid):
     """(kinetic, potential) energy of the robot (J), potential zero at y = 0 for the hinge."""
     psi = theta + phi

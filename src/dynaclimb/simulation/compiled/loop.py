@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.model import rules
 from dynaclimb.simulation.compiled import complementarity as cp
@@ -36,6 +35,7 @@ from dynaclimb.simulation.compiled.fixed import run_fixed
 from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, flight_energy, flight_eval,
                                                   flight_init, flight_tau, next_gap_event)
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, STEP_UNDERFLOW, run_mode
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
 from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D, G,
                                                   FSCALE, HEIGHT, IBODY, JAMT, MBODY, MU, OMEGA, PENETRATION,
@@ -63,8 +63,8 @@ _SEPARATE = int(rules.ContactState.SEPARATE)
 _GAP_MARGIN = rules.GAP_MARGIN
 _TOUCH_LO, _TOUCH_HI = rules.TOUCH_BAND
 _ZENO_BAND = rules.ZENO_BAND
-_joining = njit(cache=True)(rules.joining_pairs)
-_lifts_at_once = njit(cache=True)(rules.lifts_at_once)
+_joining = kernel(rules.joining_pairs)
+_lifts_at_once = kernel(rules.lifts_at_once)
 _FORCE_PROBE = rules.FORCE_PROBE
 _R_AMBIGUOUS = np.int64(Reason.AMBIGUOUS)
 _R_FORCE_GRAZES = np.int64(Reason.FORCE_GRAZES)
@@ -89,7 +89,7 @@ _DY, _LEAP_TIME, _THETA_TRANS, _FLIGHT_RISE = np.int64(1), np.int64(7), np.int64
 (N_LEAPS, N_EVENTS, LAST_WALL, N_PAINLEVE, N_RING, STATUS_I, REASON_I, N_MODES) = range(8)
 
 
-@njit(cache=True)
+@kernel
 def _gaps(P, x, th, out):
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]
@@ -100,7 +100,7 @@ def _gaps(P, x, th, out):
         out[2 * j + 1] = half - xc
 
 
-@njit(cache=True)
+@kernel
 def _corner(P, k, x, y, th, xd, yd, thd):
     """(x, y, v_n, v_t) of pair k's corner: position, normal velocity into the channel, +y velocity."""
     a, b = corner_ab(P, k // 2)
@@ -110,13 +110,13 @@ def _corner(P, k, x, y, th, xd, yd, thd):
     return x + a * s + b * c, y + a * c - b * s, wall_sign(k % 2) * vx, vy
 
 
-@njit(cache=True)
+@kernel
 def _release(off, k, gap):
     """A pair just released gets its release margin (reference: release_gaps)."""
     off[k] = max(0.0, -gap) + _GAP_MARGIN
 
 
-@njit(cache=True)
+@kernel
 def _qvec(X, phi, phid):
     q = np.empty(4)
     qd = np.empty(4)
@@ -125,7 +125,7 @@ def _qvec(X, phi, phid):
     return q, qd
 
 
-@njit(cache=True)
+@kernel
 def _solve(P, X, phi, phid, phidd, pairs, n, prev, forbid, impulse, out_states, z, I):
     """The contact problem of ``pairs[:n]`` at the run's state; counts large-mu resolutions."""
     q, qd = _qvec(X, phi, phid)
@@ -138,7 +138,7 @@ def _solve(P, X, phi, phid, phidd, pairs, n, prev, forbid, impulse, out_states, 
     return out
 
 
-@njit(cache=True)
+@kernel
 def _enter(P, X, phi, phid, md):
     """Project the velocities onto the mode (reference._enter_mode): (I_tau, energy loss)."""
     n = n_contacts(md)
@@ -164,7 +164,7 @@ def _enter(P, X, phi, phid, md):
     return z[4], loss
 
 
-@njit(cache=True)
+@kernel
 def _event(EV, n_ev, want, X, I, kind, k, qb, qdb, phi, phid, ix, iy, i_tau, i_loss, md):
     """Append one event row (the state after is the run's) and count it."""
     if want:
@@ -175,13 +175,13 @@ def _event(EV, n_ev, want, X, I, kind, k, qb, qdb, phi, phid, ix, iy, i_tau, i_l
     return EV, n_ev
 
 
-@njit(cache=True)
+@kernel
 def _stop(I, reason):
     I[STATUS_I] = UNSUPPORTED
     I[REASON_I] = reason
 
 
-@njit(cache=True)
+@kernel
 def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     """The reset of a gap guard: the impact problem of every touching corner, who stays
     closed, the force problem, the projection onto the new mode, the event (reference:
@@ -286,7 +286,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     return EV, n_ev, true_impact
 
 
-@njit(cache=True)
+@kernel
 def _mode_forces(P, X, md, phi, phid, phidd, lam):
     """The wall-frame forces of the mode at the run's state (the reference's sim.dynamics)."""
     n = n_contacts(md)
@@ -298,7 +298,7 @@ def _mode_forces(P, X, md, phi, phid, phidd, lam):
         lam[i, 0], lam[i, 1] = z[5 + 2 * i], z[6 + 2 * i]
 
 
-@njit(cache=True)
+@kernel
 def _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, out):
     """The contact problem again with every kept contact whose force starts at zero and
     falls (rules.lifts_at_once) preferred open, until none is left (reference:
@@ -341,7 +341,7 @@ def _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, ou
     return out
 
 
-@njit(cache=True)
+@kernel
 def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     """The reset of a lift-off, slip-onset or slip-stop guard: the force problem, preferring
     the state the guard crosses into and, where that leaves the mode as it was, forbidding
@@ -411,7 +411,7 @@ def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     return EV, n_ev
 
 
-@njit(cache=True)
+@kernel
 def _flight_samples(P, F, t0, t1, wm, wf, loss, SM, n):
     """Dense samples of a flight from t0 to t1 (every tolerances.sample_dt, and both ends)."""
     dt = P[SAMPLE_DT]
@@ -437,7 +437,7 @@ def _flight_samples(P, F, t0, t1, wm, wf, loss, SM, n):
     return SM, n
 
 
-@njit(cache=True)
+@kernel
 def _fly(P, X, I, t_stop, off, record, SM, n_sm):
     """The flight to its first gap zero, the fall or top level, or t_stop: (guard, nfev, SM, n_sm)."""
     t = X[T]
@@ -464,7 +464,7 @@ def _fly(P, X, I, t_stop, off, record, SM, n_sm):
     return guard, 0, SM, n_sm
 
 
-@njit(cache=True)
+@kernel
 def _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code):
     """A STICK, SLIDE or GENERIC mode by the DOP853 driver: (guard, nfev, SM, n_sm)."""
     chart = chart_of(md)
@@ -498,7 +498,7 @@ def _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code):
     return guard if outcome == GUARD_FIRED else -1, nf, SM, n_sm
 
 
-@njit(cache=True)
+@kernel
 def _fixed(P, X, I, md, t_stop, muted, record, SM, n_sm, code):
     """A FIXED mode (two sticking corners) by safe marching: (guard, nfev, SM, n_sm)."""
     outcome, t_ev, guard, work, SM, n_sm = run_fixed(P, md, X[XW], X[YW], X[TH], X[T], t_stop, X[YTHR],
@@ -513,7 +513,7 @@ def _fixed(P, X, I, md, t_stop, muted, record, SM, n_sm, code):
     return guard if outcome == 1 else -1, 0, SM, n_sm
 
 
-@njit(cache=True)
+@kernel
 def _segment(P, X, I, md, t_stop, off, muted, record, SM, n_sm):
     """Integrate the mode on its chart to its first guard zero or t_stop (guard -1)."""
     chart = chart_of(md)
@@ -525,7 +525,7 @@ def _segment(P, X, I, md, t_stop, off, muted, record, SM, n_sm):
     return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code)
 
 
-@njit(cache=True)
+@kernel
 def _start_contacts(P, X, I, md, off):
     """The start's contacts (reference: corners within tolerances.penetration of a wall):
     the impact problem, the force problem and the projection onto the mode."""
@@ -580,7 +580,7 @@ def _start_contacts(P, X, I, md, off):
         I[LAST_WALL] = 0 if mask == 1 else 1
 
 
-@njit(cache=True)
+@kernel
 def _accumulate(S, base, v):
     """Welford's running count, mean and M2, with min, max and last, of the values v."""
     if v != v:
@@ -601,7 +601,7 @@ def _accumulate(S, base, v):
 (LT_WALL, LT_HAVE, LT_T, LT_Y, LT_LIFT, LT_LTH, LT_LY, LT_ROWS) = range(8)
 
 
-@njit(cache=True)
+@kernel
 def _leap_summary(P, X, S, LT, transient, true_impact, w_hit, lift_wall):
     """Leaps start and end at impacts on alternate walls; theta_trans and the flight rise
     come from the last moment before each that the robot took off (``lift_wall`` >= 0)."""
@@ -629,7 +629,7 @@ def _leap_summary(P, X, S, LT, transient, true_impact, w_hit, lift_wall):
         LT[LT_LY] = ycom
 
 
-@njit(cache=True)
+@kernel
 def _bad_start(P, X, aux):
     """True when a corner starts beyond a wall (aux: corner, wall, gap)."""
     gaps = np.empty(8)
@@ -644,7 +644,7 @@ def _bad_start(P, X, aux):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _missed(P, X, md, aux):
     """A corner outside the channel that is not in contact: a missed event (aux as above)."""
     gaps = np.empty(8)
@@ -656,7 +656,7 @@ def _missed(P, X, md, aux):
     return False
 
 
-@njit(cache=True)
+@kernel
 def _lift_wall(md_before, md, guard):
     """The wall the robot took off from at this event (-1: it did not go into flight)."""
     if n_contacts(md) > 0:
@@ -669,7 +669,7 @@ def _lift_wall(md_before, md, guard):
     return last
 
 
-@njit(cache=True)
+@kernel
 def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events,
         stop_at_left_landing=False):
     """Simulate from ``start`` = (x, y, theta, x_dot, y_dot, theta_dot, t0).

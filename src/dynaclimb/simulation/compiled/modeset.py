@@ -27,9 +27,9 @@ GENERIC     anything else (two contacts with a slip, three or four contacts): th
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from dynaclimb.model import rules
+from dynaclimb.simulation.compiled.jit import kernel
 
 __all__ = ["sticking_stance", "MODE_SIZE", "FLIGHT", "STICK", "SLIDE", "FIXED", "GENERIC", "new_mode",
            "n_contacts",
@@ -41,29 +41,29 @@ FLIGHT, STICK, SLIDE, FIXED, GENERIC = 0, 1, 2, 3, 4
 _STICK = int(rules.ContactState.STICK)
 
 
-@njit(cache=True)
+@kernel
 def new_mode():
     """An empty mode (flight)."""
     return np.zeros(MODE_SIZE, dtype=np.int64)
 
 
-@njit(cache=True)
+@kernel
 def n_contacts(md):
     return md[0]
 
 
-@njit(cache=True)
+@kernel
 def pair_of(md, i):
     """Pair index k = 2 corner + wall of contact i."""
     return md[1 + 2 * i]
 
 
-@njit(cache=True)
+@kernel
 def state_of(md, i):
     return md[2 + 2 * i]
 
 
-@njit(cache=True)
+@kernel
 def contacts_of(md):
     """(corners, walls, states) of the mode's contacts, as the arrays the contact
     problem's kernels (complementarity.mode_dynamics, project) take."""
@@ -76,7 +76,7 @@ def contacts_of(md):
     return pc, pw, st
 
 
-@njit(cache=True)
+@kernel
 def add_contact(md, k, state):
     """Append contact (pair k, state)."""
     n = md[0]
@@ -85,7 +85,7 @@ def add_contact(md, k, state):
     md[0] = n + 1
 
 
-@njit(cache=True)
+@kernel
 def find_pair(md, k):
     """Position of pair k among the contacts, -1 when it is open."""
     for i in range(md[0]):
@@ -94,13 +94,13 @@ def find_pair(md, k):
     return -1
 
 
-@njit(cache=True)
+@kernel
 def copy_mode(src, dst):
     for i in range(MODE_SIZE):
         dst[i] = src[i]
 
 
-@njit(cache=True)
+@kernel
 def same_mode(a, b):
     """The same contacts in the same order and states (the reference's tuple equality)."""
     if a[0] != b[0]:
@@ -111,7 +111,7 @@ def same_mode(a, b):
     return True
 
 
-@njit(cache=True)
+@kernel
 def mode_code(md):
     """The mode's integer code (module docstring)."""
     n = md[0]
@@ -125,7 +125,7 @@ def mode_code(md):
     return code
 
 
-@njit(cache=True)
+@kernel
 def walls_touched(md):
     """Bit mask of the walls with a contact (1 left, 2 right)."""
     mask = 0
@@ -134,7 +134,7 @@ def walls_touched(md):
     return mask
 
 
-@njit(cache=True)
+@kernel
 def chart_of(md):
     """The chart that integrates the mode (module docstring)."""
     n = md[0]
@@ -147,7 +147,7 @@ def chart_of(md):
     return GENERIC
 
 
-@njit(cache=True)
+@kernel
 def sticking_stance(code):
     """Is ``code`` the mode of one sticking corner (a return map's landing)?"""
     return 1 <= code <= 24 and (code - 1) % 3 == _STICK

@@ -20,8 +20,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from dynaclimb.simulation.compiled.jit import kernel, parallel_kernel
 from dynaclimb.simulation.compiled.loop import OK, UNSUPPORTED, run
 from dynaclimb.simulation.compiled.modeset import sticking_stance
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
@@ -37,7 +38,7 @@ MAP_CODES = ("ok", "no sticking landing on the other wall", "the robot bounced o
              "the Newton step left the map's domain")
 
 
-@njit(cache=True)
+@kernel
 def section_start_c(P, z, corner):
     """The start vector (x, y, theta, x_dot, y_dot, theta_dot, t0) of section point z:
     the landing corner on the right wall at rest, the hinge at height 0."""
@@ -55,7 +56,7 @@ def section_start_c(P, z, corner):
     return st
 
 
-@njit(cache=True)
+@kernel
 def return_map_c(P, z, corner, z_out):
     """P(z) into z_out; returns (code, landing corner, dy (m), landing time (s), reason)."""
     st = section_start_c(P, z, corner)
@@ -85,7 +86,7 @@ def return_map_c(P, z, corner, z_out):
     return MAP_NO_LANDING, -1, math.nan, math.nan, 0
 
 
-@njit(cache=True)
+@kernel
 def _residual(P, z, corner, F):
     """F = P(z) - z with the landing corner required to stay; (code, dy, reason)."""
     zn = np.empty(3)
@@ -99,7 +100,7 @@ def _residual(P, z, corner, F):
     return MAP_OK, dy, 0
 
 
-@njit(cache=True)
+@kernel
 def jacobian_c(P, z, corner, rel_step, J):
     """DP at z by central differences, steps rel_step (1, omega, 1); returns (code, reason)."""
     zp = np.empty(3)
@@ -125,12 +126,12 @@ def jacobian_c(P, z, corner, rel_step, J):
     return MAP_OK, 0
 
 
-@njit(cache=True)
+@kernel
 def _scaled_norm(P, F):
     return max(abs(F[0]), abs(F[1]) / P[OMEGA], abs(F[2]))
 
 
-@njit(cache=True)
+@kernel
 def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out, info):
     """Steady state, symmetric fixed point and DP of one design.
 
@@ -214,7 +215,7 @@ def steady_floquet_c(P, start, transient, tol, max_iter, rel_step, z_out, J_out,
     info[0], info[6] = code, reason
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel
 def steady_floquet_many(Ps, starts, transient, tol, max_iter, rel_step, Z, Js, infos):
     """:func:`steady_floquet_c` for every row of Ps / starts, in parallel threads."""
     for i in prange(Ps.shape[0]):

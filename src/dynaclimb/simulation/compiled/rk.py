@@ -13,9 +13,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
 from dynaclimb.simulation.compiled._dop853_tableau import A, B, C, D, E3, E5, N_STAGES
+from dynaclimb.simulation.compiled.jit import kernel
 
 __all__ = ["C", "N_STAGES", "stage_input", "solution", "error_norm", "dense_prepare",
            "dense_eval", "rms_scaled", "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
@@ -26,7 +25,7 @@ MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
 
-@njit(cache=True)
+@kernel
 def stage_input(y, K, s, h, out):
     """out = y + h sum_{j < s} A[s, j] K[j]: the state at which stage s is evaluated."""
     n = y.shape[0]
@@ -37,7 +36,7 @@ def stage_input(y, K, s, h, out):
         out[i] = y[i] + h * acc
 
 
-@njit(cache=True)
+@kernel
 def solution(y, K, h, out):
     """out = y + h sum_j B[j] K[j]: the 8th-order solution at t + h."""
     n = y.shape[0]
@@ -48,7 +47,7 @@ def solution(y, K, h, out):
         out[i] = y[i] + h * acc
 
 
-@njit(cache=True)
+@kernel
 def error_norm(K, h, y, y_new, rtol, atol):
     """scipy's DOP853 error norm of the step (K holds 13 stages, the last f(t + h, y_new))."""
     n = y.shape[0]
@@ -68,7 +67,7 @@ def error_norm(K, h, y, y_new, rtol, atol):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
 
 
-@njit(cache=True)
+@kernel
 def rms_scaled(v, y, rtol, atol):
     """RMS of v / (atol + |y| rtol) (scipy's ``norm(v / scale)``)."""
     n = y.shape[0]
@@ -78,7 +77,7 @@ def rms_scaled(v, y, rtol, atol):
     return math.sqrt(acc / n)
 
 
-@njit(cache=True)
+@kernel
 def dense_prepare(K, h, y_old, y_new, Fd):
     """Fill the 7 x n dense-output coefficients Fd from all 16 stages in K."""
     n = y_old.shape[0]
@@ -96,7 +95,7 @@ def dense_prepare(K, h, y_old, y_new, Fd):
             Fd[3 + r, i] = h * acc
 
 
-@njit(cache=True)
+@kernel
 def dense_eval(Fd, y_old, x, out):
     """The dense output at fraction x = (t - t_old) / h of the step (scipy's evaluation)."""
     n = y_old.shape[0]

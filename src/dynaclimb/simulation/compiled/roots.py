@@ -13,14 +13,14 @@ cached on disk.
 
 from __future__ import annotations
 
-from numba import njit
+from dynaclimb.simulation.compiled.jit import kernel
 
 __all__ = ["MAX_NEWTON", "newton_step"]
 
 MAX_NEWTON = 200
 
 
-@njit(cache=True)
+@kernel
 def newton_step(x, f, fd, lo, hi):
     """One safeguarded Newton step for a root in [lo, hi] (guard > 0 at lo, <= 0 at hi).
 

@@ -19,9 +19,8 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
 from dynaclimb.model import rules
+from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import bias4_t, corner_ab, drive, inertia3_t, wall_sign
 from dynaclimb.simulation.compiled.layout import IPH, MT, MU
 
@@ -30,7 +29,7 @@ __all__ = ["slide_eval"]
 MU_LIMIT = rules.MU_LIMIT
 
 
-@njit(cache=True)
+@kernel
 def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2):
     """The 3 x 3 system A z = b by Cramer's rule (inf / nan when it is singular).  Its
     columns are scaled to O(1) by the caller, so the cofactors lose nothing."""
@@ -44,7 +43,7 @@ def _solve3(a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2):
     return z0, z1, z2
 
 
-@njit(cache=True)
+@kernel
 def slide_eval(P, corner, wall, sigma, px, t, th, thd, vt):
     """The sliding stance at (t, theta, theta_dot, v_t), the corner at x = px.
 

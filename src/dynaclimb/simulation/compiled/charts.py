@@ -37,7 +37,7 @@ import numpy as np
 
 from dynaclimb.model import rules
 from dynaclimb.simulation.compiled.complementarity import mode_dynamics
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import D, FSCALE, HEIGHT, MU
 from dynaclimb.simulation.compiled.modeset import (GENERIC, SLIDE, STICK, contacts_of, n_contacts, pair_of,
@@ -46,7 +46,7 @@ from dynaclimb.simulation.compiled.slide import slide_eval
 from dynaclimb.simulation.compiled.stance import stance_eval
 
 __all__ = ["N_GUARDS", "GAP0", "LIFT0", "ONSET0", "STOP0", "FALL", "TOP", "evaluate", "rhs", "guards",
-           "gap", "guard_one", "state_size"]
+           "stick_guards", "stick_row", "gap", "guard_one", "state_size"]
 
 N_GUARDS = 22
 GAP0, LIFT0, ONSET0, STOP0, FALL, TOP = 0, 8, 12, 16, 20, 21
@@ -75,11 +75,7 @@ def evaluate(P, chart, md, cf, t, yv, lam, vt):
     contact's wall-frame force (N) and ``vt`` (4,) with its velocity along the wall (m/s).
     """
     if chart == STICK:
-        k = pair_of(md, 0)
-        r = stance_eval(P, k // 2, k % 2, cf[0], cf[1], t, yv[0], yv[1])
-        lam[0, 0], lam[0, 1] = r[6], r[7]
-        vt[0] = 0.0
-        return r[0], r[1], yv[0], r[2], r[3], yv[1], r[8], r[9], r[5], r[4], 0.0, 0.0
+        return _stick_state(P, md, cf, t, yv, lam, vt)
     if chart == SLIDE:
         k = pair_of(md, 0)
         sigma = 1.0 if state_of(md, 0) == _SLIP_UP else -1.0
@@ -100,6 +96,25 @@ def evaluate(P, chart, md, cf, t, yv, lam, vt):
         a, b = corner_ab(P, pc[i])
         vt[i] = yv[4] + (-a * s - b * c) * yv[5]
     return yv[0], yv[1], yv[2], yv[3], yv[4], yv[5], phi, phid, z[4], z[0], z[1], z[2]
+
+
+@inlined_kernel
+def _stick_state(P, md, cf, t, yv, lam, vt):
+    """:func:`evaluate` of the STICK chart."""
+    k = pair_of(md, 0)
+    r = stance_eval(P, k // 2, k % 2, cf[0], cf[1], t, yv[0], yv[1])
+    lam[0, 0], lam[0, 1] = r[6], r[7]
+    vt[0] = 0.0
+    return r[0], r[1], yv[0], r[2], r[3], yv[1], r[8], r[9], r[5], r[4], 0.0, 0.0
+
+
+@inlined_kernel
+def stick_row(P, k, px, py, t, yv, out, row):
+    """d/dt of the STICK state, pinned at pair k's corner at (px, py), into ``out[row]``: the
+    integrator's stages (:mod:`.integrate`) inline it into kernels that call nothing else,
+    whose array arguments numba then passes without reference counting."""
+    r = stance_eval(P, k // 2, k % 2, px, py, t, yv[0], yv[1])
+    out[row, 0], out[row, 1], out[row, 2] = yv[1], r[4], r[5] * r[9]
 
 
 @kernel
@@ -151,6 +166,20 @@ def guards(P, chart, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
     into ``ders[0:8]``.  ``off`` (8,) offsets the gap of a just-released pair by its release
     margin; ``muted`` (4,) switches a contact's lift-off guard off (a self-locking wedge)."""
     x, y, th, xd, yd, thd, phi, phid, tau, d0, d1, d2 = evaluate(P, chart, md, cf, t, yv, lam, vt)
+    _guard_values(P, md, x, y, th, xd, thd, phi, off, muted, y_thr, out, ders, lam, vt)
+
+
+@kernel
+def stick_guards(P, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
+    """:func:`guards` of the STICK chart, calling nothing that is not inlined: numba then
+    passes its arrays without reference counting (once per integrator step)."""
+    x, y, th, xd, yd, thd, phi, phid, tau, d0, d1, d2 = _stick_state(P, md, cf, t, yv, lam, vt)
+    _guard_values(P, md, x, y, th, xd, thd, phi, off, muted, y_thr, out, ders, lam, vt)
+
+
+@inlined_kernel
+def _guard_values(P, md, x, y, th, xd, thd, phi, off, muted, y_thr, out, ders, lam, vt):
+    """The guards of :func:`guards` from the chart's state and forces."""
     n = n_contacts(md)
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]

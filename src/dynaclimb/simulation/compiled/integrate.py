@@ -18,11 +18,12 @@ import numpy as np
 
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
-from dynaclimb.simulation.compiled.charts import N_GUARDS, evaluate, guard_one, guards, rhs, state_size
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.charts import (N_GUARDS, evaluate, guard_one, guards, rhs, state_size,
+                                                  stick_guards, stick_row)
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import corner_ab, energies
 from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
-from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, n_contacts, pair_of
+from dynaclimb.simulation.compiled.modeset import GENERIC, SLIDE, STICK, n_contacts, pair_of
 
 __all__ = ["run_mode", "record_sample", "STEP_UNDERFLOW", "GUARD_FIRED", "STOPPED"]
 
@@ -133,6 +134,72 @@ def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
 
 
 @kernel
+def _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end, last, next_k, wm0, wf0, loss, code, SM,
+                 n_sm, lam, vt):
+    """The dense samples of an accepted step [t, t_new] (up to t_end, the step's event or its
+    end; ``last``: the segment ends in this step): (SM, n_sm, next sample index)."""
+    dt = P[SAMPLE_DT]
+    k_cap = math.ceil(t_end / dt)
+    while True:
+        ts = next_k * dt
+        if last:
+            if next_k >= k_cap:
+                break
+        elif ts > t_new:
+            break
+        rk.dense_eval(Fd, y, (ts - t) / h, yw)
+        SM, n_sm = record_sample(P, chart, md, cf, ts, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
+        next_k += 1
+    return SM, n_sm, next_k
+
+
+# The stages of a step.  A kernel that calls another compiled function (one numba does not
+# inline) increfs and decrefs each of its array arguments, on entry and on exit; a STICK
+# stage (charts.rhs through one call) cost 14 such NRT calls, a fifth of a paper-sim run.
+# The STICK chart's stage kernels below call nothing that is not inlined, and numba prunes
+# all of theirs; the other charts' go through charts.rhs, once per stage.
+
+@inlined_kernel
+def _stick_stage_loop(P, k, px, py, t, h, y, K, yw, first, last):
+    for s in range(first, last):
+        rk.stage_input(y, K, s, h, yw)
+        stick_row(P, k, px, py, t + rk.C[s] * h, yw, K, s)
+
+
+@kernel
+def _stick_stages(P, k, px, py, t, h, y, K, yw, first, last):
+    """Stages first..last-1 of a STICK step (pinned at pair k's corner at (px, py)) into K."""
+    _stick_stage_loop(P, k, px, py, t, h, y, K, yw, first, last)
+
+
+@kernel
+def _stick_trial(P, k, px, py, t, h, y, K, yw, y_new, rtol, atol):
+    """A trial STICK step from (t, y) over h (K[0] holds f(t, y)): stages 1..12, the solution
+    y_new; returns the error norm."""
+    _stick_stage_loop(P, k, px, py, t, h, y, K, yw, 1, rk.N_STAGES)
+    rk.solution(y, K, h, y_new)
+    stick_row(P, k, px, py, t + h, y_new, K, rk.N_STAGES)
+    return rk.error_norm(K, h, y, y_new, rtol, atol)
+
+
+@kernel
+def _stages(P, chart, md, cf, t, h, y, K, yw, first, last, lam, vt):
+    """:func:`_stick_stages` of any chart."""
+    for s in range(first, last):
+        rk.stage_input(y, K, s, h, yw)
+        rhs(P, chart, md, cf, t + rk.C[s] * h, yw, K[s], lam, vt)
+
+
+@kernel
+def _trial(P, chart, md, cf, t, h, y, K, yw, y_new, lam, vt, rtol, atol):
+    """:func:`_stick_trial` of any chart."""
+    _stages(P, chart, md, cf, t, h, y, K, yw, 1, rk.N_STAGES, lam, vt)
+    rk.solution(y, K, h, y_new)
+    rhs(P, chart, md, cf, t + h, y_new, K[rk.N_STAGES], lam, vt)
+    return rk.error_norm(K, h, y, y_new, rtol, atol)
+
+
+@kernel
 def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_sm, wm0, wf0, loss,
              code):
     """Integrate the mode from (t0, y0) to its first guard zero or t_stop.
@@ -164,6 +231,8 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
         is_open[pair_of(md, i)] = False
     rho = np.empty(8)
     _dip_radii(P, chart, md, rho)
+    stick = chart == STICK
+    k0 = pair_of(md, 0)
     t = t0
     nfev = 0
     if record:
@@ -191,13 +260,11 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
             h_abs = abs(h)
             for j in range(n):
                 K[0, j] = f[j]
-            for s in range(1, rk.N_STAGES):
-                rk.stage_input(y, K, s, h, yw)
-                rhs(P, chart, md, cf, t + rk.C[s] * h, yw, K[s], lam, vt)
-            rk.solution(y, K, h, y_new)
-            rhs(P, chart, md, cf, t + h, y_new, K[rk.N_STAGES], lam, vt)
+            if stick:
+                err = _stick_trial(P, k0, cf[0], cf[1], t, h, y, K, yw, y_new, rtol, atol)
+            else:
+                err = _trial(P, chart, md, cf, t, h, y, K, yw, y_new, lam, vt, rtol, atol)
             nfev += rk.N_STAGES
-            err = rk.error_norm(K, h, y, y_new, rtol, atol)
             if err < 1.0:
                 factor = rk.MAX_FACTOR if err == 0.0 else min(rk.MAX_FACTOR,
                                                              rk.SAFETY * err ** rk.ERROR_EXPONENT)
@@ -208,28 +275,23 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
             h_abs *= max(rk.MIN_FACTOR, rk.SAFETY * err ** rk.ERROR_EXPONENT)
             rejected = True
         # dense output of the accepted step: three extra stages
-        for s in range(rk.N_STAGES + 1, 16):
-            rk.stage_input(y, K, s, h, yw)
-            rhs(P, chart, md, cf, t + rk.C[s] * h, yw, K[s], lam, vt)
+        if stick:
+            _stick_stages(P, k0, cf[0], cf[1], t, h, y, K, yw, rk.N_STAGES + 1, 16)
+            stick_guards(P, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
+        else:
+            _stages(P, chart, md, cf, t, h, y, K, yw, rk.N_STAGES + 1, 16, lam, vt)
+            guards(P, chart, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
         nfev += 3
         rk.dense_prepare(K, h, y, y_new, Fd)
-        guards(P, chart, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
-        t_ev, k_ev = _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr,
-                                  g_old, g_new, gv, gd, lam, vt, is_open, rho)
-        t_end_seg = t_ev if k_ev >= 0 else t_new
+        t_ev, k_ev = math.inf, -1
+        if _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho):
+            t_ev, k_ev = _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr,
+                                      g_old, g_new, gv, gd, lam, vt, is_open, rho)
         if record:
-            last = k_ev >= 0 or t_new >= t_stop
-            k_cap = math.ceil(t_end_seg / dt)
-            while True:
-                ts = next_k * dt
-                if last:
-                    if next_k >= k_cap:
-                        break
-                elif ts > t_new:
-                    break
-                rk.dense_eval(Fd, y, (ts - t) / h, yw)
-                SM, n_sm = record_sample(P, chart, md, cf, ts, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
-                next_k += 1
+            t_end = t_ev if k_ev >= 0 else t_new
+            SM, n_sm, next_k = _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end,
+                                            k_ev >= 0 or t_new >= t_stop, next_k, wm0, wf0, loss, code, SM,
+                                            n_sm, lam, vt)
         if k_ev >= 0:
             rk.dense_eval(Fd, y, (t_ev - t) / h, yw)
             if record:
@@ -248,6 +310,28 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
             g_old[k] = g_new[k]
 
 
+@inlined_kernel
+def _may_dip(g0, g1, rho, w2, acc, xacc, h):
+    """Whether an open gap, positive at both ends of the step, could dip below zero inside
+    it: its corner's acceleration bound allows a sag of bound h^2 / 8 below the chord."""
+    bound = 2.0 * (rho * (w2 + acc) + xacc) + 1e-3
+    return min(g0, g1) - bound * h * h / 8.0 <= 0.0
+
+
+@kernel
+def _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho):
+    """Whether :func:`_step_events` has anything to look at in the step (a guard's downward
+    sign change, or a gap that may dip): the step without one calls no other kernel."""
+    w2, acc, xacc = _dip_rates(chart, K, y, y_new)
+    for k in range(N_GUARDS):
+        if g_old[k] >= 0.0 and g_new[k] <= 0.0:
+            return True
+        if k < 8 and is_open[k] and g_old[k] > 0.0 and g_new[k] > 0.0 and \
+                _may_dip(g_old[k], g_new[k], rho[k], w2, acc, xacc, h):
+            return True
+    return False
+
+
 @kernel
 def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr, g_old, g_new,
                  gv, gd, lam, vt, is_open, rho):
@@ -262,8 +346,7 @@ def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted,
                 t_ev, k_ev = tr, k
         elif k < 8 and is_open[k] and g_old[k] > 0.0 and g_new[k] > 0.0:
             # a gap that dips below zero and recovers inside the step
-            bound = 2.0 * (rho[k] * (w2 + acc) + xacc) + 1e-3
-            if min(g_old[k], g_new[k]) - bound * h * h / 8.0 <= 0.0:
+            if _may_dip(g_old[k], g_new[k], rho[k], w2, acc, xacc, h):
                 n_scan = 32
                 prev_t = t
                 for i in range(1, n_scan):

@@ -1,5 +1,5 @@
 """The numba decorators of the compiled engine's kernels: ``@kernel`` is ``njit`` with a disk
-cache and numpy's error model (``@parallel_kernel`` the same with ``parallel=True``).
+cache and numpy's error model, ``@inlined_kernel`` the same inlined into its callers.
 
 Under numba's default (python) error model every float division checks its divisor and
 can raise ZeroDivisionError, so each kernel that divides (the stance's theta_ddot, the
@@ -15,7 +15,13 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["kernel", "parallel_kernel"]
+__all__ = ["kernel", "inlined_kernel", "parallel_kernel"]
 
 kernel = njit(cache=True, error_model="numpy")
+# numba inlines these into each caller's own IR.  A kernel that calls another compiled
+# function (one LLVM does not inline) increfs and decrefs each of its array arguments on
+# entry and exit; one whose calls are all inlined has them all pruned, and that is what
+# these are for (the integrator's stage kernels, integrate.py).  Inlined into a kernel that
+# still calls others they do not help: their arguments get the same pairs at each call site.
+inlined_kernel = njit(cache=True, error_model="numpy", inline="always")
 parallel_kernel = njit(cache=True, parallel=True, error_model="numpy")

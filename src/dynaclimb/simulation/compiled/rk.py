@@ -6,7 +6,9 @@ step-size control (safety 0.9, factors 0.2..10, exponent -1/8), initial step sel
 7th-order dense output -- so the compiled engine integrates to the accuracy the reference
 asks of scipy (tolerances.rtol, tolerances.atol).  The right-hand side is the caller's:
 these functions form stage inputs and combine stages, the caller evaluates its field in
-between (numba inlines it; no function objects cross the compiled boundary).
+between (numba inlines it; no function objects cross the compiled boundary).  The step's own
+kernels (stage inputs, solution, error norm) are inlined into the caller's, so that a
+caller that calls nothing else passes its arrays without reference counting.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from __future__ import annotations
 import math
 
 from dynaclimb.simulation.compiled._dop853_tableau import A, B, C, D, E3, E5, N_STAGES
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 
 __all__ = ["C", "N_STAGES", "stage_input", "solution", "error_norm", "dense_prepare",
            "dense_eval", "rms_scaled", "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
@@ -25,7 +27,7 @@ MAX_FACTOR = 10.0
 ERROR_EXPONENT = -1.0 / 8.0
 
 
-@kernel
+@inlined_kernel
 def stage_input(y, K, s, h, out):
     """out = y + h sum_{j < s} A[s, j] K[j]: the state at which stage s is evaluated."""
     n = y.shape[0]
@@ -36,7 +38,7 @@ def stage_input(y, K, s, h, out):
         out[i] = y[i] + h * acc
 
 
-@kernel
+@inlined_kernel
 def solution(y, K, h, out):
     """out = y + h sum_j B[j] K[j]: the 8th-order solution at t + h."""
     n = y.shape[0]
@@ -47,7 +49,7 @@ def solution(y, K, h, out):
         out[i] = y[i] + h * acc
 
 
-@kernel
+@inlined_kernel
 def error_norm(K, h, y, y_new, rtol, atol):
     """scipy's DOP853 error norm of the step (K holds 13 stages, the last f(t + h, y_new))."""
     n = y.shape[0]

@@ -21,14 +21,14 @@ from __future__ import annotations
 
 import math
 
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel
 from dynaclimb.simulation.compiled.kin import bias4_t, corner_ab, drive, inertia3_t, wall_sign
 from dynaclimb.simulation.compiled.layout import IPH, MT
 
 __all__ = ["stance_eval"]
 
 
-@kernel
+@inlined_kernel
 def stance_eval(P, corner, wall, px, py, t, th, thd):
     """Everything of the stance state (theta, theta_dot) at t, pinned at (px, py).
 

@@ -670,6 +670,20 @@ def _lift_wall(md_before, md, guard):
 
 
 @kernel
+def _sample_capacity(P, t0, t_end):
+    """Rows for the dense samples of a run to t_end: one per tolerances.sample_dt and a
+    margin for the segment ends.  Growing the buffer by doubling instead copied every row
+    about twice and touched twice its final memory (page faults), a quarter of a recorded
+    run's time; rows never written cost nothing (np.empty maps untouched pages)."""
+    span = t_end - t0
+    if not (span < 1e9):
+        return 256
+    periods = span * P[OMEGA] / (2.0 * math.pi)
+    rows = span / P[SAMPLE_DT] + 16.0 * periods + 256.0
+    return int(min(rows, 4194304.0))
+
+
+@kernel
 def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events,
         stop_at_left_landing=False):
     """Simulate from ``start`` = (x, y, theta, x_dot, y_dot, theta_dot, t0).
@@ -681,7 +695,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     modes (first-appearance order of the mode codes, padded with -9), S).
     """
     EV = np.empty((16 if want_events else 1, EVENT_COLS))
-    SM = np.empty((256 if want_samples else 1, SAMPLE_COLS))
+    SM = np.empty((_sample_capacity(P, start[6], t_end) if want_samples else 1, SAMPLE_COLS))
     n_ev = np.int64(0)
     n_sm = np.int64(0)
     S = np.zeros(SUMMARY_SIZE)

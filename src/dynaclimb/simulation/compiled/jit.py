@@ -17,11 +17,28 @@ from numba import njit
 
 __all__ = ["kernel", "inlined_kernel", "parallel_kernel"]
 
-kernel = njit(cache=True, error_model="numpy")
-# numba inlines these into each caller's own IR.  A kernel that calls another compiled
-# function (one LLVM does not inline) increfs and decrefs each of its array arguments on
-# entry and exit; one whose calls are all inlined has them all pruned, and that is what
-# these are for (the integrator's stage kernels, integrate.py).  Inlined into a kernel that
-# still calls others they do not help: their arguments get the same pairs at each call site.
-inlined_kernel = njit(cache=True, error_model="numpy", inline="always")
-parallel_kernel = njit(cache=True, parallel=True, error_model="numpy")
+_KERNEL = njit(cache=True, error_model="numpy")
+_INLINED = njit(cache=True, error_model="numpy", inline="always")
+_PARALLEL = njit(cache=True, parallel=True, error_model="numpy")
+
+
+def kernel(fn):
+    """Compile ``fn`` with numba, cached to disk, under numpy's error model."""
+    return _KERNEL(fn)
+
+
+def inlined_kernel(fn):
+    """:func:`kernel`, inlined by numba into each caller's own IR.
+
+    A kernel that calls another compiled function (one LLVM does not inline) increfs and
+    decrefs each of its array arguments on entry and exit; one whose calls are all inlined
+    has them all pruned, and that is what these are for (the integrator's stage kernels,
+    integrate.py).  Inlined into a kernel that still calls others they do not help: their
+    arguments get the same pairs at each call site.
+    """
+    return _INLINED(fn)
+
+
+def parallel_kernel(fn):
+    """:func:`kernel` with numba's parallel loops (``prange``)."""
+    return _PARALLEL(fn)

@@ -4,6 +4,7 @@ energy laws, and the comparison of a fast-path run with the reference's."""
 from __future__ import annotations
 
 import re
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -143,3 +144,23 @@ def assert_within_reference_error(a, b, *, dt=1e-10, ddy=1e-9):
         for x, y, z in zip(a.events, b.events, c.events):
             assert abs(x.t - z.t) <= abs(y.t - z.t) + dt, (x.t, y.t, z.t)
         return metrics.leap_table(a)
+
+
+def count_engine_runs(monkeypatch) -> Counter:
+    """Counts of the simulations each engine's own ``simulate`` runs from here on ("reference"
+    and "compiled"), an observer independent of dynaclimb's own bookkeeping."""
+    from dynaclimb.simulation import reference
+    from dynaclimb.simulation.compiled import api as compiled_api
+
+    count: Counter = Counter()
+
+    def counting(engine, run):
+        def wrapped(*args, **kwargs):
+            count[engine] += 1
+            return run(*args, **kwargs)
+        return wrapped
+
+    monkeypatch.setattr(reference, "simulate", counting("reference", reference.simulate))
+    monkeypatch.setattr(compiled_api, "simulate", counting("compiled", compiled_api.simulate))
+    return count
+

@@ -19,10 +19,9 @@ from dynaclimb.analysis import limitcycle as lc
 from dynaclimb.analysis import percussion as pc
 from dynaclimb.analysis.bifurcation import continuation
 from dynaclimb.params import ParameterError
-from dynaclimb.simulation import reference
-from dynaclimb.simulation.compiled import api as compiled_api
 from dynaclimb.sweep import Settings
 from dynaclimb.sweep.optimize import Problem, optimize
+from lawhelpers import count_engine_runs
 
 SIM = params.preset("paper-sim")
 ENGINES = ("reference", "compiled")
@@ -32,17 +31,7 @@ SCALE = np.array([1.0, SIM.drive.omega, 1.0])  # section units: theta, theta_dot
 @pytest.fixture
 def runs(monkeypatch):
     """Counts of the simulations each engine ran, from here on."""
-    count: Counter = Counter()
-
-    def counting(engine, run):
-        def wrapped(*args, **kwargs):
-            count[engine] += 1
-            return run(*args, **kwargs)
-        return wrapped
-
-    monkeypatch.setattr(reference, "simulate", counting("reference", reference.simulate))
-    monkeypatch.setattr(compiled_api, "simulate", counting("compiled", compiled_api.simulate))
-    return count
+    return count_engine_runs(monkeypatch)
 
 
 def ran_on(count: Counter) -> set[str]:

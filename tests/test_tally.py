@@ -5,17 +5,15 @@ does); the tally, fed by :func:`dynaclimb.simulation.simulate`, must say the sam
 worker processes reach the tally through the counts their callers pass back.
 """
 
-from collections import Counter
-
 import pytest
 
 from dynaclimb import params
 from dynaclimb.analysis import bifurcation as bf
 from dynaclimb.analysis import limitcycle as lc
-from dynaclimb.simulation import Tally, reference, simulate, tally
-from dynaclimb.simulation.compiled import api as compiled_api
+from dynaclimb.simulation import Tally, simulate, tally
 from dynaclimb.sweep import stability
 from dynaclimb.sweep.evaluate import Settings, evaluate_design
+from lawhelpers import count_engine_runs
 from test_handover import HANDED, STATES_AT, unsupported_at  # noqa: F401  (a fixture)
 
 SIM = params.preset("paper-sim")
@@ -23,17 +21,7 @@ SIM = params.preset("paper-sim")
 
 @pytest.fixture
 def calls(monkeypatch):
-    count: Counter = Counter()
-
-    def counting(engine, run):
-        def wrapped(*args, **kwargs):
-            count[engine] += 1
-            return run(*args, **kwargs)
-        return wrapped
-
-    monkeypatch.setattr(reference, "simulate", counting("reference", reference.simulate))
-    monkeypatch.setattr(compiled_api, "simulate", counting("compiled", compiled_api.simulate))
-    return count
+    return count_engine_runs(monkeypatch)
 
 
 def test_a_reference_limit_cycle_counts_every_reference_run(calls):

@@ -111,6 +111,8 @@ def test_stability_map_command(tmp_path):
     assert proc.returncode == 2 and "--x" in proc.stderr and "Traceback" not in proc.stderr
     proc = run("stability-map", "--x", "A=3.5,0.5", check=False)
     assert proc.returncode == 2 and "drive.A" in proc.stderr
+    proc = run("stability-map", "--x", "A=0.4,0.5", "--y", "A=0.3", check=False)
+    assert proc.returncode == 2 and "--x and --y both vary 'A'" in proc.stderr
 
 
 def test_stability_map_kept_in_a_store_is_resumed_and_another_map_refused(tmp_path):

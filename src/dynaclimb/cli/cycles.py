@@ -156,6 +156,9 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     try:
         p = _load(preset, config, set_)
         (xn, xv), (yn, yv) = _axis(p, x, "--x"), _axis(p, y, "--y")
+        if xn == yn:
+            raise ParameterError(f"--x and --y both vary {xn!r}; a map needs two different "
+                                 "parameters")
         if metric not in MAP_METRICS:
             raise ParameterError(f"--metric {metric!r}: allowed: {', '.join(MAP_METRICS)}")
     except ParameterError as exc:

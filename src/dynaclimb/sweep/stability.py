@@ -29,7 +29,7 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-from dynaclimb.params import ClimberParams
+from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.sweep import store as sweep_store
 from dynaclimb.sweep.evaluate import Settings
 from dynaclimb.sweep.run import run_sweep
@@ -100,6 +100,9 @@ def stability_map(params: ClimberParams, x_name: str, x_values: Sequence[float],
     scheduler : str, optional
         Address of an existing Dask scheduler to run the designs on instead.
     """
+    if x_name == y_name:
+        raise ParameterError(f"--x and --y both vary {x_name!r}; a map needs two different "
+                             "parameters")
     settings = map_settings(warmup_leaps, use_fast=use_fast, engine=engine)
     space = grid([(y_name, [float(v) for v in y_values]), (x_name, [float(v) for v in x_values])])
     tick = (lambda done, total, failed: progress(done, total)) if progress else None

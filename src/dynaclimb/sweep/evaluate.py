@@ -7,9 +7,10 @@ closed form.
 1. simulate ``warmup_leaps`` leaps from the default start and summarise
    (:mod:`dynaclimb.analysis.metrics`), with dense samples when ``Settings.samples`` asks
    for the motor torque and power peaks (they are read from the samples);
-2. for a periodic climbing gait with sticking landings (e = 0, mu = inf), find the
-   fixed point of the return map P^n from the last sticking landing and take the largest
-   |Floquet multiplier| (:func:`dynaclimb.analysis.limitcycle.limit_cycle`);
+2. for a periodic climbing gait whose landing corner sticks (after its impact, slide or
+   bounces: :func:`dynaclimb.analysis.section.is_landing`), find the fixed point of the
+   return map P^n from the last landing and take the largest |Floquet multiplier|
+   (:func:`dynaclimb.analysis.limitcycle.limit_cycle`);
 3. add the paper's closed form, eqs. (9) and (10) (:mod:`dynaclimb.model.analytic`).
 
 With ``Settings.settle`` (what the stability map uses), a design whose run settles on a

@@ -22,7 +22,8 @@ from rich.table import Table
 from dynaclimb import params as P
 from dynaclimb.cli.app import app, console
 from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean,
-                                   _closed_form_or_none, _fail, _fmt, _load, _ran, _ran_line)
+                                   _closed_form_or_none, _fail, _fmt, _load, _ran, _ran_line,
+                                   _ran_rows)
 from dynaclimb.simulation import tally
 from dynaclimb.model import analytic
 from dynaclimb.params import ClimberParams, ParameterError
@@ -156,9 +157,6 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     try:
         p = _load(preset, config, set_)
         (xn, xv), (yn, yv) = _axis(p, x, "--x"), _axis(p, y, "--y")
-        if xn == yn:
-            raise ParameterError(f"--x and --y both vary {xn!r}; a map needs two different "
-                                 "parameters")
         if metric not in MAP_METRICS:
             raise ParameterError(f"--metric {metric!r}: allowed: {', '.join(MAP_METRICS)}")
     except ParameterError as exc:
@@ -204,9 +202,7 @@ def stability_map_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOp
     if best:
         table.add_row("best stable dy_leap", f"{best['dy_leap']:.4g} m at {xn}={best[xn]:.4g}, "
                       f"{yn}={best[yn]:.4g}")
-    table.add_row("designs by the engines that ran them",
-                  ", ".join(f"{e}: {n}" for e, n in ran["engines_ran"].items()))
-    table.add_row("hand-overs to the reference", str(ran["handovers"]))
+    _ran_rows(table, ran)
     console.print(table)
     console.print(f"wrote {out} and {png}")
 

@@ -99,3 +99,10 @@ def _ran_line(t) -> str:
     runs = ", ".join(f"{n} on {e}" for e, n in t.runs.items()) or "none"
     return f"runs: {runs}; {t.handovers} hand-overs to the reference"
 
+
+def _ran_rows(table, ran: dict[str, Any]) -> None:
+    """Two table rows from ``engines_ran`` (designs per engine) and ``handovers``."""
+    table.add_row("designs by the engines that ran them",
+                  ", ".join(f"{e}: {n}" for e, n in ran["engines_ran"].items()))
+    table.add_row("hand-overs to the reference", str(ran["handovers"]))
+

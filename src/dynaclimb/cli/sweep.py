@@ -16,7 +16,7 @@ from rich.table import Table
 
 from dynaclimb.cli.app import app, console
 from dynaclimb.cli.options import (ConfigOpt, EngineOpt, JsonOpt, PresetOpt, SetOpt, _clean, _fail,
-                                   _fmt, _load)
+                                   _fmt, _load, _ran_rows)
 from dynaclimb.params import ParameterError
 
 __all__: list[str] = []
@@ -138,9 +138,7 @@ def _print_sweep(name: str, space, out: Path, summary, where, figure: Optional[P
         table.add_row("fastest stable design", f"{at}: climb_rate {_fmt(b['climb_rate'], 'm/s')}, "
                       f"dy_leap {_fmt(b['dy_leap'], 'm')}, max|multiplier| "
                       f"{_fmt(b['max_abs_multiplier'])}")
-    table.add_row("designs by the engines that ran them",
-                  ", ".join(f"{e}: {n}" for e, n in summary.engines_ran.items()))
-    table.add_row("hand-overs to the reference", str(summary.handovers))
+    _ran_rows(table, {"engines_ran": summary.engines_ran, "handovers": summary.handovers})
     if figure:
         table.add_row("figure", str(figure))
     console.print(table)

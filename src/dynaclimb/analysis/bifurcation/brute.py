@@ -110,7 +110,8 @@ class BruteForceResult:
 
 
 def _landing_of(params: ClimberParams, e) -> lc.Landing:
-    """The mirror-normalised section point of any impact event (sticking or not)."""
+    """The mirror-normalised section point of a landing event, or of any impact (one after
+    which the corner does not stick included)."""
     if lc.is_landing(e, params):
         return lc.landing_from_trajectory(params, e)
     c = model.CORNERS.index(e.corner)

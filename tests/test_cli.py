@@ -113,6 +113,10 @@ def test_stability_map_command(tmp_path):
     assert proc.returncode == 2 and "drive.A" in proc.stderr
     proc = run("stability-map", "--x", "A=0.4,0.5", "--y", "A=0.3", check=False)
     assert proc.returncode == 2 and "--x and --y both vary 'A'" in proc.stderr
+    proc = run("stability-map", "--x", "A=0.5", "--y", "omega=70", "--scheduler", "notaurl",
+               "--out", str(tmp_path / "s.nc"), check=False)
+    assert proc.returncode == 2 and "is not a scheduler address" in proc.stderr
+    assert "Traceback" not in proc.stderr and proc.stderr.strip().count("\n") == 0
 
 
 def test_stability_map_kept_in_a_store_is_resumed_and_another_map_refused(tmp_path):

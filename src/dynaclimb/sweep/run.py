@@ -110,6 +110,9 @@ def _client(workers: int | None, scheduler: str | None, client=None) -> Iterator
             c = Client(scheduler, timeout="20s")
         except OSError as exc:
             raise ParameterError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+        except (ValueError, TypeError) as exc:  # not an address distributed can parse
+            raise ParameterError(f"--scheduler {scheduler!r} is not a scheduler address ({exc}); "
+                                 "give one such as tcp://host:8786") from None
         try:
             yield c
         finally:

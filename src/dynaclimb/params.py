@@ -47,6 +47,8 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from dynaclimb.environment.spec import Environment
+
 __all__ = [
     "ParameterError",
     "Robot",
@@ -319,6 +321,8 @@ class ClimberParams:
     start: Start = field(default_factory=Start)
     tolerances: Tolerances = field(default_factory=Tolerances)
     name: str = "custom"
+    environment: Environment | None = None
+    """Polyline walls and pegs (:mod:`dynaclimb.environment`); None: the planes x = -d/2, +d/2."""
 
     def __post_init__(self) -> None:
         for section, cls in _SECTIONS.items():
@@ -327,8 +331,11 @@ class ClimberParams:
                                      f"allowed: a dynaclimb.params.{cls.__name__}")
         if not isinstance(self.name, str):
             raise ParameterError(f"name = {self.name!r} is not a string; allowed: any text")
+        if self.environment is not None and not isinstance(self.environment, Environment):
+            raise ParameterError(f"environment = {self.environment!r} is not an Environment; "
+                                 "allowed: a dynaclimb.environment.Environment or None")
         r, c = self.robot, self.channel
-        if r.W >= c.d:
+        if self.environment is None and r.W >= c.d:
             raise ParameterError(
                 f"robot.W = {r.W:g} m is out of range; allowed: < channel.d = {c.d:g} m "
                 "(the body must fit between the walls)")

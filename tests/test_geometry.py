@@ -1,0 +1,134 @@
+"""Laws of the environment geometry: signed distances against brute force, lookups."""
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dynaclimb.model import geometry as geo
+from dynaclimb.model import kinematics as model
+from dynaclimb.params import Robot
+
+
+def _walls(seed: int, n: int):
+    """A left and a right wall of n vertices with random ledges and slants."""
+    rng = np.random.default_rng(seed)
+    ys = np.concatenate([[0.0], np.cumsum(rng.uniform(0.0, 0.05, n - 1))])
+    ys[1] = ys[0] + 0.02  # the first segment rises
+    ys[-1] = ys[-2] + 0.02  # and so does the last
+    xl = -0.05 + rng.uniform(-0.01, 0.01, n)
+    xr = 0.05 + rng.uniform(-0.01, 0.01, n)
+    return np.stack([xl, ys], 1), np.stack([xr, ys], 1)
+
+
+def _brute(V, p):
+    """Distance from p to the polyline V with its ends extended (every segment tried)."""
+    best = math.inf
+    for j in range(len(V) - 1):
+        a, b = V[j], V[j + 1]
+        t = b - a
+        s = np.dot(p - a, t) / np.dot(t, t)
+        lo = -np.inf if j == 0 else 0.0
+        hi = np.inf if j == len(V) - 2 else 1.0
+        s = min(max(s, lo), hi)
+        best = min(best, float(np.hypot(*(p - (a + s * t)))))
+    return best
+
+
+def _in_solid(V, p, side):
+    """Ray casting toward the free side's far end: odd crossings mean solid."""
+    ext = np.vstack([V[0] - 1e3 * (V[1] - V[0]), V, V[-1] + 1e3 * (V[-1] - V[-2])])
+    count = 0
+    for a, b in zip(ext[:-1], ext[1:]):
+        if (a[1] <= p[1] < b[1]) or (b[1] <= p[1] < a[1]):
+            x = a[0] + (b[0] - a[0]) * (p[1] - a[1]) / (b[1] - a[1])
+            if (x > p[0]) if side == 0 else (x < p[0]):
+                count += 1
+    return count % 2 == 1
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 40), st.floats(-0.1, 0.1), st.floats(-0.2, 2.2))
+def test_signed_distance_matches_brute_force(seed, n, px, py):
+    for side, V in enumerate(_walls(seed, n)):
+        wall = geo.wall_from_vertices(V, side)
+        sd, kind, idx = wall.distance(px, py)
+        exact = _brute(V, np.array([px, py]))
+        assert abs(abs(sd) - exact) <= 1e-12
+        capped = wall.distance(px, py, cap=0.01)[0]
+        assert abs(abs(capped) - min(exact, 0.01)) <= 1e-12
+        assert capped * sd >= 0.0
+        if abs(sd) > 1e-9:
+            assert (sd < 0) == _in_solid(V, np.array([px, py]), side)
+
+
+def test_plane_distance_is_the_gap_of_today():
+    d = 0.08
+    left = geo.wall_from_vertices([(-d / 2, 0.0), (-d / 2, 1.0)], 0)
+    right = geo.wall_from_vertices([(d / 2, 0.0), (d / 2, 1.0)], 1)
+    for px, py in [(0.0, 5.0), (-0.039, -3.0), (0.05, 0.2)]:
+        assert left.distance(px, py)[0] == px + d / 2
+        assert right.distance(px, py)[0] == d / 2 - px
+
+
+def test_convex_vertices_of_a_step():
+    # the left wall steps into the channel: the ledge's outer vertex pokes into the free space
+    V = [(-0.05, 0.0), (-0.05, 0.1), (-0.04, 0.1), (-0.04, 0.2)]
+    wall = geo.wall_from_vertices(V, 0)
+    assert wall.convex.tolist() == [False, False, True, False]
+    assert wall.convex_near(0.0, 1.0).tolist() == [2]
+    mirrored = geo.wall_from_vertices([(-x, y) for x, y in V], 1)
+    assert mirrored.convex.tolist() == [False, False, True, False]
+
+
+def test_lookup_is_logarithmic():
+    """A 100,000-segment wall (1 mm segments) answers within 10x the time of a plane
+    when the distance is capped at 2 mm (a guard needs only its zero)."""
+    import time
+
+    n = 100_001
+    ys = np.linspace(0.0, 100.0, n)
+    V = np.stack([-0.04 + 0.001 * np.sin(ys * 37.0), ys], 1)
+    wall = geo.wall_from_vertices(V, 0)
+    plane = geo.wall_from_vertices(V[[0, -1]], 0)
+    pts = np.random.default_rng(1).uniform([-0.03, 0.0], [0.03, 100.0], (2000, 2)).tolist()
+
+    def cost(w):
+        t0 = time.perf_counter()
+        for p in pts:
+            w.distance(p[0], p[1])
+        return time.perf_counter() - t0
+
+    assert cost(wall) < 10 * cost(plane)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-0.1, 0.1), st.floats(-0.1, 0.15), st.floats(-1.0, 1.0))
+def test_body_distance_against_corners_and_edges(px, py, theta):
+    r = Robot()
+    a0, a1 = -r.hinge_height, r.L - r.hinge_height
+    sd, kind, idx, a, b = geo.body_distance(px, py, 0.01, 0.02, theta, a0, a1, r.W / 2)
+    q = np.array([0.01, 0.02, theta, 0.0])
+    P = model.corner_positions(q, r)
+    # brute force: distance to the four edges of the rectangle
+    order = [(0, 1), (1, 3), (3, 2), (2, 0)]
+    dist = min(_seg(P[i], P[j], np.array([px, py])) for i, j in order)
+    assert abs(abs(sd) - dist) <= 1e-12
+    inside = a0 < a < a1 and abs(b) < r.W / 2
+    if abs(sd) > 1e-12:
+        assert (sd < 0) == inside
+    if kind == geo.CORNER:
+        assert abs(math.hypot(*(P[idx] - [px, py])) - sd) <= 1e-12
+
+
+def _seg(a, b, p):
+    t = b - a
+    s = min(max(np.dot(p - a, t) / np.dot(t, t), 0.0), 1.0)
+    return float(np.hypot(*(p - (a + s * t))))
+
+
+def test_pegs_near():
+    pegs = geo.pegs_from([(0.0, 0.5, 0.01), (0.01, 0.1, 0.02), (0.0, 2.0, 0.01)])
+    assert sorted(pegs.near(0.0, 0.12, 0.05).tolist()) == [1]
+    assert sorted(pegs.near(0.0, 0.3, 0.5).tolist()) == [0, 1]

@@ -82,25 +82,27 @@ def test_convex_vertices_of_a_step():
     assert mirrored.convex.tolist() == [False, False, True, False]
 
 
-def test_lookup_is_logarithmic():
-    """A 100,000-segment wall (1 mm segments) answers within 10x the time of a plane
-    when the distance is capped at 2 mm (a guard needs only its zero)."""
-    import time
-
+def test_lookup_visits_few_segments(monkeypatch):
+    """A 100,000-segment wall (1 mm segments) with the distance capped at 2 mm visits
+    a handful of segments per query, whatever the wall's length (operation count, not
+    time: speed lives in benchmarks/bench_environment.py)."""
     n = 100_001
     ys = np.linspace(0.0, 100.0, n)
     V = np.stack([-0.04 + 0.001 * np.sin(ys * 37.0), ys], 1)
     wall = geo.wall_from_vertices(V, 0)
-    plane = geo.wall_from_vertices(V[[0, -1]], 0)
-    pts = np.random.default_rng(1).uniform([-0.03, 0.0], [0.03, 100.0], (2000, 2)).tolist()
-
-    def cost(w):
-        t0 = time.perf_counter()
-        for p in pts:
-            w.distance(p[0], p[1])
-        return time.perf_counter() - t0
-
-    assert cost(wall) < 10 * cost(plane)
+    visits = []
+    closer = geo.Wall._closer
+    monkeypatch.setattr(geo.Wall, "_closer", staticmethod(lambda *a: visits.append(1) or closer(*a)))
+    pts = np.random.default_rng(1).uniform([-0.03, 0.0], [0.03, 100.0], (500, 2)).tolist()
+    for px, py in pts:
+        wall.distance(px, py, cap=0.002)
+    assert len(visits) <= 500 * 6
+    visits.clear()
+    for px, py in pts:
+        exact = wall.distance(px, py)
+        assert abs(exact[0]) >= 0.0
+    # uncapped, the walk grows with the distance over the segment spacing, not with n
+    assert len(visits) <= 500 * 2 * (0.08 / 0.001 + 2)
 
 
 @settings(max_examples=60, deadline=None)

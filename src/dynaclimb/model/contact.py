@@ -54,14 +54,44 @@ MU_LIMIT = rules.MU_LIMIT
 
 @dataclass(frozen=True, slots=True)
 class ContactPoint:
-    """One closed (corner, wall) pair and its state."""
+    """One closed (corner, wall) pair and its state.
+
+    In an environment (:mod:`dynaclimb.model.scene`) ``corner`` is a body feature (a
+    corner 0-3, or 4 + an edge of :data:`dynaclimb.model.geometry.EDGES`), ``wall`` the
+    side it supports (0 left, 1 right) and ``feature`` the (kind, index) of the wall
+    segment, wall vertex or peg touched; between the default planes ``feature`` is ().
+    """
 
     corner: int
     wall: int
     state: str = STICK
+    feature: tuple = ()
+
+    @property
+    def key(self) -> tuple:
+        """(corner, wall) + feature: the pair's name in the contact problem."""
+        return (self.corner, self.wall) + self.feature
 
     def label(self) -> str:
-        return f"{model.CORNERS[self.corner]}@{model.WALLS[self.wall]}:{self.state}"
+        return f"{pair_name(self.key)}:{self.state}"
+
+
+FEATURE_KINDS: tuple[str, ...] = ("seg", "vertex", "peg")
+"""Names of an environment feature's kind codes (:mod:`dynaclimb.model.scene`)."""
+
+
+def pair_name(key: tuple) -> str:
+    """``top-right@right`` between planes; ``top-right@right[seg 3]``, ``left-edge@peg 2``
+    in an environment."""
+    from dynaclimb.model.geometry import EDGES
+
+    body = (model.CORNERS + EDGES)[key[0]]
+    if len(key) == 2:
+        return f"{body}@{model.WALLS[key[1]]}"
+    kind, index = FEATURE_KINDS[key[2]], key[3]
+    if kind == "peg":
+        return f"{body}@peg {index}"
+    return f"{body}@{model.WALLS[key[1]]}[{kind} {index}]"
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,7 +180,8 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
                    level: str = "force", previous: dict[tuple[int, int], str] | None = None,
                    forbid: dict[tuple[int, int], str] | None = None,
                    slip_tol: float = rules.SLIP_TOL, rel_tol: float = rules.REL_TOL,
-                   force_scale: float = 1.0, accel_scale: float = 1.0) -> ContactSolution:
+                   force_scale: float = 1.0, accel_scale: float = 1.0, kinematics=None,
+                   g_dir: float = 0.0) -> ContactSolution:
     """Solve the contact complementarity problem for the candidate ``pairs``.
 
     Parameters
@@ -171,13 +202,19 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         is still consistent to round-off, and must be excluded to move on.
     force_scale, accel_scale : float
         Typical magnitudes (N or N s, m/s^2 or m/s) that set the sign tolerances.
+    kinematics : callable, optional
+        ``kinematics(q, qd, key) -> (J, J q_dot, J_dot q_dot)`` of a pair in its contact
+        frame (an environment's, :class:`dynaclimb.model.scene.Scene`); the pairs are then
+        its keys.  Default: the planes' (corner, wall) pairs.
+    g_dir : float
+        Direction of gravity (rad, ``gravity.direction``).
     """
     previous = previous or {}
     forbid = forbid or {}
     M = model.mass_matrix(q, robot)
     impulse = level == "impulse"
-    N = np.zeros(4) if impulse else model.bias_forces(q, qd, robot, g_eff)
-    kin = [contact_kinematics(q, qd, robot, c, w) for c, w in pairs]
+    N = np.zeros(4) if impulse else model.bias_forces(q, qd, robot, g_eff, g_dir)
+    kin = _kin(q, qd, robot, pairs, kinematics)
     k = len(pairs)
     ftol, atol_ = rel_tol * force_scale, rel_tol * accel_scale
 
@@ -217,13 +254,14 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         # Painleve-type case has no rigid, no-slip answer; Genot & Brogliato 1999).
         lim = solve_contacts(q, qd, robot, g_eff, phi_ddot, pairs, mu=MU_LIMIT, e=e, level=level,
                              previous=previous, forbid=forbid, slip_tol=slip_tol, rel_tol=rel_tol,
-                             force_scale=force_scale, accel_scale=accel_scale)
+                             force_scale=force_scale, accel_scale=accel_scale,
+                             kinematics=kinematics, g_dir=g_dir)
         if lim.ok:
             return ContactSolution(True, lim.contacts, lim.qdd_or_dqd, lim.tau, lim.wall_forces,
                                    message="painleve: no-slip state inconsistent; used the "
                                            f"large-mu limit (mu = {MU_LIMIT:g})")
     if not candidates:
-        names = ", ".join(f"{model.CORNERS[c]}@{model.WALLS[w]}" for c, w in pairs)
+        names = ", ".join(pair_name(tuple(k)) for k in pairs)
         return ContactSolution(False, (), np.full(4, np.nan), math.nan, np.zeros((0, 2)),
                                message=f"no consistent contact state for {names} "
                                        "(Painleve-type inconsistency: sticking needs the wall to "
@@ -234,8 +272,15 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
     closed = [i for i, s in enumerate(combo) if s != SEPARATE]
     return ContactSolution(
         True,
-        tuple(ContactPoint(pairs[i][0], pairs[i][1], combo[i]) for i in closed),
+        tuple(ContactPoint(pairs[i][0], pairs[i][1], combo[i], tuple(pairs[i][2:])) for i in closed),
         z[:4].copy(), float(z[4]), lam[closed].copy() if k else np.zeros((0, 2)))
+
+
+def _kin(q, qd, robot, pairs, kinematics):
+    """The contact kinematics of each pair: the planes' by (corner, wall), or ``kinematics``'."""
+    if kinematics is None:
+        return [contact_kinematics(q, qd, robot, k[0], k[1]) for k in pairs]
+    return [kinematics(q, qd, k) for k in pairs]
 
 
 def _solve_combo(M, N, kin, targets, combo, mu, phi_rhs):
@@ -284,7 +329,7 @@ def _solve_combo(M, N, kin, targets, combo, mu, phi_rhs):
 
 
 def mode_dynamics(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, phi_ddot: float,
-                  contacts: tuple[ContactPoint, ...], mu: float
+                  contacts: tuple[ContactPoint, ...], mu: float, kinematics=None, g_dir: float = 0.0
                   ) -> tuple[np.ndarray, float, np.ndarray]:
     """q_ddot, motor torque tau and wall-frame forces (k, 2) in a fixed contact mode.
 
@@ -292,8 +337,8 @@ def mode_dynamics(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, phi
     (t, q, q_dot) and its sign changes (lift-off, slip onset) are located as events.
     """
     M = model.mass_matrix(q, robot)
-    N = model.bias_forces(q, qd, robot, g_eff)
-    kin = [contact_kinematics(q, qd, robot, c.corner, c.wall) for c in contacts]
+    N = model.bias_forces(q, qd, robot, g_eff, g_dir)
+    kin = _kin(q, qd, robot, [c.key for c in contacts], kinematics)
     targets = [(-bias[0], -bias[1]) for _, _, bias in kin]
     sol = _solve_combo(M, N, kin, targets, tuple(c.state for c in contacts), mu, phi_ddot)
     if sol is None:
@@ -309,7 +354,7 @@ def world_force(wall: int, wall_frame: np.ndarray) -> np.ndarray:
 
 
 def project_velocities(q: np.ndarray, qd: np.ndarray, robot: Robot,
-                       contacts: tuple[ContactPoint, ...], mu: float
+                       contacts: tuple[ContactPoint, ...], mu: float, kinematics=None
                        ) -> tuple[np.ndarray, float, np.ndarray]:
     """The impulse that makes the velocity consistent with a contact mode.
 
@@ -320,7 +365,7 @@ def project_velocities(q: np.ndarray, qd: np.ndarray, robot: Robot,
     Returns (Delta q_dot, I_tau, wall-frame impulses (k, 2)).
     """
     M = model.mass_matrix(q, robot)
-    kin = [contact_kinematics(q, qd, robot, c.corner, c.wall) for c in contacts]
+    kin = _kin(q, qd, robot, [c.key for c in contacts], kinematics)
     targets = [(-v[0], -v[1]) for _, v, _ in kin]
     sol = _solve_combo(M, np.zeros(4), kin, targets, tuple(c.state for c in contacts), mu, 0.0)
     k = len(contacts)

@@ -93,12 +93,25 @@ def mass_matrix(q: np.ndarray, robot: Robot) -> np.ndarray:
     return M
 
 
-def bias_forces(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float) -> np.ndarray:
-    """N(q, q_dot): Coriolis, centrifugal and gravity terms of eq. (1), 4-vector."""
+def bias_forces(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float,
+                g_dir: float = 0.0) -> np.ndarray:
+    """N(q, q_dot): Coriolis, centrifugal and gravity terms of eq. (1), 4-vector.
+
+    ``g_dir`` is gravity's direction (rad, ``gravity.direction``): gravity is
+    g_eff (sin g_dir, -cos g_dir), and its terms are those of the potential
+    g_eff m (cos g_dir y_com - sin g_dir x_com)."""
     theta, psi = q[2], q[2] + q[3]
     theta_dot, psi_dot = qd[2], qd[2] + qd[3]
     mc, mpl = robot.m_body * robot.body_com, robot.m_p * robot.l_p
     m = robot.m_total
+    if g_dir != 0.0:
+        sd, cd = math.sin(g_dir), math.cos(g_dir)
+        return np.array([
+            -mc * math.sin(theta) * theta_dot**2 - mpl * math.sin(psi) * psi_dot**2 - m * g_eff * sd,
+            -mc * math.cos(theta) * theta_dot**2 - mpl * math.cos(psi) * psi_dot**2 + m * g_eff * cd,
+            -g_eff * (mc * math.sin(theta + g_dir) + mpl * math.sin(psi + g_dir)),
+            -g_eff * mpl * math.sin(psi + g_dir),
+        ])
     return np.array([
         -mc * math.sin(theta) * theta_dot**2 - mpl * math.sin(psi) * psi_dot**2,
         -mc * math.cos(theta) * theta_dot**2 - mpl * math.cos(psi) * psi_dot**2 + m * g_eff,
@@ -180,9 +193,12 @@ def kinetic_energy(q: np.ndarray, qd: np.ndarray, robot: Robot) -> float:
     return 0.5 * float(qd @ mass_matrix(q, robot) @ qd)
 
 
-def potential_energy(q: np.ndarray, robot: Robot, g_eff: float) -> float:
-    """Gravitational potential energy, zero at y = 0 for the hinge (J)."""
+def potential_energy(q: np.ndarray, robot: Robot, g_eff: float, g_dir: float = 0.0) -> float:
+    """Gravitational potential energy, zero at the origin (J); gravity along
+    (sin g_dir, -cos g_dir) (:func:`bias_forces`)."""
     pos, mass = _mass_points(q, robot)
+    if g_dir != 0.0:
+        return g_eff * float(mass @ (math.cos(g_dir) * pos[:, 1] - math.sin(g_dir) * pos[:, 0]))
     return g_eff * float(mass @ pos[:, 1])
 
 

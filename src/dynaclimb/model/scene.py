@@ -1,0 +1,273 @@
+"""Contact pairs of the body with an environment: their gaps, frames and kinematics.
+
+A *guard* watches one way a contact can begin; its value is a signed distance, so its
+zero is the moment of touching (:mod:`dynaclimb.model.geometry`):
+
+===================  ====================================  ==========================
+guard key            value                                 touches
+===================  ====================================  ==========================
+(WALL, c, w)         corner c to wall w                    a segment or a convex vertex
+(VERTEX, w, i)       convex vertex i of wall w to the body an edge (or a corner)
+(PEG, j)             peg j's centre to the body, minus r   an edge or a corner
+===================  ====================================  ==========================
+
+When a guard fires, :meth:`Scene.resolve` names the *contact pair* that touches, the key
+(body, side, kind, index) of :class:`dynaclimb.model.contact.ContactPoint`: ``body`` a
+corner 0-3 or 4 + edge, ``side`` 0/1 the wall (for a peg: the side of the body it
+touches, b < 0 left), ``kind`` SEG, VTX or PEG (:data:`contact.FEATURE_KINDS`) and its
+index.  Each pair has a contact frame: the normal n is the direction of the force on the
+body, the tangent t is perpendicular with t_y >= 0 (a wall's upward direction):
+
+=================  =======================================================
+pair               normal n
+=================  =======================================================
+corner, segment    the segment's normal (into the free space)
+corner, vertex     the vertex's pseudo-normal (the unit sum of its two
+                   segments' normals): a point meeting a point has no normal
+                   of its own, and this one is mirror-symmetric and fixed
+corner, peg        radial, from the peg's centre to the corner
+edge, vertex/peg   the body edge's inward normal
+=================  =======================================================
+
+The kinematics (J, J q_dot, J_dot q_dot) of a pair have the rows (normal, tangential):
+J = (n, t) . dQ/dq at the body point Q that touches.  The normal row's J_dot q_dot is the
+gap's exact second derivative along q_dot, so a closed gap stays closed in a stance
+(curvature terms for a corner on a peg, the turning normal of an edge on a vertex or a
+peg: an edge rolls on a peg without slipping); the tangential row's is t . (dQ/dq)_dot
+q_dot, the material point's acceleration.  A corner on a vertex can stick or separate,
+never slide (a point on a point has no direction to slide in).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dynaclimb.environment.spec import Environment
+from dynaclimb.model import geometry as geo
+from dynaclimb.model import kinematics as model
+from dynaclimb.params import ClimberParams
+
+__all__ = ["Scene", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND", "scene_of", "uses_scene"]
+
+WALL, VERTEX, PEG = 0, 1, 2
+"""Guard kinds: a corner against a wall, a convex wall vertex against the body, a peg."""
+
+SEG, VTX, PEG_KIND = 0, 1, 2
+"""Feature kinds of a contact pair (indices into :data:`contact.FEATURE_KINDS`)."""
+
+CAP_FACTOR = 0.5
+"""Wall distances are capped at this fraction of the body's width (geometry.Wall.distance):
+a guard needs only its zero, and the cap keeps the lookup short on a finely cut wall."""
+
+RESCAN_FACTOR = 1.0
+"""The features near the body are listed again when the hinge has moved this many body
+lengths from where they were listed (a pure bookkeeping event)."""
+
+
+def uses_scene(params: ClimberParams) -> bool:
+    """True when ``params`` needs the environment path (:class:`Scene`): an environment,
+    or gravity not along -y."""
+    return params.environment is not None or getattr(params.gravity, "direction", 0.0) != 0.0
+
+
+def scene_of(params: ClimberParams) -> Scene:
+    """The :class:`Scene` of ``params``: its environment, or the planes x = +/- d/2."""
+    env = params.environment
+    if env is None:
+        env = Environment.parallel(params.channel.d)
+    return Scene(env, params)
+
+
+def _perp_up(nx: float, ny: float) -> tuple[float, float]:
+    """The unit vector perpendicular to n with a non-negative y (x > 0 when level)."""
+    tx, ty = -ny, nx
+    if ty < 0.0 or (ty == 0.0 and tx < 0.0):
+        tx, ty = ny, -nx
+    return tx, ty
+
+
+class Scene:
+    """The walls and pegs of one run with the robot's body, as contact pairs."""
+
+    def __init__(self, env: Environment, params: ClimberParams):
+        self.env = env
+        self.robot = r = params.robot
+        self.walls = (geo.wall_from_vertices(env.left_wall, 0),
+                      geo.wall_from_vertices(env.right_wall, 1))
+        self.pegs = geo.pegs_from(env.pegs)
+        self.a0, self.a1, self.half_w = -r.hinge_height, r.L - r.hinge_height, 0.5 * r.W
+        self.offsets = model.corner_offsets(r).tolist()
+        self.cap = CAP_FACTOR * r.W
+        self.size = math.hypot(max(abs(self.a0), abs(self.a1)), self.half_w)
+        """Radius about the hinge that holds the whole body (m)."""
+        self.rescan = RESCAN_FACTOR * r.L
+
+    # -- the guards ------------------------------------------------------------------------
+    def near_features(self, q: np.ndarray) -> list[tuple]:
+        """Guard keys of every feature the body can reach before it moves ``rescan``."""
+        reach = self.size + self.rescan + self.cap
+        keys: list[tuple] = [(WALL, c, w) for c in range(4) for w in range(2)]
+        for w, wall in enumerate(self.walls):
+            keys += [(VERTEX, w, int(i)) for i in wall.convex_near(q[1] - reach, q[1] + reach)]
+        keys += [(PEG, int(j)) for j in self.pegs.near(q[0], q[1], reach)]
+        return keys
+
+    def guard_value(self, x: float, y: float, th: float, key: tuple) -> float:
+        """The guard's signed distance (m) at the pose (x, y, theta)."""
+        if key[0] == WALL:
+            a, b = self.offsets[key[1]]
+            s, c = math.sin(th), math.cos(th)
+            return self.walls[key[2]].distance(x + a * s + b * c, y + a * c - b * s, self.cap)[0]
+        if key[0] == VERTEX:
+            vx, vy = self.walls[key[1]].Vl[key[2]]
+            return geo.body_distance(vx, vy, x, y, th, self.a0, self.a1, self.half_w)[0]
+        cx, cy = self.pegs.C[key[1]]
+        return geo.body_distance(cx, cy, x, y, th, self.a0, self.a1, self.half_w)[0] \
+            - self.pegs.r[key[1]]
+
+    def resolve(self, q: np.ndarray, key: tuple) -> tuple:
+        """The contact pair (body, side, kind, index) that a fired guard ``key`` touches."""
+        x, y, th = q[0], q[1], q[2]
+        if key[0] == WALL:
+            c, w = key[1], key[2]
+            a, b = self.offsets[c]
+            s, co = math.sin(th), math.cos(th)
+            wall = self.walls[w]
+            _, kind, idx = wall.distance(x + a * s + b * co, y + a * co - b * s)
+            if kind == geo.VERTEX and not wall.convex[idx]:
+                # a corner reaching a concave vertex touches both its segments; the one
+                # below it takes the contact, and the other joins when its gap is closed
+                return (c, w, SEG, idx - 1)
+            return (c, w, SEG if kind == geo.SEGMENT else VTX, idx)
+        if key[0] == VERTEX:
+            w, i = key[1], key[2]
+            vx, vy = self.walls[w].Vl[i]
+            _, feat, fi, _, _ = geo.body_distance(vx, vy, x, y, th, self.a0, self.a1, self.half_w)
+            return (fi if feat == geo.CORNER else 4 + fi, w, VTX, i)
+        j = key[1]
+        cx, cy = self.pegs.C[j]
+        _, feat, fi, _, b = geo.body_distance(cx, cy, x, y, th, self.a0, self.a1, self.half_w)
+        body = fi if feat == geo.CORNER else 4 + fi
+        side = (0 if self.offsets[fi][1] < 0 else 1) if feat == geo.CORNER else (0 if b < 0 else 1)
+        return (body, side, PEG_KIND, j)
+
+    @staticmethod
+    def guard_of(pair: tuple) -> tuple:
+        """The guard key that watches a contact pair reopen and close again."""
+        body, side, kind, idx = pair
+        if kind == PEG_KIND:
+            return (PEG, idx)
+        if body >= 4:
+            return (VERTEX, side, idx)
+        return (WALL, body, side)
+
+    def pair_gap(self, q: np.ndarray, pair: tuple) -> float:
+        """The gap (m) of a pair: the value of the guard that watches it."""
+        return self.guard_value(q[0], q[1], q[2], self.guard_of(pair))
+
+    # -- the contact frame and kinematics ----------------------------------------------------
+    def _centre(self, pair: tuple) -> tuple[float, float, float]:
+        """(x, y, r) of the environment point or disc of a pair."""
+        _, side, kind, idx = pair
+        if kind == PEG_KIND:
+            cx, cy = self.pegs.C[idx]
+            return float(cx), float(cy), float(self.pegs.r[idx])
+        vx, vy = self.walls[side].Vl[idx]
+        return vx, vy, 0.0
+
+    def frame(self, q: np.ndarray, pair: tuple) -> tuple[float, float, float, float, float, float]:
+        """(a, b, nx, ny, tx, ty): the touching body point's body coordinates and the
+        contact frame (normal: the force on the body; tangent t_y >= 0)."""
+        body, side, kind, idx = pair
+        th = q[2]
+        s, c = math.sin(th), math.cos(th)
+        if body < 4:
+            a, b = self.offsets[body]
+            if kind == SEG:
+                nx, ny = self.walls[side].Nl[idx]
+                tx, ty = self.walls[side].Tl[idx]
+                return a, b, nx, ny, tx, ty
+            if kind == VTX:
+                nx, ny = self.walls[side].pseudo_l[idx]
+            else:
+                cx, cy, _ = self._centre(pair)
+                px, py = q[0] + a * s + b * c, q[1] + a * c - b * s
+                rho = math.hypot(px - cx, py - cy)
+                nx, ny = (px - cx) / rho, (py - cy) / rho
+            return (a, b, nx, ny) + _perp_up(nx, ny)
+        cx, cy, _ = self._centre(pair)
+        dx, dy = cx - q[0], cy - q[1]
+        ua, ub = dx * s + dy * c, dx * c - dy * s  # the centre in body coordinates
+        edge = body - 4
+        # the touching point is the centre's foot on the edge line; n points into the body
+        if edge == 0:
+            a, b, nx, ny = self.a0, ub, s, c
+        elif edge == 2:
+            a, b, nx, ny = self.a1, ub, -s, -c
+        elif edge == 1:
+            a, b, nx, ny = ua, self.half_w, -c, s
+        else:
+            a, b, nx, ny = ua, -self.half_w, c, -s
+        return (a, b, nx, ny) + _perp_up(nx, ny)
+
+    def kinematics(self, q: np.ndarray, qd: np.ndarray, pair: tuple
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J, J q_dot, J_dot q_dot) of a pair in its (normal, tangential) frame."""
+        a, b, nx, ny, tx, ty = self.frame(q, pair)
+        s, c = math.sin(q[2]), math.cos(q[2])
+        jx, jy = a * c - b * s, -a * s - b * c  # d Q / d theta
+        w = qd[2]
+        bqx, bqy = -(a * s + b * c) * w * w, -(a * c - b * s) * w * w
+        J = np.array([[nx, ny, nx * jx + ny * jy, 0.0], [tx, ty, tx * jx + ty * jy, 0.0]])
+        v = J @ qd
+        bias_t = tx * bqx + ty * bqy
+        body, _, kind, _ = pair
+        if body < 4:
+            bias_n = nx * bqx + ny * bqy
+            if kind == PEG_KIND:
+                cx, cy, _ = self._centre(pair)
+                px, py = q[0] + a * s + b * c, q[1] + a * c - b * s
+                rho = math.hypot(px - cx, py - cy)
+                vx, vy = qd[0] + jx * w, qd[1] + jy * w
+                bias_n += (vx * vx + vy * vy - v[0] * v[0]) / rho
+        else:
+            # the gap n_w . (C - H) - const with the edge's outward normal n_w = -n
+            cx, cy, _ = self._centre(pair)
+            mx, my = -nx, -ny
+            dmx, dmy = _edge_normal_rate(body - 4, s, c)
+            bias_n = -w * w * (mx * (cx - q[0]) + my * (cy - q[1])) \
+                - 2.0 * w * (dmx * qd[0] + dmy * qd[1])
+        return J, v, np.array([bias_n, bias_t])
+
+    def world_force(self, q: np.ndarray, pair: tuple, lam: np.ndarray) -> np.ndarray:
+        """A pair's (normal, tangential) force or impulse in world (x, y)."""
+        _, _, nx, ny, tx, ty = self.frame(q, pair)
+        return np.array([lam[0] * nx + lam[1] * tx, lam[0] * ny + lam[1] * ty])
+
+    @staticmethod
+    def booked_corner(pair: tuple, q: np.ndarray, scene: Scene) -> int:
+        """The corner whose column holds a pair's force in a trajectory's (4, 2) forces:
+        the corner itself, or for an edge the edge's corner nearer the touching point."""
+        body = pair[0]
+        if body < 4:
+            return body
+        a, b = scene.frame(q, pair)[:2]
+        edge = body - 4
+        if edge in (0, 2):
+            return (0 if edge == 0 else 2) + (0 if b < 0 else 1)
+        mid = 0.5 * (scene.a0 + scene.a1)
+        return (0 if a < mid else 2) + (1 if edge == 1 else 0)
+
+
+def _edge_normal_rate(edge: int, s: float, c: float) -> tuple[float, float]:
+    """d n_w / d theta of a body edge's outward normal n_w (bottom -e, right +n, top +e,
+    left -n, with e = (sin, cos), n = (cos, -sin): e' = n and n' = -e)."""
+    if edge == 0:
+        return -c, s
+    if edge == 2:
+        return c, -s
+    if edge == 1:
+        return -s, -c
+    return s, c

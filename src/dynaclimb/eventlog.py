@@ -9,7 +9,7 @@ events it replaces, and a log equals any sequence of the same events.  The analy
 its columns directly (:attr:`EventLog.t`, :attr:`EventLog.kinds`, ...), one array each.
 
 Row layout (``COLUMNS``, SI units): t (s); kind (index into :data:`KINDS`); corner (index
-into ``kinematics.CORNERS``, -1 for none); wall (index into ``kinematics.WALLS``, -1 for
+into ``kinematics.BODY_FEATURES``: corners, then edges; -1 for none); wall (index into ``kinematics.WALLS``, -1 for
 none); q_before (4), qd_before (4), q_after (4), qd_after (4) (m, rad and their rates);
 impulse (world-frame wall impulse, 2, N s); motor_impulse (N m s); energy_loss (J); and
 mode_after (index into the log's ``labels``).
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dynaclimb.model.kinematics import CORNERS, WALLS
+from dynaclimb.model.kinematics import BODY_FEATURES, WALLS
 
 __all__ = ["Event", "EventLog", "KINDS", "COLUMNS", "WIDTH"]
 
@@ -39,7 +39,7 @@ COLUMNS: dict[str, slice] = {
 WIDTH = 25
 """Floats per row of an :class:`EventLog`."""
 _KIND_CODE = {k: i for i, k in enumerate(KINDS)}
-_CORNER_CODE = {c: i for i, c in enumerate(CORNERS)}
+_CORNER_CODE = {c: i for i, c in enumerate(BODY_FEATURES)}
 _WALL_CODE = {w: i for i, w in enumerate(WALLS)}
 _CHUNK = 4096  # rows turned into Python floats at a time while iterating
 
@@ -141,7 +141,7 @@ class EventLog(Sequence):
 
     @property
     def corners(self) -> np.ndarray:
-        """(n,) corner codes, indices into ``kinematics.CORNERS`` (-1: none)."""
+        """(n,) corner codes, indices into ``kinematics.BODY_FEATURES`` (-1: none)."""
         return self._rows[:, 2].astype(np.int64)
 
     @property
@@ -221,7 +221,7 @@ class EventLog(Sequence):
 
     def _event(self, row: list[float]) -> Event:
         c, w = int(row[2]), int(row[3])
-        return Event(row[0], KINDS[int(row[1])], CORNERS[c] if c >= 0 else None,
+        return Event(row[0], KINDS[int(row[1])], BODY_FEATURES[c] if c >= 0 else None,
                      WALLS[w] if w >= 0 else None, tuple(row[4:8]), tuple(row[8:12]),
                      tuple(row[12:16]), tuple(row[16:20]), (row[20], row[21]), row[22], row[23],
                      self.labels[int(row[24])])

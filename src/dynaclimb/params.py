@@ -193,6 +193,8 @@ class Gravity:
     g: float = _p(9.807, "gravitational acceleration", "m/s^2", 0.0, None)
     incline: float = _p(math.pi / 2, "incline of the climbing plane (pi/2: vertical walls)",
                         "rad", 0.0, math.pi / 2)
+    direction: float = _p(0.0, "in-plane direction of gravity from -y; > 0 tips it toward +x",
+                          "rad", -math.pi, math.pi)
 
     def __post_init__(self) -> None:
         _check("gravity", self)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from dynaclimb.eventlog import KINDS, WIDTH, Event
-from dynaclimb.model.kinematics import CORNERS, WALLS
+from dynaclimb.model.kinematics import BODY_FEATURES, WALLS
 from dynaclimb.params import ClimberParams, ParameterError
 
 __all__ = ["TrajectoryFileError", "FORMAT", "READABLE", "read"]
@@ -175,7 +175,7 @@ def _check_rows(path: Path, rows: np.ndarray, n_labels: int) -> None:
     if rows.ndim != 2 or rows.shape[1] != WIDTH or rows.dtype.kind not in "fiu":
         raise _fail(path, f"array 'events' has shape {rows.shape} and dtype {rows.dtype}",
                     allowed=f"real numbers of shape (m, {WIDTH})")
-    codes = {"kind": (1, len(KINDS) - 1, 0), "corner": (2, len(CORNERS) - 1, -1),
+    codes = {"kind": (1, len(KINDS) - 1, 0), "corner": (2, len(BODY_FEATURES) - 1, -1),
              "wall": (3, len(WALLS) - 1, -1), "mode_after": (24, n_labels - 1, 0)}
     for name, (col, hi, lo) in codes.items():
         c = rows[:, col]

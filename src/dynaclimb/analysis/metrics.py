@@ -221,7 +221,7 @@ def leap_table(traj: Trajectory) -> pandas.DataFrame:
     table = pd.DataFrame({
         "t_start": L.t_start, "t_end": L.t_end,
         "wall": pd.Series([_name(model.WALLS, w) for w in L.wall.tolist()], dtype=object),
-        "corner": pd.Series([_name(model.CORNERS, c) for c in L.corner.tolist()], dtype=object),
+        "corner": pd.Series([_name(model.BODY_FEATURES, c) for c in L.corner.tolist()], dtype=object),
         "dy": L.dy, "leap_time": L.leap_time, "theta_trans": L.theta_trans,
         "liftoff_phi": L.liftoff_phi, "flight_rise": L.flight_rise, "impact_theta": L.impact_theta,
         **{name: L.z[:, j] for j, name in enumerate(Z_COLUMNS)}})
@@ -257,7 +257,7 @@ def _contacts_seen(log: EventLog) -> dict[str, int]:
     seen = {}
     for j in np.argsort(first, kind="stable"):
         c, w = divmod(int(codes[j]), 3)
-        seen[f"{_name(model.CORNERS, c - 1)}@{_name(model.WALLS, w - 1)}"] = int(counts[j])
+        seen[f"{_name(model.BODY_FEATURES, c - 1)}@{_name(model.WALLS, w - 1)}"] = int(counts[j])
     return seen
 
 

@@ -37,7 +37,7 @@ CORNER, EDGE = 0, 1
 """Codes of the body's nearest feature to a point: a corner, or an edge's interior."""
 
 EDGES: tuple[str, ...] = ("bottom-edge", "right-edge", "top-edge", "left-edge")
-"""Body edge names, in the order of their codes 0..3."""
+"""Body edge names, in the order of their codes 0..3 (``kinematics.BODY_FEATURES[4:]``)."""
 
 
 @dataclass(frozen=True, eq=False, slots=False)

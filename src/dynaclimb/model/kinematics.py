@@ -38,6 +38,7 @@ from dynaclimb.params import Robot
 __all__ = [
     "CORNERS",
     "WALLS",
+    "BODY_FEATURES",
     "corner_offsets",
     "mass_matrix",
     "bias_forces",
@@ -55,6 +56,10 @@ __all__ = [
 
 CORNERS: tuple[str, ...] = ("bottom-left", "bottom-right", "top-left", "top-right")
 """Corner names; 'left'/'right' are the -n/+n sides, i.e. left/right when theta = 0."""
+
+BODY_FEATURES: tuple[str, ...] = CORNERS + ("bottom-edge", "right-edge", "top-edge", "left-edge")
+"""The body's corners, then its edges (codes 4-7, :data:`dynaclimb.model.geometry.EDGES`): what
+an event names as touching; edges touch only the vertices and pegs of an environment."""
 
 WALLS: tuple[str, ...] = ("left", "right")
 """Wall names: left at x = -d/2, right at x = +d/2."""

@@ -205,6 +205,87 @@ class ModeSystem:
             out.append(Guard(("top",), g_top))
         return out
 
+    # -- the contact pairs: here (corner, wall) between the planes x = -d/2, +d/2 ----------
+    # (dynaclimb.model.scene_modes.SceneModes gives an environment's pairs the same methods)
+    def kin(self, q, qd, key):
+        """(J, J q_dot, J_dot q_dot) of a pair in its (normal, tangential) frame."""
+        return ct.contact_kinematics(q, qd, self.robot, key[0], key[1])
+
+    def pair_gap(self, q, key) -> float:
+        """A pair's gap (m)."""
+        return float(ct.gap(q, self.robot, self.d)[key[0], key[1]])
+
+    def guard_key(self, key) -> tuple:
+        """The gap guard that watches a pair reopen (release offsets are keyed by it)."""
+        return key
+
+    def struck_pair(self, q, guard: tuple) -> tuple:
+        """The pair a fired gap guard touches."""
+        return guard
+
+    def world_force_of(self, q, key, lam) -> np.ndarray:
+        """A pair's wall-frame force or impulse in world (x, y)."""
+        return ct.world_force(key[1], lam)
+
+    def names(self, key) -> tuple[str, str]:
+        """(body feature, wall) names of a pair, as events give them."""
+        return model.CORNERS[key[0]], model.WALLS[key[1]]
+
+    def mode_forces(self, q, qd, phi_ddot, contacts):
+        """q_ddot, tau and wall-frame forces in the mode ``contacts``."""
+        return ct.mode_dynamics(q, qd, self.robot, self.g, phi_ddot, contacts, self.mu)
+
+    def project(self, q, qd, contacts):
+        """The impulse that puts q_dot on a mode's velocity constraints."""
+        return ct.project_velocities(q, qd, self.robot, contacts, self.mu)
+
+    def tangential_velocity(self, q, qd, cp) -> float:
+        """A contact's sliding speed along its tangent (m/s)."""
+        return ct.contact_kinematics(q, qd, self.robot, cp.corner, cp.wall)[1][1]
+
+    def joining(self, q, contacts, struck) -> list[tuple]:
+        """The pairs that take part in an impact (:func:`rules.joining_pairs`)."""
+        closed_k = np.array([2 * cp.corner + cp.wall for cp in contacts] + [-1] * (4 - len(contacts)))
+        joined = np.empty(9, dtype=np.int64)
+        n_join = rules.joining_pairs(ct.gap(q, self.robot, self.d).ravel(), closed_k,
+                                     2 * struck[0] + struck[1], TOUCH_GAP, TOUCH_GAP, joined)
+        return [(int(k) // 2, int(k) % 2) for k in joined[:n_join]]
+
+    def touching_pairs(self, q, within: float, resolve: bool = False) -> dict:
+        """Every pair whose |gap| <= ``within``, with its gap: keyed by the pair
+        (``resolve``) or by the guard that watches it (the same between the planes)."""
+        gaps = ct.gap(q, self.robot, self.d)
+        return {(int(c), int(w)): float(gaps[c, w]) for c, w in zip(*np.nonzero(np.abs(gaps) <= within))}
+
+    def missed_message(self, q, closed, t: float) -> str | None:
+        """The status message of a pair outside ``closed`` whose gap is below -penetration
+        (a missed contact event), or None."""
+        gaps = ct.gap(q, self.robot, self.d)
+        for c in range(4):
+            for w in range(2):
+                if (c, w) not in closed and gaps[c, w] < -self.tol.penetration:
+                    return rules.message_missed_contact(model.CORNERS[c], model.WALLS[w], -gaps[c, w], t)
+        return None
+
+    def start_refusal(self, q) -> str | None:
+        """The one-line refusal of a start with a corner beyond a wall, or None."""
+        gaps0 = ct.gap(q, self.robot, self.d)
+        if np.any(gaps0 < -self.tol.penetration):
+            c, w = np.unravel_index(np.argmin(gaps0), gaps0.shape)
+            return rules.message_bad_start(model.CORNERS[c], model.WALLS[w], -gaps0[c, w], self.d)
+        return None
+
+    def com_height(self, q) -> float:
+        """The CoM's height against gravity (m)."""
+        return model.com(q, self.robot)[1]
+
+    def potential(self, q) -> float:
+        """Gravitational potential energy (J)."""
+        return model.potential_energy(q, self.robot, self.g)
+
+    def rescan_at(self, q) -> None:
+        """List the features near the pose q again (between the planes: always both)."""
+
     # -- the contact problems solved at the mode's boundaries ----------------------------
     def solve_force(self, q, qd, phi_ddot, pairs, previous, forbid=None):
         """Force-level contact problem (which contacts stay closed, in which state)."""
@@ -228,7 +309,7 @@ class ModeSystem:
         if sol.ok and sol.message.startswith("painleve"):
             self.painleve += 1
 
-    def forces_world(self, contacts, lam) -> np.ndarray:
+    def forces_world(self, contacts, lam, q=None) -> np.ndarray:
         """(4, 2) world-frame wall force on each corner."""
         F = np.zeros((4, 2))
         for c, l in zip(contacts, lam):

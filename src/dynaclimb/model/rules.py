@@ -212,8 +212,10 @@ def message_left_top(height: float, t: float) -> str:
 
 
 def message_missed_contact(corner: str, wall: str, depth: float, t: float) -> str:
-    """Status LEFT_CHANNEL: a corner got ``depth`` (m) into a wall without a contact event."""
-    return (f"corner {corner} passed through the {wall} wall by {depth:.3g} m at t={t:.6g} s "
+    """Status LEFT_CHANNEL: a corner got ``depth`` (m) into a wall without a contact event
+    (``wall`` "left"/"right", or an environment's "the left wall", "peg 3")."""
+    where = wall if wall.startswith(("the ", "peg ")) else f"the {wall} wall"
+    return (f"corner {corner} passed through {where} by {depth:.3g} m at t={t:.6g} s "
             "(a missed contact event)")
 
 
@@ -222,6 +224,13 @@ def message_bad_start(corner: str, wall: str, depth: float, d: float) -> str:
     ``d`` (m): every check of the start and both engines give this line."""
     return (f"start: corner {corner} is {depth:.3g} m beyond the {wall} wall; allowed: every "
             f"corner inside the channel |x| <= d/2 = {d / 2:g} m")
+
+
+def message_bad_start_env(body: str, where: str, depth: float, env: str) -> str:
+    """The refusal of a start with a body feature ``depth`` (m) beyond ``where`` ("the left
+    wall", "peg 3") of environment ``env``."""
+    return (f"start: {body} is {depth:.3g} m beyond {where} of environment {env!r}; allowed: "
+            "the whole body in the free space; move start.x, start.y or start.theta")
 
 
 def message_jammed(label: str, since: float, jam_time: float) -> str:

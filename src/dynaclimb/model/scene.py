@@ -103,6 +103,8 @@ class Scene:
         self.size = math.hypot(max(abs(self.a0), abs(self.a1)), self.half_w)
         """Radius about the hinge that holds the whole body (m)."""
         self.rescan = RESCAN_FACTOR * r.L
+        self.has_local_features = bool(len(env.pegs) or any(len(w.convex_index) for w in self.walls))
+        """Pegs or convex vertices: features listed by nearness, so the list needs rescans."""
 
     # -- the guards ------------------------------------------------------------------------
     def near_features(self, q: np.ndarray) -> list[tuple]:

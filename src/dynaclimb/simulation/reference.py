@@ -23,7 +23,9 @@ from scipy.optimize import brentq
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
-from dynaclimb.model.modes import TOUCH_GAP, ModeSystem, mode_label
+from dynaclimb.model.modes import ModeSystem, mode_label
+from dynaclimb.model.scene import uses_scene
+from dynaclimb.model.scene_modes import SceneModes
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.trajectory import Event, Status, Trajectory
 
@@ -71,22 +73,23 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         Its ``status`` says how the run ended; it never raises for a physical outcome.
         A start with a corner outside the channel raises :class:`ParameterError`.
     """
-    sim = ModeSystem(params)
+    sim = mode_system(params)
     t, q, qd = initial_state(params)
-    gaps0 = ct.gap(q, sim.robot, sim.d)
-    if np.any(gaps0 < -sim.tol.penetration):
-        c, w = np.unravel_index(np.argmin(gaps0), gaps0.shape)
-        raise ParameterError(rules.message_bad_start(model.CORNERS[c], model.WALLS[w], -gaps0[c, w],
-                                                     sim.d))
+    refusal = sim.start_refusal(q)
+    if refusal:
+        raise ParameterError(refusal)
     if t_end is None:
         t_end = rules.default_t_end(params, leaps)
     wall_clock = _time.perf_counter()
-    run = _Run(sim, t, q, qd, _Recorder(record), model.com(q, sim.robot)[1])
-    _start_contacts(run, gaps0)
+    run = _Run(sim, t, q, qd, _Recorder(record), sim.com_height(q))
+    sim.rescan_at(q)
+    _start_contacts(run)
     while run.status is Status.COMPLETED and run.t < t_end:
         kind = _segment(run, t_end)
         if kind is None:
             break
+        if kind[0] == "rescan":
+            continue  # the near features were listed again; the mode goes on
         reset = RESETS[_GUARD_KINDS[kind[0]]]
         reset(run, kind)
         if run.status is not Status.COMPLETED or _ends_after_event(run, leaps):
@@ -146,11 +149,19 @@ class _Run:
         self.painleve_marks.extend([self.sim.painleve] * (len(self.events) - len(self.painleve_marks)))
 
 
-def _start_contacts(run: _Run, gaps0: np.ndarray) -> None:
+def mode_system(params: ClimberParams) -> ModeSystem:
+    """The modes of a run: between the planes, or in an environment (or under gravity
+    not along -y), :class:`~dynaclimb.model.scene_modes.SceneModes`."""
+    if uses_scene(params):
+        return SceneModes(params)
+    return ModeSystem(params)
+
+
+def _start_contacts(run: _Run) -> None:
     """The start's contacts: corners within tolerances.penetration of a wall take the impact
     problem, then the force problem, and the velocities are projected onto the mode."""
     sim, q = run.sim, run.q
-    pairs0 = [(int(c), int(w)) for c, w in zip(*np.nonzero(np.abs(gaps0) <= sim.tol.penetration))]
+    pairs0 = list(sim.touching_pairs(q, sim.tol.penetration, resolve=True))
     if pairs0:
         imp = sim.solve_impulse(q, run.qd, pairs0, {})
         if not imp.ok:
@@ -158,7 +169,7 @@ def _start_contacts(run: _Run, gaps0: np.ndarray) -> None:
         else:
             run.qd = run.qd + imp.qdd_or_dqd
             phi_ddot = sim.drive.phi(run.t)[2]
-            sol = sim.solve_force(q, run.qd, phi_ddot, [(c.corner, c.wall) for c in imp.contacts], {})
+            sol = sim.solve_force(q, run.qd, phi_ddot, [c.key for c in imp.contacts], {})
             if not sol.ok:
                 run.fail(Status.INCONSISTENT, sol.message)
             else:
@@ -168,8 +179,7 @@ def _start_contacts(run: _Run, gaps0: np.ndarray) -> None:
                 if run.contacts and len({c.wall for c in run.contacts}) == 1:
                     # starting on one wall: reaching the other one is a leap (return maps)
                     run.last_impact_wall = run.contacts[0].wall
-    run.release_gaps = {(int(c), int(w)): float(gaps0[c, w])
-                        for c, w in zip(*np.nonzero(np.abs(gaps0) <= 1e-9))}
+    run.release_gaps = sim.touching_pairs(q, 1e-9)
 
 
 def _segment(run: _Run, t_end: float):
@@ -179,7 +189,7 @@ def _segment(run: _Run, t_end: float):
     label = mode_label(contacts)
     run.label = label
     mi = run.mode_index(label)
-    closed = {(c.corner, c.wall) for c in contacts}
+    closed = {sim.guard_key(c.key) for c in contacts}
     if len({c.wall for c in contacts}) == 2:
         run.wedged_since = run.t if run.wedged_since is None else run.wedged_since
     else:
@@ -223,6 +233,8 @@ def _segment(run: _Run, t_end: float):
     run.w_motor, run.w_fric = float(s_ev[6]), float(s_ev[7])
     run.s_ev = s_ev
     run.release_gaps = {}
+    if j is not None and guards[j].kind[0] == "rescan":
+        sim.rescan_at(run.q)
     _check_missed_contact(run, closed)
     if run.status is not Status.COMPLETED:
         return None
@@ -243,19 +255,16 @@ def _record_segment(run: _Run, sol, t_seg: float, t_ev: float, s_ev: np.ndarray,
     for tt in [t_seg] + [k * dt for k in range(k0, k1)] + [t_ev]:
         ss = sol.sol(tt) if tt != t_ev else s_ev
         q_, qd_, qdd, tau, lam = sim.dynamics(tt, ss, run.contacts)
-        run.rec.add(tt, q_, qd_, mi, sim.forces_world(run.contacts, lam), tau,
+        run.rec.add(tt, q_, qd_, mi, sim.forces_world(run.contacts, lam, q_), tau,
                     model.kinetic_energy(q_, qd_, sim.robot),
-                    model.potential_energy(q_, sim.robot, sim.g), ss[6], ss[7], run.loss)
+                    sim.potential(q_), ss[6], ss[7], run.loss)
 
 
 def _check_missed_contact(run: _Run, closed: set) -> None:
     """A corner outside the channel that is not in contact: a missed contact event."""
-    gaps = ct.gap(run.q, run.sim.robot, run.sim.d)
-    for c in range(4):
-        for w in range(2):
-            if (c, w) not in closed and gaps[c, w] < -run.sim.tol.penetration:
-                run.fail(Status.LEFT_CHANNEL,
-                         rules.message_missed_contact(model.CORNERS[c], model.WALLS[w], -gaps[c, w], run.t))
+    message = run.sim.missed_message(run.q, closed, run.t)
+    if message:
+        run.fail(Status.LEFT_CHANNEL, message)
 
 
 def _on_fall(run: _Run, kind) -> None:
@@ -272,17 +281,14 @@ def _on_gap(run: _Run, kind) -> None:
     """The GAP guard's reset: the impact problem of every corner that touches, who stays
     closed, the force problem and the projection onto the new mode, and the event."""
     sim, tol, q, qd = run.sim, run.sim.tol, run.q, run.qd
-    _, c, w = kind
+    struck = sim.struck_pair(q, tuple(kind[1:]))
+    w = struck[1]
     q_before, qd_before = q.copy(), qd.copy()
     contacts = run.contacts
-    previous = {(cp.corner, cp.wall): cp.state for cp in contacts}
+    previous = {cp.key: cp.state for cp in contacts}
     # every corner already touching takes part: a flat landing closes two gaps at once
-    closed_k = np.array([2 * cp.corner + cp.wall for cp in contacts] + [-1] * (4 - len(contacts)))
-    joined = np.empty(9, dtype=np.int64)
-    n_join = rules.joining_pairs(ct.gap(q, sim.robot, sim.d).ravel(), closed_k, 2 * c + w,
-                                 TOUCH_GAP, TOUCH_GAP, joined)
-    pairs = [(int(k) // 2, int(k) % 2) for k in joined[:n_join]]
-    vn = ct.contact_kinematics(q, qd, sim.robot, c, w)[1][0]
+    pairs = sim.joining(q, contacts, struck)
+    vn = sim.kin(q, qd, struck)[1][0]
     imp = sim.solve_impulse(q, qd, pairs, previous)
     if not imp.ok:
         return run.fail(Status.INCONSISTENT, f"impact at t={run.t:.6g} s: {imp.message}")
@@ -291,9 +297,9 @@ def _on_gap(run: _Run, kind) -> None:
     impact_loss = 0.0
     total_impulse = np.zeros(2)
     for cp, lam in zip(imp.contacts, imp.wall_forces):
-        impact_loss -= float(lam @ ct.contact_kinematics(q, qd_mid, sim.robot, cp.corner, cp.wall)[1])
-        if (cp.corner, cp.wall) == (c, w):
-            total_impulse = ct.world_force(w, lam)
+        impact_loss -= float(lam @ sim.kin(q, qd_mid, cp.key)[1])
+        if cp.key == struck:
+            total_impulse = sim.world_force_of(q, struck, lam)
     tau_impulse = imp.tau
     run.w_motor += imp.tau * qd[3]
     run.loss += impact_loss
@@ -301,12 +307,12 @@ def _on_gap(run: _Run, kind) -> None:
     # (every touching corner, not only those the impulse problem closed: one that
     # needed no impulse may still need a force, as a body lying flat on a wall does)
     keep = []
-    for cc, ww in pairs:
-        if ct.contact_kinematics(q, qd_after, sim.robot, cc, ww)[1][0] <= tol.zeno_velocity:
-            keep.append((cc, ww))
+    for pair in pairs:
+        if sim.kin(q, qd_after, pair)[1][0] <= tol.zeno_velocity:
+            keep.append(pair)
         else:
-            run.release_gaps[(cc, ww)] = float(ct.gap(q, sim.robot, sim.d)[cc, ww])
-    states = {(cp.corner, cp.wall): cp.state for cp in imp.contacts}
+            run.release_gaps[sim.guard_key(pair)] = sim.pair_gap(q, pair)
+    states = {cp.key: cp.state for cp in imp.contacts}
     qd = qd_after
     sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], keep, states)
     if not sol_f.ok:
@@ -314,17 +320,16 @@ def _on_gap(run: _Run, kind) -> None:
     new_contacts = sol_f.contacts
     # a corner that touched at rest but that the force problem leaves open must
     # not fire its gap guard again at this same instant (an endless touchdown)
-    kept_now = {(cp.corner, cp.wall) for cp in new_contacts}
-    gaps_after = ct.gap(q, sim.robot, sim.d)
+    kept_now = {cp.key for cp in new_contacts}
     for pair in pairs:
-        if pair not in kept_now and pair not in run.release_gaps:
-            run.release_gaps[pair] = float(gaps_after[pair])
+        if pair not in kept_now and sim.guard_key(pair) not in run.release_gaps:
+            run.release_gaps[sim.guard_key(pair)] = sim.pair_gap(q, pair)
     qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
     run.w_motor += rest_tau * qd[3]
     run.loss += rest_loss
     true_impact = vn < -tol.zeno_velocity
-    run.events.append(Event(run.t, "impact" if true_impact else "touchdown", model.CORNERS[c],
-                            model.WALLS[w], tuple(q_before), tuple(qd_before), tuple(q), tuple(qd),
+    run.events.append(Event(run.t, "impact" if true_impact else "touchdown", *sim.names(struck),
+                            tuple(q_before), tuple(qd_before), tuple(q), tuple(qd),
                             tuple(total_impulse), float(tau_impulse + rest_tau), impact_loss + rest_loss,
                             mode_label(new_contacts)))
     if true_impact:
@@ -340,12 +345,12 @@ def _on_contact(run: _Run, kind) -> None:
     the state the guard crosses into, the events of the contacts that change."""
     sim, q, qd, contacts = run.sim, run.q, run.qd, run.contacts
     phi_ddot = sim.drive.phi(run.t)[2]
-    previous = {(cp.corner, cp.wall): cp.state for cp in contacts}
-    pairs = [(cp.corner, cp.wall) for cp in contacts]
+    previous = {cp.key: cp.state for cp in contacts}
+    pairs = [cp.key for cp in contacts]
     # at a guard's zero both neighbouring states are consistent to round-off: prefer
     # the one the guard is crossing into, or the mode would be re-entered forever
     cp_ev = contacts[kind[1]]
-    pair_ev = (cp_ev.corner, cp_ev.wall)
+    pair_ev = cp_ev.key
     prefer = dict(previous)
     guard = _GUARD_KINDS[kind[0]]
     if guard is rules.GuardKind.LIFTOFF:
@@ -373,17 +378,17 @@ def _on_contact(run: _Run, kind) -> None:
     qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
     run.w_motor += rest_tau * qd[3]
     run.loss += rest_loss
-    kept = {(cp.corner, cp.wall) for cp in new_contacts}
+    kept = {cp.key for cp in new_contacts}
     after = mode_label(new_contacts)
     for cp in contacts:
-        if (cp.corner, cp.wall) not in kept:
-            run.release_gaps[(cp.corner, cp.wall)] = float(ct.gap(q, sim.robot, sim.d)[cp.corner, cp.wall])
-            run.events.append(Event(run.t, "liftoff", model.CORNERS[cp.corner], model.WALLS[cp.wall],
+        if cp.key not in kept:
+            run.release_gaps[sim.guard_key(cp.key)] = sim.pair_gap(q, cp.key)
+            run.events.append(Event(run.t, "liftoff", *sim.names(cp.key),
                                     tuple(q), tuple(qd), tuple(q), tuple(qd), mode_after=after))
     for cp in new_contacts:
-        if previous.get((cp.corner, cp.wall)) not in (None, cp.state):
+        if previous.get(cp.key) not in (None, cp.state):
             run.events.append(Event(run.t, "stick" if cp.state == ct.STICK else "slip",
-                                    model.CORNERS[cp.corner], model.WALLS[cp.wall],
+                                    *sim.names(cp.key),
                                     tuple(q), tuple(qd), tuple(q), tuple(qd), mode_after=after))
     run.event_times.append(run.t)
     _enter(run, new_contacts, qd)
@@ -400,10 +405,9 @@ def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f):
         if not sol_f.ok:
             return sol_f
         contacts = sol_f.contacts
-        qdd, _, lam = ct.mode_dynamics(q, qd, sim.robot, sim.g, phi_ddot, contacts, sim.mu)
-        _, _, lam_later = ct.mode_dynamics(q + h * qd, qd + h * qdd, sim.robot, sim.g, phi_ddot_later,
-                                           contacts, sim.mu)
-        falling = [(cp.corner, cp.wall) for i, cp in enumerate(contacts)
+        qdd, _, lam = sim.mode_forces(q, qd, phi_ddot, contacts)
+        _, _, lam_later = sim.mode_forces(q + h * qd, qd + h * qdd, phi_ddot_later, contacts)
+        falling = [cp.key for i, cp in enumerate(contacts)
                    if rules.lifts_at_once(lam[i, 0], lam_later[i, 0], sim.force_scale)]
         if not falling:
             return sol_f
@@ -438,7 +442,7 @@ def _ends_after_event(run: _Run, leaps: int | None) -> bool:
 
 _GUARD_KINDS = {"gap": rules.GuardKind.GAP, "liftoff": rules.GuardKind.LIFTOFF,
                 "slip_onset": rules.GuardKind.SLIP_ONSET, "slip_stop": rules.GuardKind.SLIP_STOP,
-                "fall": rules.GuardKind.FALL, "top": rules.GuardKind.TOP}
+                "fall": rules.GuardKind.FALL, "top": rules.GuardKind.TOP, "rescan": None}
 """The guard kinds of :mod:`dynaclimb.model.modes` by the names of :class:`rules.GuardKind`."""
 
 RESETS = {rules.GuardKind.GAP: _on_gap, rules.GuardKind.LIFTOFF: _on_contact,
@@ -456,10 +460,9 @@ def _enter_mode(sim, q, qd, contacts):
     """
     if not contacts:
         return qd, 0.0, 0.0
-    dqd, tau, lam = ct.project_velocities(q, qd, sim.robot, contacts, sim.mu)
+    dqd, tau, lam = sim.project(q, qd, contacts)
     mid = qd + 0.5 * dqd
-    loss = -sum(float(l @ ct.contact_kinematics(q, mid, sim.robot, c.corner, c.wall)[1])
-                for c, l in zip(contacts, lam))
+    loss = -sum(float(l @ sim.kin(q, mid, c.key)[1]) for c, l in zip(contacts, lam))
     return qd + dqd, tau, loss
 
 

@@ -1,0 +1,280 @@
+"""The modes of the hybrid system in an environment: :class:`ModeSystem` with the contact
+pairs of a :class:`~dynaclimb.model.scene.Scene` and gravity in any in-plane direction.
+
+The vector field, the lift-off and stick/slip guards and the contact problems are those of
+:mod:`dynaclimb.model.modes`, with each pair's kinematics from the scene.  The gap guards
+are the scene's signed distances (:mod:`dynaclimb.model.scene`), one for each feature near
+the body, and one more guard, ``rescan``, fires when the hinge has moved far enough that
+the list of near features must be made again.
+
+"Up" is against gravity: the fall and top guards measure the CoM's height along
+(-sin delta, cos delta), with delta = ``gravity.direction``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dynaclimb.model import contact as ct
+from dynaclimb.model import kinematics as model
+from dynaclimb.model import rules
+from dynaclimb.model.modes import GAP_MARGIN, SLIP_MARGIN, TOUCH_GAP, Guard, ModeSystem
+from dynaclimb.model.scene import Scene, scene_of
+from dynaclimb.params import ClimberParams
+
+__all__ = ["SceneModes", "height"]
+
+
+def height(q: np.ndarray, robot, g_dir: float) -> float:
+    """The CoM's height against gravity (m): y when gravity is along -y."""
+    x, y = model.com(q, robot)
+    if g_dir == 0.0:
+        return float(y)
+    return float(math.cos(g_dir) * y - math.sin(g_dir) * x)
+
+
+class SceneModes(ModeSystem):
+    """A run's robot, drive, contact law and environment."""
+
+    def __init__(self, params: ClimberParams):
+        super().__init__(params)
+        self.scene: Scene = scene_of(params)
+        self.g_dir = float(getattr(params.gravity, "direction", 0.0))
+        self.q_scan = np.zeros(4)
+        self.near: list[tuple] = []
+
+    def rescan_at(self, q) -> None:
+        """List the features near the pose q (:meth:`Scene.near_features`)."""
+        self.q_scan = np.array(q, dtype=float)
+        self.near = self.scene.near_features(self.q_scan)
+
+    # -- the contact pairs ---------------------------------------------------------------
+    def kin(self, q, qd, key):
+        return self.scene.kinematics(q, qd, key)
+
+    def pair_gap(self, q, key) -> float:
+        return float(self.scene.pair_gap(q, key))
+
+    def guard_key(self, key) -> tuple:
+        return self.scene.guard_of(key)
+
+    def struck_pair(self, q, guard: tuple) -> tuple:
+        return self.scene.resolve(q, guard)
+
+    def world_force_of(self, q, key, lam) -> np.ndarray:
+        return self.scene.world_force(q, key, lam)
+
+    def names(self, key) -> tuple[str, str]:
+        return model.BODY_FEATURES[key[0]], model.WALLS[key[1]]
+
+    def mode_forces(self, q, qd, phi_ddot, contacts):
+        return ct.mode_dynamics(q, qd, self.robot, self.g, phi_ddot, contacts, self.mu,
+                                kinematics=self.scene.kinematics, g_dir=self.g_dir)
+
+    def _touching(self, q, within: float) -> dict:
+        """Guard key -> value of every near guard with |value| <= within."""
+        out = {}
+        for gk in self.near:
+            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            if abs(v) <= within:
+                out[gk] = float(v)
+        return out
+
+    def touching_pairs(self, q, within: float, resolve: bool = False) -> dict:
+        found = self._touching(q, within)
+        if not resolve:
+            return found
+        return {self.scene.resolve(q, gk): v for gk, v in found.items()}
+
+    def joining(self, q, contacts, struck) -> list[tuple]:
+        """Who joins an impact: the closed pairs, the struck pair, then every other pair
+        within TOUCH_GAP (rules.joining_pairs' order: by guard)."""
+        out = [cp.key for cp in contacts]
+        if struck not in out:
+            out.append(struck)
+        watched = {self.scene.guard_of(k) for k in out}
+        for gk in sorted(self._touching(q, TOUCH_GAP)):
+            if gk in watched:
+                continue
+            pair = self.scene.resolve(q, gk)
+            if pair not in out:
+                out.append(pair)
+        return out
+
+    def missed_message(self, q, closed, t: float) -> str | None:
+        for gk in self.near:
+            if gk in closed:
+                continue
+            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            if v < -self.tol.penetration:
+                body, wall = self.names(self.scene.resolve(q, gk))
+                return rules.message_missed_contact(body, _where(gk, wall), -v, t)
+        return None
+
+    def start_refusal(self, q) -> str | None:
+        self.rescan_at(q)
+        worst, where = 0.0, None
+        for gk in self.near:
+            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            if v < -self.tol.penetration and v < worst:
+                worst, where = v, gk
+        if where is None:
+            return None
+        body, wall = self.names(self.scene.resolve(q, where))
+        return rules.message_bad_start_env(body, _where(where, wall), -worst, self.scene.env.name)
+
+    def com_height(self, q) -> float:
+        return height(q, self.robot, self.g_dir)
+
+    def potential(self, q) -> float:
+        return model.potential_energy(q, self.robot, self.g, self.g_dir)
+
+    # -- the vector field ----------------------------------------------------------------
+    def dynamics(self, t: float, s: np.ndarray, contacts):
+        q, qd, phi_ddot = self.full_state(t, s)
+        qdd, tau, lam = ct.mode_dynamics(q, qd, self.robot, self.g, phi_ddot, contacts, self.mu,
+                                         kinematics=self.scene.kinematics, g_dir=self.g_dir)
+        return q, qd, qdd, tau, lam
+
+    def tangential_velocity(self, q, qd, cp: ct.ContactPoint) -> float:
+        """A contact's sliding speed along its tangent (m/s)."""
+        return float(self.scene.kinematics(q, qd, cp.key)[1][1])
+
+    def vector_field(self, contacts):
+        cache: dict = {}
+
+        def dyn(t, s):
+            key = (t, s.tobytes())
+            if cache.get("key") != key:
+                cache["key"] = key
+                cache["val"] = self.dynamics(t, s, contacts)
+            return cache["val"]
+
+        def rhs(t, s):
+            with np.errstate(all="ignore"):
+                q, qd, qdd, tau, lam = dyn(t, s)
+                power = sum(l[1] * self.tangential_velocity(q, qd, c)
+                            for c, l in zip(contacts, lam) if c.state != ct.STICK)
+                return np.array([s[3], s[4], s[5], qdd[0], qdd[1], qdd[2], tau * qd[3], power])
+
+        return dyn, rhs
+
+    # -- the guards ------------------------------------------------------------------------
+    def guards(self, contacts, dyn, release_gaps: dict, muted: set, y_com0: float) -> list[Guard]:
+        """Every guard of the mode: gaps of the features near the last rescan's pose,
+        contact changes, fall and top, and the rescan."""
+        scene, q_scan = self.scene, self.q_scan
+        watched = {scene.guard_of(cp.key) for cp in contacts}
+        out: list[Guard] = []
+        for gk in self.near:
+            if gk in watched:
+                continue
+            offset = 0.0
+            if gk in release_gaps:
+                offset = max(0.0, -release_gaps[gk]) + GAP_MARGIN
+
+            def g_gap(t, s, gk=gk, offset=offset):
+                return scene.guard_value(s[0], s[1], s[2], gk) + offset
+
+            out.append(Guard(("gap",) + gk, g_gap, None))
+        out += self._contact_guards(contacts, dyn, muted)
+        out += self._end_guards(y_com0, q_scan)
+        return out
+
+    def _contact_guards(self, contacts, dyn, muted) -> list[Guard]:
+        out: list[Guard] = []
+        for i, cp in enumerate(contacts):
+            if cp.key in muted:
+                continue
+
+            def g_lift(t, s, i=i):
+                return dyn(t, s)[4][i, 0] / self.force_scale
+
+            out.append(Guard(("liftoff", i), g_lift))
+            slides = cp.feature[0] != 1 or cp.corner >= 4  # a corner on a vertex cannot slide
+            if cp.state == ct.STICK and math.isfinite(self.mu) and slides:
+                def g_cone(t, s, i=i):
+                    lam = dyn(t, s)[4][i]
+                    return (self.mu * lam[0] - abs(lam[1])) / self.force_scale
+
+                out.append(Guard(("slip_onset", i), g_cone))
+            elif cp.state in (ct.SLIP_UP, ct.SLIP_DOWN):
+                sigma = 1.0 if cp.state == ct.SLIP_UP else -1.0
+
+                def g_slip(t, s, sigma=sigma, cp=cp):
+                    q, qd = dyn(t, s)[:2]
+                    return sigma * self.tangential_velocity(q, qd, cp) + SLIP_MARGIN
+
+                out.append(Guard(("slip_stop", i), g_slip))
+        return out
+
+    def _end_guards(self, y_com0: float, q_scan: np.ndarray) -> list[Guard]:
+        g_dir = self.g_dir
+
+        def g_fall(t, s):
+            q = np.array([s[0], s[1], s[2], self.drive.phi(t)[0]])
+            return height(q, self.robot, g_dir) - (y_com0 - self.tol.fall_distance)
+
+        out = [Guard(("fall",), g_fall)]
+        top = self.p.channel.height
+        if math.isfinite(top):
+            def g_top(t, s):
+                q = np.array([s[0], s[1], s[2], self.drive.phi(t)[0]])
+                return top - height(q, self.robot, g_dir)
+
+            out.append(Guard(("top",), g_top))
+        if not self.scene.has_local_features:
+            return out  # walls alone: every wall guard is always listed
+        x0, y0, reach = q_scan[0], q_scan[1], self.scene.rescan
+
+        def g_rescan(t, s):
+            return reach - math.hypot(s[0] - x0, s[1] - y0)
+
+        out.append(Guard(("rescan",), g_rescan))
+        return out
+
+    # -- the contact problems ----------------------------------------------------------------
+    def solve_force(self, q, qd, phi_ddot, pairs, previous, forbid=None):
+        sol = ct.solve_contacts(q, qd, self.robot, self.g, phi_ddot, pairs, mu=self._mu_of(pairs),
+                                level="force", previous=previous, forbid=forbid,
+                                force_scale=self.force_scale, accel_scale=self.accel_scale,
+                                kinematics=self.scene.kinematics, g_dir=self.g_dir)
+        self._note(sol)
+        return sol
+
+    def solve_impulse(self, q, qd, pairs, previous, e: float | None = None):
+        e = self.e if e is None else e
+        sol = ct.solve_contacts(q, qd, self.robot, self.g, 0.0, pairs, mu=self._mu_of(pairs), e=e,
+                                level="impulse", previous=previous,
+                                force_scale=self.impulse_scale, accel_scale=self.velocity_scale,
+                                kinematics=self.scene.kinematics, g_dir=self.g_dir)
+        self._note(sol)
+        return sol
+
+    def _mu_of(self, pairs) -> float:
+        # a corner on a vertex has no direction to slide in: it sticks or separates
+        if any(k[0] < 4 and k[2] == 1 for k in pairs):
+            return math.inf
+        return self.mu
+
+    def project(self, q, qd, contacts):  # noqa: D102
+        """The impulse that puts q_dot on a mode's velocity constraints."""
+        return ct.project_velocities(q, qd, self.robot, contacts, self._mu_of([c.key for c in contacts]),
+                                     kinematics=self.scene.kinematics)
+
+    def forces_world(self, contacts, lam, q=None) -> np.ndarray:
+        """(4, 2) world-frame force of the environment, booked at each pair's corner
+        (:meth:`Scene.booked_corner`)."""
+        F = np.zeros((4, 2))
+        for c, l in zip(contacts, lam):
+            F[Scene.booked_corner(c.key, q, self.scene)] += self.scene.world_force(q, c.key, l)
+        return F
+
+
+def _where(guard: tuple, wall: str) -> str:
+    """The environment feature a guard watches, for messages: "the left wall", "peg 3"."""
+    from dynaclimb.model.scene import PEG as PEG_GUARD
+
+    return f"peg {guard[1]}" if guard[0] == PEG_GUARD else f"the {wall} wall"

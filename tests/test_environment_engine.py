@@ -141,3 +141,48 @@ def test_body_in_a_v_notch_holds_still():
         assert tr.status in (Status.JAMMED, Status.COMPLETED), tr.message
         assert np.max(np.abs(tr.q[:, :3] - tr.q[0, :3])) <= 1e-12
         assert np.max(np.abs(tr.qd[:, :3])) <= 1e-12
+
+
+def _peg_course(seed: int, n: int) -> Environment:
+    """Pegs on both walls (half sunk in them) and in the channel, seeded."""
+    rng = np.random.default_rng(seed)
+    pegs = [(float(rng.choice([-1, 1]) * rng.uniform(0.03, 0.04)), float(rng.uniform(0.08, 1.5)),
+             float(rng.uniform(0.002, 0.005))) for _ in range(n)]
+    return Environment(left_wall=((-0.04, -1.0), (-0.04, 3.0)), right_wall=((0.04, -1.0), (0.04, 3.0)),
+                       pegs=tuple(pegs), name=f"pegs s{seed}")
+
+
+def _deepest(tr) -> float:
+    """The deepest penetration (m) of the body into any wall or peg over the samples."""
+    from dynaclimb.model import geometry as geo
+    from dynaclimb.model.scene import scene_of
+
+    scene = scene_of(tr.params)
+    worst = 0.0
+    for q in tr.q:
+        for P in model.corner_positions(q, tr.params.robot):
+            for wall in scene.walls:
+                worst = min(worst, wall.distance(P[0], P[1])[0])
+        for j in scene.pegs.near(q[0], q[1], scene.size):
+            C, r = scene.pegs.C[j], scene.pegs.r[j]
+            d = geo.body_distance(C[0], C[1], q[0], q[1], q[2], scene.a0, scene.a1, scene.half_w)[0]
+            worst = min(worst, d - r)
+    return -worst
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_peg_courses_keep_the_laws(seed):
+    """On pegs the body touches with corners and edges, rolls and slides off an edge's end;
+    energy is booked and nothing goes into a peg or a wall beyond the penetration tolerance."""
+    p = dataclasses.replace(preset("paper-sim"), environment=_peg_course(seed, 120))
+    tr = reference.simulate(p, leaps=16)
+    assert tr.status in (Status.COMPLETED, Status.FELL, Status.JAMMED), tr.message
+    assert any("peg" in m for m in tr.modes)
+    E = tr.kinetic + tr.potential
+    residual = (E - E[0]) - (tr.motor_work + tr.friction_work - tr.impact_loss)
+    scale = max(np.max(np.abs(tr.motor_work)), np.max(tr.kinetic))
+    assert np.max(np.abs(residual)) < 1e-8 * scale
+    # a contact moving from an edge onto its corner is projected onto the new pair's
+    # constraint: a round-off loss of either sign, nothing more
+    assert np.all(np.diff(tr.impact_loss) >= -1e-12 * scale)
+    assert _deepest(tr) <= p.tolerances.penetration

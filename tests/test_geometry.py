@@ -14,9 +14,12 @@ from dynaclimb.params import Robot
 def _walls(seed: int, n: int):
     """A left and a right wall of n vertices with random ledges and slants."""
     rng = np.random.default_rng(seed)
-    ys = np.concatenate([[0.0], np.cumsum(rng.uniform(0.0, 0.05, n - 1))])
-    ys[1] = ys[0] + 0.02  # the first segment rises
-    ys[-1] = ys[-2] + 0.02  # and so does the last
+    # heights never decrease (equal ones make ledges); the first and last segments rise
+    rise = np.where(rng.random(n - 2) < 0.2, 0.0, rng.uniform(0.0, 0.05, n - 2))
+    rise[1:][rise[:-1] == 0.0] = 0.01  # a ledge that doubles back on itself is refused
+    ys = np.concatenate([[0.0], 0.02 + np.cumsum(np.concatenate([[0.0], rise]))])
+    if n > 2:
+        ys[-1] = ys[-2] + 0.02
     xl = -0.05 + rng.uniform(-0.01, 0.01, n)
     xr = 0.05 + rng.uniform(-0.01, 0.01, n)
     return np.stack([xl, ys], 1), np.stack([xr, ys], 1)
@@ -134,3 +137,28 @@ def test_pegs_near():
     pegs = geo.pegs_from([(0.0, 0.5, 0.01), (0.01, 0.1, 0.02), (0.0, 2.0, 0.01)])
     assert sorted(pegs.near(0.0, 0.12, 0.05).tolist()) == [1]
     assert sorted(pegs.near(0.0, 0.3, 0.5).tolist()) == [0, 1]
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.integers(2, 40))
+def test_vectorised_distances_are_the_scalar_ones_near_the_wall(seed, n):
+    rng = np.random.default_rng(seed)
+    for side, V in enumerate(_walls(seed, n)):
+        wall = geo.wall_from_vertices(V, side)
+        py = rng.uniform(-0.2, 2.2, 200)
+        x_at = np.array([wall._x_at(y) for y in py])
+        px = x_at + rng.uniform(-0.004, 0.004, 200)
+        vec = wall.distances(px, py, cap=0.01)
+        scalar = np.array([wall.distance(a, b, cap=0.01)[0] for a, b in zip(px, py)])
+        np.testing.assert_allclose(vec, scalar, rtol=0, atol=1e-15)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(-0.1, 0.1), st.floats(-0.1, 0.15), st.floats(-1.0, 1.0))
+def test_vectorised_body_distance(px, py, theta):
+    r = Robot(hinge_height=0.01)
+    a0, a1 = -r.hinge_height, r.L - r.hinge_height
+    one = geo.body_distance(px, py, 0.01, 0.02, theta, a0, a1, r.W / 2)[0]
+    many = geo.body_distances(np.array([px]), np.array([py]), 0.01, 0.02, np.array([theta]), a0, a1,
+                              r.W / 2)
+    assert abs(many[0] - one) < 1e-15

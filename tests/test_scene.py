@@ -61,7 +61,9 @@ def test_normal_row_is_the_gaps_derivative(pair, u):
     J, v, bias = scene.kinematics(q0, qd0, pair)
     h = 1e-4
     g = [_gap(scene, _path(t, q0, qd0, qdd0), pair) for t in (-h, 0.0, h)]
-    rate = (g[2] - g[0]) / (2 * h)
+    k = 1e-6
+    rate = (_gap(scene, _path(k, q0, qd0, qdd0), pair)
+            - _gap(scene, _path(-k, q0, qd0, qdd0), pair)) / (2 * k)
     accel = (g[2] - 2 * g[1] + g[0]) / h**2
     assert abs(rate - v[0]) <= 1e-6 * (1 + abs(v[0]))
     assert abs(accel - (J[0] @ qdd0 + bias[0])) <= 2e-4 * (1 + abs(accel))

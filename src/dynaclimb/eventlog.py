@@ -10,9 +10,9 @@ its columns directly (:attr:`EventLog.t`, :attr:`EventLog.kinds`, ...), one arra
 
 Row layout (``COLUMNS``, SI units): t (s); kind (index into :data:`KINDS`); corner (index
 into ``kinematics.BODY_FEATURES``: corners, then edges; -1 for none); wall (index into
-``kinematics.WALLS``, -1 for none); q_before (4), qd_before (4), q_after (4), qd_after (4) (m, rad and their rates);
-impulse (world-frame wall impulse, 2, N s); motor_impulse (N m s); energy_loss (J); and
-mode_after (index into the log's ``labels``).
+``kinematics.WALLS``, -1 for none); q_before (4), qd_before (4), q_after (4), qd_after (4)
+(m, rad and their rates); impulse (world-frame wall impulse, 2, N s); motor_impulse
+(N m s); energy_loss (J); and mode_after (index into the log's ``labels``).
 """
 
 from __future__ import annotations

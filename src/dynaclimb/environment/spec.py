@@ -79,6 +79,11 @@ def _check_wall(wall: tuple[tuple[float, float], ...], where: str) -> None:
         if x1 == x0 and y1 == y0:
             raise _error(f"{where}[{i + 1}] repeats the vertex before it ([{x1:g}, {y1:g}]); "
                          "allowed: distinct consecutive vertices")
+    for i in range(1, len(wall) - 1):
+        (x0, y0), (x1, y1), (x2, y2) = wall[i - 1], wall[i], wall[i + 1]
+        if y0 == y1 == y2 and (x1 - x0) * (x2 - x1) < 0:
+            raise _error(f"{where}[{i}] = [{x1:g}, {y1:g}]: the ledge doubles back on itself "
+                         "(a solid of zero thickness); allowed: a ledge that runs one way")
     for i in (0, len(wall) - 2):
         if wall[i + 1][1] <= wall[i][1]:
             raise _error(f"{where}: its {'first' if i == 0 else 'last'} segment is horizontal; "

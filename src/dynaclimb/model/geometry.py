@@ -30,6 +30,9 @@ import numpy as np
 __all__ = ["Wall", "Pegs", "SEGMENT", "VERTEX", "EDGES", "CORNER", "EDGE",
            "wall_from_vertices", "pegs_from", "body_distance"]
 
+WINDOW = 3
+"""Segments on each side of a point's height that :meth:`Wall.distances` tries."""
+
 SEGMENT, VERTEX = 0, 1
 """Codes of a wall's nearest feature: a segment's interior, or a vertex."""
 
@@ -115,6 +118,34 @@ class Wall:
             return dist, feat, fi
         return best, kind, idx
 
+    def distances(self, px: np.ndarray, py: np.ndarray, cap: float = math.inf) -> np.ndarray:
+        """:meth:`distance` at many points at once (values only), exact where a point's
+        nearest feature is within WINDOW segments of its height's segment (always for a
+        point nearer the wall than those segments' height span): a dip scan needs only the
+        sign changes near zero."""
+        V, T, N, Ln = self.V, self.T, self.N, self.length
+        last = len(Ln) - 1
+        i0 = np.clip(np.searchsorted(self.V[:, 1], py, side="right") - 1, 0, last)
+        best = np.full(px.shape, np.inf)
+        sign = np.ones(px.shape)
+        for o in range(-WINDOW, WINDOW + 1):
+            j = np.clip(i0 + o, 0, last)
+            dx, dy = px - V[j, 0], py - V[j, 1]
+            s = T[j, 0] * dx + T[j, 1] * dy
+            lo = (s <= 0.0) & (j > 0)
+            hi = (s >= Ln[j]) & (j < last)
+            vi = np.where(lo, j, j + 1)
+            ex, ey = px - V[vi, 0], py - V[vi, 1]
+            vert = lo | hi
+            dist = np.where(vert, np.hypot(ex, ey), np.abs(T[j, 0] * dy - T[j, 1] * dx))
+            nx = np.where(vert, self.pseudo[vi, 0], N[j, 0])
+            ny = np.where(vert, self.pseudo[vi, 1], N[j, 1])
+            side = np.where(vert, nx * ex + ny * ey, nx * dx + ny * dy)
+            better = dist < best
+            best = np.where(better, dist, best)
+            sign = np.where(better, np.where(side >= 0.0, 1.0, -1.0), sign)
+        return sign * np.minimum(best, cap)
+
     def convex_near(self, y_lo: float, y_hi: float) -> np.ndarray:
         """Indices of the convex vertices with heights in [y_lo, y_hi]."""
         lo = bisect.bisect_left(self.convex_ys, y_lo)
@@ -194,6 +225,19 @@ def pegs_from(pegs) -> Pegs:
     # stored in environment order, looked up through the height order
     return Pegs(C=P[:, :2].copy(), r=P[:, 2].copy(), order=order, ys=P[order, 1].tolist(),
                 r_max=float(P[:, 2].max()) if len(P) else 0.0)
+
+
+def body_distances(px, py, x, y, theta, a0: float, a1: float, half_w: float) -> np.ndarray:
+    """:func:`body_distance` (values only) of points or poses given as arrays."""
+    s, c = np.sin(theta), np.cos(theta)
+    dx, dy = px - x, py - y
+    a = dx * s + dy * c
+    b = dx * c - dy * s
+    mid, half_l = 0.5 * (a0 + a1), 0.5 * (a1 - a0)
+    da = np.abs(a - mid) - half_l
+    db = np.abs(b) - half_w
+    outside = np.hypot(np.maximum(da, 0.0), np.maximum(db, 0.0))
+    return np.where((da > 0.0) | (db > 0.0), outside, np.maximum(da, db))
 
 
 def body_distance(px: float, py: float, x: float, y: float, theta: float, a0: float, a1: float,

@@ -129,6 +129,18 @@ class Scene:
         return geo.body_distance(cx, cy, x, y, th, self.a0, self.a1, self.half_w)[0] \
             - self.pegs.r[key[1]]
 
+    def guard_values(self, X: np.ndarray, Y: np.ndarray, TH: np.ndarray, key: tuple) -> np.ndarray:
+        """:meth:`guard_value` at many poses at once (for the dip scan between steps)."""
+        if key[0] == WALL:
+            a, b = self.offsets[key[1]]
+            s, c = np.sin(TH), np.cos(TH)
+            return self.walls[key[2]].distances(X + a * s + b * c, Y + a * c - b * s, self.cap)
+        if key[0] == VERTEX:
+            vx, vy = self.walls[key[1]].Vl[key[2]]
+            return geo.body_distances(vx, vy, X, Y, TH, self.a0, self.a1, self.half_w)
+        cx, cy = self.pegs.C[key[1]]
+        return geo.body_distances(cx, cy, X, Y, TH, self.a0, self.a1, self.half_w) - self.pegs.r[key[1]]
+
     def resolve(self, q: np.ndarray, key: tuple) -> tuple:
         """The contact pair (body, side, kind, index) that a fired guard ``key`` touches."""
         x, y, th = q[0], q[1], q[2]
@@ -242,6 +254,35 @@ class Scene:
             bias_n = -w * w * (mx * (cx - q[0]) + my * (cy - q[1])) \
                 - 2.0 * w * (dmx * qd[0] + dmy * qd[1])
         return J, v, np.array([bias_n, bias_t])
+
+    # -- a contact that moves from an edge to a corner, or from a corner to an edge ----------
+    def edge_margin(self, q: np.ndarray, pair: tuple) -> float:
+        """For an edge pair: how far (m) the touching point is from the nearer end of the
+        edge (0 when it reaches a corner: the contact moves onto that corner)."""
+        a, b = self.frame(q, pair)[:2]
+        if pair[0] - 4 in (0, 2):
+            return min(b + self.half_w, self.half_w - b)
+        return min(a - self.a0, self.a1 - a)
+
+    def edge_end_pair(self, q: np.ndarray, pair: tuple) -> tuple:
+        """The corner pair an edge pair becomes at the edge's end (the nearer corner)."""
+        return (self.booked_corner(pair, q, self),) + pair[1:]
+
+    def corner_edges(self, corner: int) -> tuple[int, int]:
+        """The two edges (codes 0-3) that meet at a corner."""
+        return (0 if corner < 2 else 2), (1 if corner % 2 else 3)
+
+    def corner_margin(self, q: np.ndarray, pair: tuple, edge: int) -> float:
+        """For a corner on a peg: how far (m) the peg centre's foot on the line of an
+        adjacent edge lies beyond the corner (0 when the edge turns flush onto the peg)."""
+        cx, cy, _ = self._centre(pair)
+        s, c = math.sin(q[2]), math.cos(q[2])
+        dx, dy = cx - q[0], cy - q[1]
+        ua, ub = dx * s + dy * c, dx * c - dy * s
+        a, b = self.offsets[pair[0]]
+        if edge in (0, 2):
+            return ub - b if b > 0 else b - ub
+        return ua - a if a > self.a0 else a - ua
 
     def world_force(self, q: np.ndarray, pair: tuple, lam: np.ndarray) -> np.ndarray:
         """A pair's (normal, tangential) force or impulse in world (x, y)."""

@@ -178,7 +178,10 @@ class SceneModes(ModeSystem):
             def g_gap(t, s, gk=gk, offset=offset):
                 return scene.guard_value(s[0], s[1], s[2], gk) + offset
 
-            out.append(Guard(("gap",) + gk, g_gap, None))
+            def g_gap_vec(t, S, gk=gk, offset=offset):
+                return scene.guard_values(S[0], S[1], S[2], gk) + offset
+
+            out.append(Guard(("gap",) + gk, g_gap, g_gap_vec))
         out += self._contact_guards(contacts, dyn, muted)
         out += self._end_guards(y_com0, q_scan)
         return out
@@ -193,6 +196,7 @@ class SceneModes(ModeSystem):
                 return dyn(t, s)[4][i, 0] / self.force_scale
 
             out.append(Guard(("liftoff", i), g_lift))
+            out += self._feature_guards(i, cp)
             slides = cp.feature[0] != 1 or cp.corner >= 4  # a corner on a vertex cannot slide
             if cp.state == ct.STICK and math.isfinite(self.mu) and slides:
                 def g_cone(t, s, i=i):
@@ -209,6 +213,33 @@ class SceneModes(ModeSystem):
 
                 out.append(Guard(("slip_stop", i), g_slip))
         return out
+
+    def _feature_guards(self, i: int, cp: ct.ContactPoint) -> list[Guard]:
+        """An edge's touching point reaching a corner; an edge turning flush onto the peg
+        a corner sits on (``feature_change`` guards, each naming the pair it becomes)."""
+        scene = self.scene
+        if cp.corner >= 4:
+            def g_end(t, s, key=cp.key):
+                q = np.array([s[0], s[1], s[2], 0.0])
+                return scene.edge_margin(q, key)
+
+            return [Guard(("feature_change", i, "edge_end"), g_end)]
+        if cp.feature[0] != 2:
+            return []
+        out = []
+        for edge in scene.corner_edges(cp.corner):
+            def g_flush(t, s, key=cp.key, edge=edge):
+                q = np.array([s[0], s[1], s[2], 0.0])
+                return scene.corner_margin(q, key, edge)
+
+            out.append(Guard(("feature_change", i, edge), g_flush))
+        return out
+
+    def changed_pair(self, q, key: tuple, how) -> tuple:
+        """The pair a ``feature_change`` guard leads to: the edge's end corner, or the edge."""
+        if how == "edge_end":
+            return self.scene.edge_end_pair(q, key)
+        return (4 + how,) + key[1:]
 
     def _end_guards(self, y_com0: float, q_scan: np.ndarray) -> list[Guard]:
         g_dir = self.g_dir

@@ -90,6 +90,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
             break
         if kind[0] == "rescan":
             continue  # the near features were listed again; the mode goes on
+        if kind[0] == "feature_change":
+            _on_feature_change(run, kind)
+            continue
         reset = RESETS[_GUARD_KINDS[kind[0]]]
         reset(run, kind)
         if run.status is not Status.COMPLETED or _ends_after_event(run, leaps):
@@ -392,6 +395,30 @@ def _on_contact(run: _Run, kind) -> None:
                                     tuple(q), tuple(qd), tuple(q), tuple(qd), mode_after=after))
     run.event_times.append(run.t)
     _enter(run, new_contacts, qd)
+
+
+def _on_feature_change(run: _Run, kind) -> None:
+    """A contact moves from a body edge onto its corner, or from a corner onto an edge (the
+    touching feature changes, the contact goes on): the force problem with the new pair in
+    the old one's state, and the projection onto the new mode.  No event: the velocities
+    do not jump, and the mode's label records the change."""
+    sim, q, qd, contacts = run.sim, run.q, run.qd, run.contacts
+    i = kind[1]
+    new_key = sim.changed_pair(q, contacts[i].key, kind[2])
+    pairs = [cp.key for cp in contacts]
+    pairs[i] = new_key
+    previous = {cp.key: cp.state for cp in contacts}
+    previous[new_key] = contacts[i].state
+    sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], pairs, previous)
+    if not sol_f.ok:
+        return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: {sol_f.message}")
+    qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, sol_f.contacts)
+    run.w_motor += rest_tau * qd[3]
+    run.loss += rest_loss
+    for cp in contacts:
+        if cp.key not in {c.key for c in sol_f.contacts} and cp.key != contacts[i].key:
+            run.release_gaps[sim.guard_key(cp.key)] = sim.pair_gap(q, cp.key)
+    _enter(run, sol_f.contacts, qd)
 
 
 def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f):

@@ -7,8 +7,9 @@ The animation never simulates: :func:`animate` takes a
 
 interpolating the dense samples (:func:`dynaclimb.plot.samples.interpolate`).  ``speed`` is
 simulated seconds per second of video: 1 is real time, 0.1 ten times slowed down.  Each
-frame shows the walls, the body, the pendulum, the CoM's trail so far, the time and the
-CoM height; the view follows the robot up the channel.
+frame shows the walls (and an environment's pegs, :mod:`dynaclimb.plot.scenery`), the
+body, the pendulum, the CoM's trail so far, the time and the CoM height; the view follows
+the robot up the channel, over walls drawn once for every height it reaches.
 
 Frames are rendered with Agg onto one reused figure whose artists are updated in place
 (no new figure per frame, no pyplot).  GIF frame durations are whole hundredths of a
@@ -29,9 +30,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from dynaclimb.model import kinematics as model
-from dynaclimb.plot.robot import RobotArtist, walls
+from dynaclimb.plot.robot import RobotArtist
+from dynaclimb.plot.scenery import draw_scenery, wall_extent
 from dynaclimb.plot.samples import interpolate, require_samples
 from dynaclimb.plot.style import STYLE
 from dynaclimb.trajectory import Trajectory
@@ -126,9 +129,33 @@ class Animator:
         h = int(16 * math.ceil(size[1] / 16))
         self.size = (w, h)
         psi = traj.q[:, 2] + traj.q[:, 3]
-        bob_x = float(np.max(np.abs(traj.q[:, 0] + robot.l_p * np.sin(psi)))) + 0.12 * robot.W
-        self.half_width = 1.05 * max(d / 2 + 0.12 * d, bob_x)  # the bob may pass the walls
         box = _axes_box(w, h, dpi)
+        aspect = (box[3] * h) / (box[2] * w)
+        if p.environment is None:
+            bob_x = float(np.max(np.abs(traj.q[:, 0] + robot.l_p * np.sin(psi)))) + 0.12 * robot.W
+            self.x_mid = 0.0
+            self.half_width = 1.05 * max(d / 2 + 0.12 * d, bob_x)  # the bob may pass the walls
+            y_lo = float(np.min(self.com[:, 1])) - 2 * d
+            y_hi = float(np.max(self.com[:, 1])) + 2 * d
+        else:
+            # one x-range for the whole run: the robot, the bob and the walls at every height
+            # the view shows; the walls are drawn once, over all those heights, and the view
+            # slides up them
+            ab = model.corner_offsets(robot)
+            th = traj.q[:, 2:3]
+            corner_x = traj.q[:, :1] + ab[:, 0] * np.sin(th) + ab[:, 1] * np.cos(th)
+            bob = traj.q[:, 0] + robot.l_p * np.sin(psi)
+            r_bob = 0.12 * robot.W
+            x_min = min(float(corner_x.min()), float(bob.min()) - r_bob)
+            x_max = max(float(corner_x.max()), float(bob.max()) + r_bob)
+            c_lo, c_hi = float(np.min(self.com[:, 1])), float(np.max(self.com[:, 1]))
+            view = 0.0
+            for _ in range(4):  # the view's height follows from its width, which the walls
+                lo, hi = wall_extent(p, c_lo - 0.45 * view, c_hi + 0.55 * view)  # there set
+                lo, hi = min(lo, x_min), max(hi, x_max)
+                self.x_mid, self.half_width = 0.5 * (lo + hi), 0.525 * (hi - lo)
+                view = 2 * self.half_width * aspect
+            y_lo, y_hi = c_lo - 2 * view, c_hi + 2 * view
         # the visible height that makes the x and y scales equal in this axes box
         self.view_height = 2 * self.half_width * (box[3] * h) / (box[2] * w)
         import matplotlib
@@ -137,9 +164,10 @@ class Animator:
             self.fig = Figure(figsize=(w / dpi, h / dpi), dpi=dpi)
             self.canvas = FigureCanvasAgg(self.fig)
             ax = self.ax = self.fig.add_axes(box)
-            y_lo = float(np.min(self.com[:, 1])) - 2 * d
-            y_hi = float(np.max(self.com[:, 1])) + 2 * d
-            walls(ax, d, y_lo, y_hi, width=self.half_width - d / 2)
+            if p.environment is None:
+                draw_scenery(ax, p, y_lo, y_hi, width=self.half_width - d / 2)
+            else:
+                draw_scenery(ax, p, y_lo, y_hi, width=2 * self.half_width)
             (self.trail,) = ax.plot([], [], color="0.35", linewidth=1.0, linestyle=(0, (3.0, 1.5)),
                                     gid="com_trail", zorder=4)
             self.robot = RobotArtist(ax, robot, traj.q[0])
@@ -148,10 +176,13 @@ class Animator:
             pad = _PAD_PT * dpi / 72.0
             self.clock = self.fig.text(pad / w, 1.0 - pad / h, "", fontsize=_CLOCK_PT, ha="left",
                                        va="top", gid="clock", family="monospace")
-            ax.set_xlim(-self.half_width, self.half_width)
+            ax.set_xlim(self.x_mid - self.half_width, self.x_mid + self.half_width)
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)")
-            ax.set_xticks([-d / 2, 0.0, d / 2])
+            if p.environment is None:
+                ax.set_xticks([-d / 2, 0.0, d / 2])
+            else:
+                ax.xaxis.set_major_locator(MaxNLocator(nbins=4))
         self._t = np.asarray(traj.t, dtype=float)
 
     def update(self, t: float) -> None:

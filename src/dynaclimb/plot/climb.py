@@ -9,7 +9,9 @@ Artists carry a ``gid`` so that tests and scripts can find what the figure shows
 ===================  =====================================================================
 gid                  artist
 ===================  =====================================================================
-``walls``            the two channel walls (x = -d/2, +d/2), left panel
+``walls``            the two channel walls (x = -d/2, +d/2, or the environment's
+                     polylines, :mod:`dynaclimb.plot.scenery`), left panel
+``pegs``             the environment's pegs, if any, left panel
 ``body_outlines``    the main body's rectangle every ``trace_every`` seconds, left panel
 ``com_path``         the CoM path (x, y) at every sample, left panel
 ``impact_corners``   the impacting corner at each impact, left panel
@@ -33,14 +35,16 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from dynaclimb.model import kinematics as model
-from dynaclimb.plot.robot import body_outline, walls
+from dynaclimb.plot.robot import body_outline
+from dynaclimb.plot.scenery import draw_scenery, wall_extent
 from dynaclimb.plot.samples import phase_labels, require_samples, runs
 from dynaclimb.trajectory import EventLog, Trajectory
 
 __all__ = ["plot_climb"]
 
 _WALL_WIDTH = 0.18
-"""Hatched solid drawn beyond each wall, as a fraction of the channel width d."""
+"""Hatched solid drawn beyond each wall, as a fraction of the channel width d (of the
+walls' x-extent over the panel's heights, with an environment)."""
 
 
 def _trace_indices(t: np.ndarray, trace_every: float) -> np.ndarray:
@@ -67,10 +71,13 @@ def _channel_panel(ax, traj: Trajectory, com: np.ndarray, trace_every: float) ->
                                      zorder=2))
     all_pts = np.concatenate([outlines.reshape(-1, 2), com])
     y_lo, y_hi = float(all_pts[:, 1].min()), float(all_pts[:, 1].max())
-    pad = 0.05 * max(y_hi - y_lo, d)
+    x_lo, x_hi = wall_extent(p, y_lo, y_hi)
+    scale = x_hi - x_lo  # d without an environment
+    pad = 0.05 * max(y_hi - y_lo, scale)
     y_lo, y_hi = y_lo - pad, y_hi + pad
-    x_out = _WALL_WIDTH * d
-    walls(ax, d, y_lo, y_hi, width=x_out, label="walls")
+    x_lo, x_hi = wall_extent(p, y_lo, y_hi)
+    x_out = _WALL_WIDTH * scale
+    draw_scenery(ax, p, y_lo, y_hi, width=x_out, label="walls")
     ax.plot(com[:, 0], com[:, 1], color="black", linewidth=1.2, gid="com_path",
             label="CoM path", zorder=4)
     pts = [model.corner_positions(np.asarray(e.q_after), robot)[model.CORNERS.index(e.corner)]
@@ -80,12 +87,14 @@ def _channel_panel(ax, traj: Trajectory, com: np.ndarray, trace_every: float) ->
         ax.plot(pts[:, 0], pts[:, 1], linestyle="none", marker="o", markersize=4,
                 markerfacecolor="white", markeredgecolor="black", gid="impact_corners",
                 label="impacting corner", zorder=5)
-    ax.set_xlim(-d / 2 - x_out, d / 2 + x_out)
+    ax.set_xlim(x_lo - x_out, x_hi + x_out)
     ax.set_ylim(y_lo, y_hi)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{p.name}: channel d = {d * 1e3:.3g} mm", fontsize=10)
+    where = (f"channel d = {d * 1e3:.3g} mm" if p.environment is None
+             else f"environment {p.environment.name}")
+    ax.set_title(f"{p.name}: {where}", fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, frameon=False)
 
 

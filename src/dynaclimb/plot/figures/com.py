@@ -13,6 +13,7 @@ from dynaclimb.model import kinematics as model
 from dynaclimb.params import ParameterError
 from dynaclimb.trajectory import Trajectory
 from dynaclimb.plot.samples import require_samples, window_indices
+from dynaclimb.plot.scenery import draw_scenery, wall_extent
 from dynaclimb.plot.style import styled
 
 # -- Fig. 7 -------------------------------------------------------------------------------------
@@ -52,7 +53,9 @@ def fig7_com(traj: Trajectory, *, leaps: int = 2, window: tuple[float, float] | 
     and for each lift-off in it the closed-form parabola of eqs. (4), (5), (6) over eq.
     (8)'s flight time, launched from the simulated lift-off CoM (gid
     ``com_closed_form``, :func:`closed_form_leaps`).  Lift-offs (gid ``liftoff``) and
-    impacts (gid ``impact``) are marked.  Axes label ``com``.
+    impacts (gid ``impact``) are marked.  The walls x = -d/2, +d/2 are vertical lines
+    (gid ``walls``); an environment's walls and pegs are drawn by
+    :func:`dynaclimb.plot.scenery.draw_scenery` over the heights shown.  Axes label ``com``.
     """
     require_samples(traj)
     if window is None:
@@ -83,9 +86,17 @@ def fig7_com(traj: Trajectory, *, leaps: int = 2, window: tuple[float, float] | 
         pts = np.array([model.com(np.asarray(e.q_after), robot) for e in imps])
         ax.plot(pts[:, 0], pts[:, 1], linestyle="none", marker="v", markerfacecolor="white",
                 markeredgecolor="black", gid="impact", label="impact")
-    ax.axvline(-d / 2, color="black", linewidth=1.6, gid="walls")
-    ax.axvline(d / 2, color="black", linewidth=1.6)
-    ax.set_xlim(-d / 2 - 0.05 * d, d / 2 + 0.05 * d)
+    if traj.params.environment is None:
+        ax.axvline(-d / 2, color="black", linewidth=1.6, gid="walls")
+        ax.axvline(d / 2, color="black", linewidth=1.6)
+        ax.set_xlim(-d / 2 - 0.05 * d, d / 2 + 0.05 * d)
+    else:  # the walls and pegs beside the CoM's heights (the y-range the curves gave)
+        y_lo, y_hi = ax.get_ylim()
+        x_lo, x_hi = wall_extent(traj.params, y_lo, y_hi)
+        out = 0.05 * (x_hi - x_lo)
+        draw_scenery(ax, traj.params, y_lo, y_hi, width=out)
+        ax.set_xlim(x_lo - out, x_hi + out)
+        ax.set_ylim(y_lo, y_hi)
     ax.grid(True)
     ax.set_xlabel("CoM x (m)")
     ax.set_ylabel("CoM y (m)")

@@ -10,7 +10,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from dynaclimb.trajectory import Trajectory
-from dynaclimb.plot.robot import body_outline, walls
+from dynaclimb.plot.robot import body_outline
+from dynaclimb.plot.scenery import draw_scenery, wall_extent
 from dynaclimb.plot.samples import cycle_window, interpolate, phase_labels, require_samples, window_indices
 from dynaclimb.plot.style import styled
 
@@ -27,7 +28,7 @@ def _gait_name(traj: Trajectory, idx: np.ndarray) -> str:
 
 def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float, title: str) -> None:
     p = traj.params
-    robot, d = p.robot, p.channel.d
+    robot = p.robot
     idx = window_indices(traj, window)
     t = traj.t[idx]
     times = np.arange(t[0], t[-1] + 1e-12, every)
@@ -41,9 +42,12 @@ def _trace_panel(ax, traj: Trajectory, window: tuple[float, float], every: float
             gid="com_path", zorder=4)
     pts = np.concatenate([outlines.reshape(-1, 2), com])
     y_lo, y_hi = float(pts[:, 1].min()), float(pts[:, 1].max())
-    pad = 0.04 * max(y_hi - y_lo, d)
-    walls(ax, d, y_lo - pad, y_hi + pad, width=0.15 * d)
-    ax.set_xlim(-d / 2 - 0.15 * d, d / 2 + 0.15 * d)
+    x_lo, x_hi = wall_extent(p, y_lo, y_hi)
+    scale = x_hi - x_lo  # d without an environment
+    pad = 0.04 * max(y_hi - y_lo, scale)
+    x_lo, x_hi = wall_extent(p, y_lo - pad, y_hi + pad)
+    draw_scenery(ax, p, y_lo - pad, y_hi + pad, width=0.15 * scale)
+    ax.set_xlim(x_lo - 0.15 * scale, x_hi + 0.15 * scale)
     ax.set_ylim(y_lo - pad, y_hi + pad)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x (m)")
@@ -71,9 +75,10 @@ def fig3_gaits(dynamic: Trajectory, two_point: Trajectory, *, cycles: int = 2,
         window = cycle_window(traj, cycles)
         every = trace_every or (2 * math.pi / traj.params.drive.omega) / 12
         idx = window_indices(traj, window)
-        r = traj.params.robot
+        r, env = traj.params.robot, traj.params.environment
+        where = f"d = {traj.params.channel.d:g} m" if env is None else f"environment {env.name}"
         title = (f"({tag}) {traj.params.name}: {_gait_name(traj, idx)}\n"
-                 f"W = {r.W:g} m, l_p = {r.l_p:g} m, d = {traj.params.channel.d:g} m")
+                 f"W = {r.W:g} m, l_p = {r.l_p:g} m, {where}")
         _trace_panel(ax, traj, window, every, title)
     fig.legend(handles=[Line2D([], [], color="0.4", linewidth=0.6, label="body, light to dark in time"),
                         Line2D([], [], color="black", linestyle=(0, (4.0, 2.0)), label="CoM path")],

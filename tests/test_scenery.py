@@ -201,3 +201,10 @@ def test_the_animation_shows_the_walls_around_the_robot_all_the_way_up(traj):
         assert anim.frame(t).shape == (anim.size[1], anim.size[0], 3)
     assert len(_by_gid(anim.ax, "pegs")) >= 1
 
+
+def test_the_report_names_the_environment(traj):
+    from dynaclimb.plot.report import html_report
+
+    page = html_report(traj, dpi=40)
+    assert ('<p class="note" id="environment">Environment taper: left wall 4 segments, right '
+            'wall 1 segment, 3 pegs.</p>') in page

@@ -1,6 +1,7 @@
 """A one-page, self-contained HTML report of a run: parameters, summary, figures, animation.
 
-The page names the dynaclimb version that made it and when (UTC).
+The page names the dynaclimb version that made it and when (UTC), and the run's walls: the
+environment's name with its wall segments and pegs, or the planes of ``[channel]``.
 
 :func:`html_report` takes the trajectory (and, for Fig. 3, a second one in the
 two-point gait); it never simulates.  Everything is embedded in the one file: the
@@ -25,6 +26,7 @@ from dynaclimb.analysis.metrics import summarize
 from dynaclimb.analysis.tables import comparison_rows, parameter_rows
 from dynaclimb.model import analytic
 from dynaclimb.plot import figures
+from dynaclimb.plot.scenery import environment_line
 from dynaclimb.plot.style import png_bytes
 from dynaclimb.trajectory import Trajectory
 
@@ -107,6 +109,7 @@ def html_report(traj: Trajectory, *, two_point: Trajectory | None = None,
         f"(Degani et al., \"A Dynamic Single Actuator Vertical Climbing Robot\"): "
         f"{s.leaps} leaps, t = {traj.t[0]:.3f} .. {traj.t[-1]:.3f} s, status "
         f"{html.escape(s.status)}; engine {html.escape(str(traj.stats.get('engine', '-')))}.</p>",
+        f'<p class="note" id="environment">{html.escape(environment_line(p))}.</p>',
         f'<p class="note" id="identity">dynaclimb {html.escape(dynaclimb.__version__)}, '
         f"report made {_utc_now()}.</p>",
         '<div class="cols"><div>',

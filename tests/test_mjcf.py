@@ -301,3 +301,256 @@ def test_cli_export_bad_input_is_a_one_line_error(tmp_path, args):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: ")
     assert not out.exists()
+
+
+# --- an environment: polyline walls and pegs ---------------------------------------------
+
+from dynaclimb.environment.spec import Environment  # noqa: E402
+
+COURSE = Environment(
+    # a widening slope, a ledge with a step in (its tip a right angle), a slope to the top
+    left_wall=((-0.045, 0.0), (-0.04, 0.05), (-0.04, 0.08), (-0.03, 0.08), (-0.025, 0.2)),
+    # a bulge out and back in
+    right_wall=((0.045, 0.0), (0.05, 0.1), (0.03, 0.2)),
+    pegs=((0.0, 0.3, 0.006), (0.02, 0.12, 0.004)), name="course")
+# teeth pointing into the channel, sharper than a right angle (63 degrees)
+TEETH = Environment(
+    left_wall=((-0.04, 0.0), (-0.03, 0.02), (-0.04, 0.02), (-0.03, 0.04), (-0.04, 0.04),
+               (-0.04, 0.1)),
+    right_wall=((0.04, 0.0), (0.04, 0.1)), name="teeth")
+
+
+def with_env(env, name="paper-sim"):
+    return dataclasses.replace(params.preset(name), environment=env)
+
+
+def segments(env):
+    for side, wall in (("left", env.left_wall), ("right", env.right_wall)):
+        for i, (a, b) in enumerate(zip(wall, wall[1:])):
+            yield f"wall_{side}_{i}", side, i, len(wall) - 1, np.array(a), np.array(b)
+
+
+def test_environment_xml_has_a_box_per_segment_a_cylinder_per_peg_and_their_pairs():
+    root = tree(with_env(COURSE))
+    rc = mjcf.MjcfSettings().corner_radius
+    geoms = {g.get("name"): g for g in root.iter("geom")}
+    assert "wall_left" not in geoms and "wall_right" not in geoms  # no planes
+    walls = [name for name, *_ in segments(COURSE)]
+    assert [n for n in geoms if n.startswith("wall_")] == walls
+    assert all(geoms[n].get("type") == "box" for n in walls)
+    pegs = [n for n in geoms if n.startswith("peg_")]
+    assert pegs == ["peg_0", "peg_1"]
+    for name, (x, y, r) in zip(pegs, COURSE.pegs):
+        g = geoms[name]
+        assert g.get("type") == "cylinder" and nums(g.get("zaxis")) == [0, 1, 0]
+        assert nums(g.get("pos")) == [x, 0, y] and nums(g.get("size"))[0] == pytest.approx(r - rc,
+                                                                                           abs=1e-18)
+    for g in root.iter("geom"):  # only explicit pairs collide
+        assert g.get("contype") == "0" and g.get("conaffinity") == "0"
+    pairs = {(q.get("geom1"), q.get("geom2")) for q in root.iter("pair")}
+    corners = [mjcf.corner_geom_name(c) for c in model.CORNERS]
+    edges = [f"edge_{e}" for e in ("bottom", "right", "top", "left")]
+    assert pairs == ({(c, g) for c in corners for g in walls + pegs}
+                     | {(e, p) for e in edges for p in pegs})
+    assert len(list(root.iter("pair"))) == len(pairs)
+    assert find(root, "text", "dynaclimb_environment").get("data") == "course"
+
+
+def test_without_an_environment_the_export_has_only_the_planes():
+    root = tree(params.preset("paper-sim"))
+    names = {g.get("name") for g in root.iter("geom")}
+    assert {"wall_left", "wall_right"} <= names
+    assert not any(n.startswith(("wall_left_", "wall_right_", "peg_", "edge_")) for n in names)
+    assert not [t for t in root.iter("text") if t.get("name") == "dynaclimb_environment"]
+
+
+def face(m, d, name, side):
+    """A wall box's face to the free space: centre, unit normal into the free space, unit
+    direction along the segment and half-length (MuJoCo coordinates)."""
+    g = m.geom(name).id
+    R = d.geom_xmat[g].reshape(3, 3)
+    along, normal = R[:, 0], R[:, 2]
+    u = np.array([along[0], along[2]])
+    free = np.array([u[1], -u[0]]) if side == "left" else np.array([-u[1], u[0]])
+    free3 = np.array([free[0], 0.0, free[1]])
+    sign = 1.0 if free3 @ normal > 0 else -1.0
+    half = m.geom_size[g]
+    return d.geom_xpos[g] + sign * half[2] * normal, sign * normal, along, half[0]
+
+
+@pytest.mark.parametrize("env", [COURSE, TEETH], ids=["course", "teeth"])
+def test_environment_loads_and_each_face_lies_on_its_segment(env, tmp_path):
+    """Every point of every segment, moved corner_radius into the solid (the planes' offset:
+    a corner's sphere touches when the corner reaches the segment), is on its box's face to
+    1e-9 m; the infinite ends run on beyond their vertices; neighbouring faces meet."""
+    mujoco, m, d = load(with_env(env), tmp_path)
+    rc = mjcf.MjcfSettings().corner_radius
+    n_walls = sum(1 for _ in segments(env))
+    assert sum(1 for i in range(m.ngeom) if m.geom(i).name.startswith("wall_")) == n_walls
+    assert sum(1 for i in range(m.ngeom) if m.geom(i).name.startswith("peg_")) == len(env.pegs)
+    ends = {}
+    for name, side, i, n, a, b in segments(env):
+        centre, normal, along, half = face(m, d, name, side)
+        u = (b - a) / np.linalg.norm(b - a)
+        assert np.array([along[0], along[2]]) == pytest.approx(u, abs=1e-15)
+        points = [a + t * (b - a) for t in (0.0, 0.25, 0.5, 0.75, 1.0)]
+        if i == 0:
+            points.append(a - 1.0 * u)  # the first segment extends without end, downward
+        if i == n - 1:
+            points.append(b + 1.0 * u)  # and the last one upward
+        for k, pt in enumerate(points):
+            q = np.array([pt[0], 0.0, pt[1]]) - rc * normal
+            assert abs((q - centre) @ normal) < 1e-9, (name, pt)
+            # inside the face, but at a vertex where the faces meet short of it (a convex
+            # one: the tip of a ledge or a tooth)
+            reach = abs((q - centre) @ along) - half
+            assert reach < (1e-12 if 0 < k < 4 or k > 4 else rc * 3.1), (name, pt, reach)
+        ends[name] = (centre - half * along, centre + half * along)
+    for name, side, i, n, _a, _b in segments(env):  # no gap and no step between faces
+        if i + 1 < n:
+            assert ends[name][1] == pytest.approx(ends[f"wall_{side}_{i + 1}"][0], abs=1e-12)
+
+
+def free_space(env, pt):
+    """True where ``pt`` is strictly between the walls (at a ledge height: both of its ends)."""
+    def xs(wall, y):
+        out = [x for x, yy in wall if yy == y]
+        for (xa, ya), (xb, yb) in zip(wall, wall[1:]):
+            if ya < y < yb or (y < ya and (xa, ya) == wall[0]) or (y > yb and (xb, yb) == wall[-1]):
+                out.append(xa + (xb - xa) * (y - ya) / (yb - ya))
+        return out
+    x, y = pt
+    return max(xs(env.left_wall, y)) < x < min(xs(env.right_wall, y))
+
+
+@pytest.mark.parametrize("env", [COURSE, TEETH], ids=["course", "teeth"])
+def test_no_wall_box_stands_in_the_free_space(env):
+    """The boxes' corners are all in the solid, even at the teeth's tips (their boxes thinned)."""
+    s = mjcf.MjcfSettings()
+    for side, wall in (("left", env.left_wall), ("right", env.right_wall)):
+        for box in mjcf.wall_boxes(wall, side, s):
+            u, n, c = np.array(box.direction), np.array(box.solid_normal), np.array(box.centre)
+            for su in (-1, 1):
+                for sn in (-1, 1):
+                    corner = c + su * box.half_length * u + sn * box.half_thickness * n
+                    assert not free_space(env, corner), (box.name, corner)
+            assert box.half_thickness <= 0.5 * s.wall_thickness
+    thin = [b for b in mjcf.wall_boxes(TEETH.left_wall, "left", s)
+            if b.half_thickness < 0.5 * s.wall_thickness]
+    assert [b.name for b in thin] == [f"wall_left_{i}" for i in range(4)]  # the teeth's sides
+
+
+def place(r, corner_point, theta, offset):
+    """qpos with the body at angle theta and the body point H + a e + b n at corner_point."""
+    a, b = offset
+    s, c = math.sin(theta), math.cos(theta)
+    return np.array([corner_point[0] - a * s - b * c, corner_point[1] - a * c + b * s, theta, 0.0])
+
+
+def contact_dist(mujoco, m, d, qpos, geom1, geom2):
+    d.qpos[:] = qpos
+    mujoco.mj_forward(m, d)
+    g1, g2 = m.geom(geom1).id, m.geom(geom2).id
+    found = [c.dist for c in d.contact[:d.ncon] if {int(c.geom1), int(c.geom2)} == {g1, g2}]
+    return found
+
+
+def test_contact_starts_where_dynaclimbs_rigid_contact_would(tmp_path):
+    """A corner 1 um past a wall segment or into a peg, and a body edge 1 um into a peg,
+    touch in MuJoCo with that penetration; 1 um short of them, they do not touch."""
+    p = with_env(COURSE)
+    mujoco, m, d = load(p, tmp_path)
+    r = p.robot
+    offsets = dict(zip(model.CORNERS, model.corner_offsets(r)))
+    delta = 1e-6
+    # the bottom-left corner on the sloped first left segment, tilted
+    a, b = np.array(COURSE.left_wall[0]), np.array(COURSE.left_wall[1])
+    u = (b - a) / np.linalg.norm(b - a)
+    into_solid = np.array([-u[1], u[0]])  # left of the way up
+    on_wall = a + 0.4 * (b - a)
+    for sign, expect in ((1, [-delta]), (-1, [])):
+        q = place(r, on_wall + sign * delta * into_solid, 0.3, offsets["bottom-left"])
+        got = contact_dist(mujoco, m, d, q, mjcf.corner_geom_name("bottom-left"), "wall_left_0")
+        assert got == pytest.approx(expect, abs=1e-9)
+    # the top-right corner against peg 1 from below and the left
+    x, y, radius = COURSE.pegs[1]
+    direction = np.array([-0.6, -0.8])
+    for sign, expect in ((-1, [-delta]), (1, [])):
+        q = place(r, np.array([x, y]) + (radius + sign * delta) * direction, -0.2,
+                  offsets["top-right"])
+        got = contact_dist(mujoco, m, d, q, mjcf.corner_geom_name("top-right"), "peg_1")
+        assert got == pytest.approx(expect, abs=1e-9)
+    # the middle of the right edge (b = W/2, a = L/2) against peg 1, the body upright
+    for sign, expect in ((-1, [-delta]), (1, [])):
+        q = place(r, np.array([x - radius - sign * delta, y]), 0.0,
+                  (r.L / 2 - r.hinge_height, r.W / 2))
+        assert contact_dist(mujoco, m, d, q, "edge_right", "peg_1") == pytest.approx(expect,
+                                                                                    abs=1e-9)
+
+
+def run_mujoco(p, t_end):
+    mujoco = pytest.importorskip("mujoco")
+    m = mujoco.MjModel.from_xml_string(mjcf.to_mjcf(p))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
+    out = []
+    step_to(mujoco, m, d, p, t_end, lambda data: out.append(data.qpos.copy()))
+    return np.array(out), m
+
+
+def test_parallel_environment_runs_as_the_planes():
+    p = params.preset("paper-sim")
+    planes, _ = run_mujoco(p, 0.2)
+    boxes, _ = run_mujoco(with_env(Environment.parallel(p.channel.d)), 0.2)
+    assert boxes == pytest.approx(planes, abs=1e-9)
+
+
+def tipped_gravity(g, alpha):
+    try:
+        return params.Gravity(g=g.g, incline=g.incline, direction=alpha)
+    except TypeError:  # before Gravity.direction exists: a stand-in with the attribute
+        class Tipped(params.Gravity):
+            direction = alpha
+        return Tipped(g=g.g, incline=g.incline)
+
+
+def test_gravity_direction_is_exported_and_a_rotated_world_moves_rotated():
+    """DESIGN 4's invariance, in MuJoCo: the channel tilted by alpha (top toward +x) under
+    vertical gravity, started rotated, moves as the vertical channel with gravity.direction
+    = alpha, rotated."""
+    alpha = 0.15
+    p = params.preset("paper-sim")
+    vertical = dataclasses.replace(p, gravity=tipped_gravity(p.gravity, alpha))
+    a_q, m = run_mujoco(vertical, 0.3)
+    g = p.gravity.g_eff
+    assert m.opt.gravity == pytest.approx([g * math.sin(alpha), 0.0, -g * math.cos(alpha)],
+                                          rel=1e-15)
+    root = tree(vertical)
+    assert float(find(root, "numeric", "dynaclimb_gravity_direction").get("data")) == alpha
+    h, t = 0.5 * p.channel.d / math.cos(alpha), math.tan(alpha)
+    tilted = Environment(left_wall=((-h, 0.0), (-h + t, 1.0)), right_wall=((h, 0.0), (h + t, 1.0)))
+    rot = np.array([[math.cos(alpha), math.sin(alpha)], [-math.sin(alpha), math.cos(alpha)]])
+    st = p.start
+    (x, y), (vx, vy) = rot @ [st.x, st.y], rot @ [st.x_dot, st.y_dot]
+    start = dataclasses.replace(st, x=x, y=y, theta=st.theta + alpha, x_dot=vx, y_dot=vy)
+    b_q, _ = run_mujoco(dataclasses.replace(p, environment=tilted, start=start), 0.3)
+    expected = np.column_stack([a_q[:, :2] @ rot.T, a_q[:, 2] + alpha, a_q[:, 3]])
+    assert b_q == pytest.approx(expected, abs=1e-9)
+    assert np.ptp(a_q[:, 2]) > 0.1  # it did hit the walls and turn
+
+
+def test_a_peg_no_larger_than_the_corners_is_a_one_line_error():
+    env = dataclasses.replace(COURSE, pegs=((0.0, 0.3, 5e-5),))
+    with pytest.raises(params.ParameterError, match=r"^environment\.pegs\[0\] has radius .*corner_radius"):
+        mjcf.to_mjcf(with_env(env))
+
+
+def test_pendulum_collides_adds_the_rod_and_bob():
+    env = dataclasses.replace(COURSE, pendulum_collides=True, bob_radius=0.004)
+    root = tree(with_env(env))
+    rc = mjcf.MjcfSettings().corner_radius
+    bob = find(root, "geom", "bob_collision")
+    assert float(bob.get("size")) == pytest.approx(0.004 + rc, abs=1e-18)
+    assert find(root, "geom", "rod_collision").get("type") == "capsule"
+    pairs = {(q.get("geom1"), q.get("geom2")) for q in root.iter("pair")}
+    assert ("bob_collision", "peg_0") in pairs and ("rod_collision", "wall_right_1") in pairs

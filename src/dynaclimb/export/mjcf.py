@@ -18,7 +18,15 @@ Bodies, joints and geoms (names are part of the interface; tests read them back)
 element             what it is
 ==================  ===========================================================================
 geom wall_left      plane at x = -(d/2 + corner_radius), normal +x (into the channel)
-geom wall_right     plane at x = +(d/2 + corner_radius), normal -x
+geom wall_right     plane at x = +(d/2 + corner_radius), normal -x (both: without an
+                    environment; with one, the boxes and cylinders below instead)
+geom wall_left_<i>  with ``params.environment``: a box along segment i of the left (right)
+geom wall_right_<i> wall, in the solid, its face to the free space on the segment's line
+                    moved corner_radius into the solid (:func:`wall_boxes`); the first and
+                    last segments run on ``wall_extension`` past their outer vertices
+geom peg_<i>        peg i: a cylinder about MuJoCo's y (out of the plane) of radius
+                    r - corner_radius, so that a corner's sphere touches it when the
+                    corner reaches radius r, as in dynaclimb
 body body           the main body, frame at the hinge H; joints x (slide along x),
                     y (slide along z: dynaclimb's y), theta (hinge about +y);
                     inertial: m_body at body_com on the axis with I_body, or the
@@ -26,18 +34,39 @@ body body           the main body, frame at the hinge H; joints x (slide along x
 geom body_box       W x L box (visual only: contype = conaffinity = 0)
 geom corner_<name>  a sphere of radius corner_radius centred on each corner (names from
                     ``model.CORNERS``): the only geoms that collide, through explicit
-                    <contact><pair> elements with the two walls (8 pairs)
+                    <contact><pair> elements with the two walls (8 pairs; with an
+                    environment, with every wall box and every peg)
+geom edge_<side>    with pegs: a capsule of radius corner_radius along each body edge
+                    (bottom, right, top, left), cut short by that radius at both ends (the
+                    corners' spheres hold them), paired with every peg: a peg against a
+                    body edge touches when the edge reaches the peg's radius
 body hinge_mass     welded to body at H: the point mass m_b (sphere geom, visual)
 body pendulum       joint phi (hinge about +y at H); inertial m_p at (0, 0, l_p) with I_p
-                    (rod and bob geoms visual only: the pendulum passes out of the plane)
+                    (rod and bob geoms visual only: the pendulum passes out of the plane;
+                    with ``environment.pendulum_collides``, geoms rod_collision (a capsule
+                    of radius corner_radius) and bob_collision (a sphere of bob_radius +
+                    corner_radius, when bob_radius > 0) are paired with the walls and pegs)
 actuator phi_servo  position servo on phi, force kp (ctrl - phi)
 actuator phi_rate   velocity servo on phi, force kv (ctrl - phi_dot)
 actuator phi_torque torque on phi (feed-forward of the armature's J phi_ddot_d)
 key start           params.start: qpos (x, y, theta, phi(t0)), qvel, time t0
 custom numerics     dynaclimb_A, dynaclimb_omega, dynaclimb_phase, dynaclimb_d,
                     dynaclimb_corner_radius, dynaclimb_kp, dynaclimb_kv, dynaclimb_armature
-                    (what a driver script needs, so the XML is self-contained)
+                    (what a driver script needs, so the XML is self-contained);
+                    dynaclimb_gravity_direction when it is not 0; text
+                    dynaclimb_environment (its name) with an environment
+option gravity      g_eff (sin delta, 0, -cos delta), delta = ``gravity.direction`` (rad,
+                    0 where the params have no such field): dynaclimb's gravity
+                    g_eff (sin delta, -cos delta), delta > 0 toward +x, in MuJoCo's x-z
 ==================  ===========================================================================
+
+Not modelled with an environment: a convex wall vertex (a ledge's or a tooth's tip)
+against a body edge.  Only the corners meet the wall boxes (edge capsules against them
+would add contacts beside the corners' own wherever an edge lies along a face, and the
+channel of :meth:`Environment.parallel` would no longer run as the planes do), so in
+MuJoCo such a tip passes into the body until a corner meets it.  The rounding every
+vertex gets from the corners' spheres (radius corner_radius) is the export's other
+departure from dynaclimb's sharp walls.
 
 The drive is the prescribed phi(t) = A sin(omega t + phase).  MuJoCo cannot prescribe a
 joint trajectory, so phi is a degree of freedom made nearly kinematic: it has a large
@@ -89,6 +118,12 @@ noslip_iterations      0                MuJoCo's post-hoc slip removal: off; 20 
 corner_radius          1e-4 m           collision spheres small against W and L; the walls
                                         are moved out by this radius so a corner's centre
                                         touches at |x| = d/2 exactly as in dynaclimb
+wall_thickness         5e-3 m           depth of an environment's wall boxes: far beyond
+                                        the 0.05 mm a corner goes in (thinner at teeth,
+                                        see :func:`wall_boxes`)
+wall_extension         100 m            how far the first and last segments' boxes run
+                                        past their outer vertices (the segments extend
+                                        without end; a run stays far inside 100 m)
 PLACEHOLDER_MASS       1e-6 kg          MuJoCo rejects a jointed body without mass; when
 PLACEHOLDER_INERTIA    1e-10 kg m^2     m_body = 0 the body gets these at the hinge (3e-6
                                         of the robot's mass for paper-sim)
@@ -127,6 +162,7 @@ from dynaclimb.params import ClimberParams, ParameterError
 
 __all__ = [
     "MjcfSettings",
+    "WallBox",
     "PLACEHOLDER_MASS",
     "PLACEHOLDER_INERTIA",
     "POINT_INERTIA",
@@ -135,10 +171,13 @@ __all__ = [
     "contact_restitution",
     "corner_geom_name",
     "drive_ctrl",
+    "gravity_vector",
+    "peg_geom_name",
     "phi_armature",
     "restitution_damping",
     "servo_gains",
     "to_mjcf",
+    "wall_boxes",
     "write_mjcf",
 ]
 
@@ -174,6 +213,8 @@ class MjcfSettings:
     phi_armature_ratio: float = 100.0
     box_thickness: float = 0.01
     extra_options: dict[str, str] = field(default_factory=dict)
+    wall_thickness: float = 0.005
+    wall_extension: float = 100.0
 
     def __post_init__(self) -> None:
         checks = [
@@ -192,6 +233,10 @@ class MjcfSettings:
             ("noslip_iterations", self.noslip_iterations >= 0, ">= 0"),
             ("corner_radius", self.corner_radius > 0, "> 0 m"),
             ("box_thickness", self.box_thickness > 0, "> 0 m"),
+            ("wall_thickness", self.wall_thickness > 0 and math.isfinite(self.wall_thickness),
+             "> 0 m"),
+            ("wall_extension", self.wall_extension > 0 and math.isfinite(self.wall_extension),
+             "> 0 m"),
         ]
         for name, ok, allowed in checks:
             if not ok:
@@ -280,10 +325,22 @@ def _v(*xs: float) -> str:
     return " ".join(_f(x) for x in xs)
 
 
-def _options(root: ET.Element, s: MjcfSettings, g_eff: float) -> None:
+def gravity_vector(params: ClimberParams) -> tuple[float, float, float]:
+    """MuJoCo's gravity (x, y, z) of ``params`` (m/s^2): g_eff (sin delta, -cos delta) in
+    dynaclimb's (x, y), delta = ``params.gravity.direction`` (0 where the field is absent)."""
+    g_eff = params.gravity.g_eff
+    delta = float(getattr(params.gravity, "direction", 0.0))
+    if delta == 0.0:
+        return 0.0, 0.0, -g_eff
+    return g_eff * math.sin(delta), 0.0, -g_eff * math.cos(delta)
+
+
+def _options(root: ET.Element, s: MjcfSettings, g_eff: float | tuple[float, float, float]
+             ) -> None:
+    gravity = (0.0, 0.0, -g_eff) if isinstance(g_eff, (int, float)) else g_eff
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", inertiafromgeom="false")
     ET.SubElement(root, "option", timestep=_f(s.timestep), integrator=s.integrator,
-                  gravity=_v(0.0, 0.0, -g_eff), cone=s.cone, impratio=_f(s.impratio),
+                  gravity=_v(*gravity), cone=s.cone, impratio=_f(s.impratio),
                   noslip_iterations=str(s.noslip_iterations), **s.extra_options)
 
 
@@ -302,30 +359,184 @@ def _pair_attributes(params: ClimberParams, s: MjcfSettings) -> dict[str, str]:
                 solref=_v(timeconst, zeta), solimp=_v(*s.solimp))
 
 
+_OUT_OF_PLANE = 0.05
+"""Half-extent (m) of every wall and peg along MuJoCo's out-of-plane y (the planes' too)."""
+
+
+@dataclass(frozen=True)
+class WallBox:
+    """One wall segment's box (see :func:`wall_boxes`): lengths in m, in dynaclimb's (x, y)."""
+
+    name: str
+    segment: tuple[tuple[float, float], tuple[float, float]]
+    """The segment's two vertices, bottom to top (the infinite ends: the vertices given)."""
+    direction: tuple[float, float]
+    """Unit vector along the segment, bottom to top: the box's local x."""
+    solid_normal: tuple[float, float]
+    """Unit normal from the free space into the solid."""
+    centre: tuple[float, float]
+    half_length: float
+    half_thickness: float
+
+
+def _unit(dx: float, dy: float) -> tuple[float, float]:
+    n = math.hypot(dx, dy)
+    return dx / n, dy / n
+
+
+def wall_boxes(wall, side: str, settings: MjcfSettings) -> list[WallBox]:
+    """The boxes that stand for one polyline wall (``side`` "left" or "right") in MuJoCo.
+
+    Box i lies along segment i, in the solid (left of the left wall, right of the right
+    wall, walking bottom to top), with its face to the free space on the segment's line
+    moved corner_radius into the solid: the planes' offset, so that a corner's sphere
+    touches when its centre (the corner) reaches the segment, as dynaclimb's corner does.
+    Neighbouring faces meet where their offset lines cross (a mitre), so that the faces
+    join with no gap and no step in the free space; the first and last segments run on
+    ``wall_extension`` beyond their outer vertex (they extend without end).  A box is
+    ``wall_thickness`` deep, less where it ends at a vertex sharper than a right angle (a
+    tooth), whose square end would stand out of the other segment's face: there its depth
+    is at most corner_radius tan(angle), so it stands out by at most corner_radius (the
+    rounding every vertex already gets from the corner's sphere).
+    """
+    rc, ext, depth = settings.corner_radius, settings.wall_extension, settings.wall_thickness
+    sigma = 1.0 if side == "left" else -1.0  # the solid is on the left of the left wall
+    pts = [(float(x), float(y)) for x, y in wall]
+    n_seg = len(pts) - 1
+    dirs = [_unit(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:])]
+    normals = [(-sigma * uy, sigma * ux) for ux, uy in dirs]
+    out = []
+    for i in range(n_seg):
+        (ax_, ay), (bx, by) = pts[i], pts[i + 1]
+        (ux, uy), (nx, ny) = dirs[i], normals[i]
+        length = math.hypot(bx - ax_, by - ay)
+        ox, oy = ax_ + rc * nx, ay + rc * ny  # the segment's start, on the face's line
+        span = [-ext, length + ext]
+        thick = depth
+        for end, j in ((0, i - 1), (1, i + 1)):
+            if not 0 <= j < n_seg:
+                continue
+            vx, vy = pts[i + end]
+            mx, my = normals[j]
+            cos_t = nx * mx + ny * my  # cosine of the turn between the segments
+            if 1.0 + cos_t > 1e-12:  # the offset lines cross at the mitre point
+                px, py = vx + rc * (nx + mx) / (1.0 + cos_t), vy + rc * (ny + my) / (1.0 + cos_t)
+            else:  # a hairpin: the segments fold back on each other
+                px, py = vx + rc * nx, vy + rc * ny
+            span[end] = (px - ox) * ux + (py - oy) * uy
+            wx, wy = dirs[j]
+            first, second = ((wx, wy), (ux, uy)) if end == 0 else ((ux, uy), (wx, wy))
+            cross = first[0] * second[1] - first[1] * second[0]
+            dot = first[0] * second[0] + first[1] * second[1]
+            if sigma * cross > 0 and dot < 0:  # a vertex of the solid sharper than 90 degrees
+                thick = min(thick, max(rc * abs(cross) / -dot, 0.1 * rc))
+        if span[1] - span[0] < 1e-9:  # a segment shorter than its mitres: keep a sliver
+            mid = 0.5 * (span[0] + span[1])
+            span = [mid - 5e-10, mid + 5e-10]
+        s_mid = 0.5 * (span[0] + span[1])
+        centre = (ox + s_mid * ux + 0.5 * thick * nx, oy + s_mid * uy + 0.5 * thick * ny)
+        out.append(WallBox(name=f"wall_{side}_{i}", segment=(pts[i], pts[i + 1]),
+                           direction=(ux, uy), solid_normal=(nx, ny), centre=centre,
+                           half_length=0.5 * (span[1] - span[0]), half_thickness=0.5 * thick))
+    return out
+
+
+def peg_geom_name(i: int) -> str:
+    """MJCF geom name of the environment's peg number ``i``."""
+    return f"peg_{i}"
+
+
+_EDGES = (("bottom", "bottom-left", "bottom-right"), ("right", "bottom-right", "top-right"),
+          ("top", "top-right", "top-left"), ("left", "top-left", "bottom-left"))
+"""The body's four edges and the corners they join (names of ``model.CORNERS``)."""
+
+
+def _environment(world: ET.Element, body: ET.Element, pend: ET.Element, params: ClimberParams,
+                 s: MjcfSettings) -> list[tuple[str, str]]:
+    """The environment's geoms (walls, pegs; the robot's edges and pendulum where they
+    collide); returns the (robot geom, world geom) pairs that collide."""
+    env, r, rc = params.environment, params.robot, s.corner_radius
+    world_geoms = []
+    for side, wall in (("left", env.left_wall), ("right", env.right_wall)):
+        for box in wall_boxes(wall, side, s):
+            (ux, uy), (cx, cy) = box.direction, box.centre
+            ET.SubElement(world, "geom", name=box.name, type="box", pos=_v(cx, 0.0, cy),
+                          xyaxes=_v(ux, 0.0, uy, 0.0, 1.0, 0.0),
+                          size=_v(box.half_length, _OUT_OF_PLANE, box.half_thickness),
+                          contype="0", conaffinity="0", rgba="0.6 0.6 0.6 0.3")
+            world_geoms.append(box.name)
+    peg_names = []
+    for i, (x, y, radius) in enumerate(env.pegs):
+        if not radius > rc:
+            raise ParameterError(
+                f"environment.pegs[{i}] has radius {radius:g} m, not above mjcf.corner_radius = "
+                f"{rc:g} m; allowed: pegs larger than the corners' spheres (a smaller "
+                "corner_radius)")
+        # the corners' spheres touch it when their centres (the corners) reach radius
+        ET.SubElement(world, "geom", name=peg_geom_name(i), type="cylinder", pos=_v(x, 0.0, y),
+                      zaxis="0 1 0", size=_v(radius - rc, _OUT_OF_PLANE), contype="0",
+                      conaffinity="0", rgba="0.5 0.5 0.5 0.6")
+        peg_names.append(peg_geom_name(i))
+    pairs = [(corner_geom_name(c), g) for c in model.CORNERS for g in world_geoms + peg_names]
+    if peg_names:
+        # a peg against a body edge: capsules of the corners' radius along the edges, cut
+        # short by that radius at both ends (the corners' spheres hold the ends)
+        at = {c: (b, a) for c, (a, b) in zip(model.CORNERS, model.corner_offsets(r))}
+        for edge, c0, c1 in _EDGES:
+            (x0, z0), (x1, z1) = at[c0], at[c1]
+            length = math.hypot(x1 - x0, z1 - z0)
+            cut = min(rc, 0.25 * length) / length
+            x0, z0, x1, z1 = (x0 + cut * (x1 - x0), z0 + cut * (z1 - z0),
+                              x1 - cut * (x1 - x0), z1 - cut * (z1 - z0))
+            ET.SubElement(body, "geom", name=f"edge_{edge}", type="capsule",
+                          fromto=_v(x0, 0.0, z0, x1, 0.0, z1), size=_f(rc), contype="0",
+                          conaffinity="0", rgba="0.9 0.2 0.2 0.5")
+            pairs += [(f"edge_{edge}", g) for g in peg_names]
+    if env.pendulum_collides:
+        ET.SubElement(pend, "geom", name="rod_collision", type="capsule",
+                      fromto=_v(0, 0, 0, 0, 0, r.l_p), size=_f(rc), contype="0", conaffinity="0",
+                      rgba="0.4 0.4 0.4 0.5")
+        movers = ["rod_collision"]
+        if env.bob_radius > 0:
+            ET.SubElement(pend, "geom", name="bob_collision", type="sphere",
+                          pos=_v(0.0, 0.0, r.l_p), size=_f(env.bob_radius + rc), contype="0",
+                          conaffinity="0", rgba="0.8 0.6 0.1 0.5")
+            movers.append("bob_collision")
+        pairs += [(m, g) for m in movers for g in world_geoms + peg_names]
+    return pairs
+
+
 def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     """The MJCF XML text of ``params`` (a validated :class:`ClimberParams`)."""
     s = settings or MjcfSettings()
     r, c, dr = params.robot, params.channel, params.drive
-    g_eff = params.gravity.g_eff
     rc = s.corner_radius
     kp, kv = servo_gains(params, s)
     arm = phi_armature(params, s)
 
     root = ET.Element("mujoco", model=f"dynaclimb {params.name}")
-    _options(root, s, g_eff)
+    _options(root, s, gravity_vector(params))
     custom = ET.SubElement(root, "custom")
     for name, value in (("A", dr.A), ("omega", dr.omega), ("phase", dr.phase), ("d", c.d),
                         ("corner_radius", rc), ("kp", kp), ("kv", kv), ("armature", arm)):
         ET.SubElement(custom, "numeric", name=f"dynaclimb_{name}", data=_f(value))
     ET.SubElement(custom, "text", name="dynaclimb_preset", data=params.name)
 
+    env = params.environment
+    if env is not None:
+        ET.SubElement(custom, "text", name="dynaclimb_environment", data=env.name or "-")
+    delta = float(getattr(params.gravity, "direction", 0.0))
+    if delta != 0.0:
+        ET.SubElement(custom, "numeric", name="dynaclimb_gravity_direction", data=_f(delta))
+
     world = ET.SubElement(root, "worldbody")
-    half = 0.5 * c.d + rc
-    wall_size = _v(max(10 * r.L, 1.0), 0.05, 0.01)
-    for name, x, axis in (("wall_left", -half, 1.0), ("wall_right", half, -1.0)):
-        ET.SubElement(world, "geom", name=name, type="plane", pos=_v(x, 0.0, 0.0),
-                      zaxis=_v(axis, 0.0, 0.0), size=wall_size, contype="0", conaffinity="0",
-                      rgba="0.6 0.6 0.6 0.3")
+    if env is None:
+        half = 0.5 * c.d + rc
+        wall_size = _v(max(10 * r.L, 1.0), _OUT_OF_PLANE, 0.01)
+        for name, x, axis in (("wall_left", -half, 1.0), ("wall_right", half, -1.0)):
+            ET.SubElement(world, "geom", name=name, type="plane", pos=_v(x, 0.0, 0.0),
+                          zaxis=_v(axis, 0.0, 0.0), size=wall_size, contype="0", conaffinity="0",
+                          rgba="0.6 0.6 0.6 0.3")
 
     body = ET.SubElement(world, "body", name="body", pos=_v(0.0, 0.0, 0.0))
     if r.m_body > 0:
@@ -361,11 +572,15 @@ def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     ET.SubElement(pend, "geom", name="bob", type="sphere", pos=_v(0.0, 0.0, r.l_p), size=_f(vis),
                   contype="0", conaffinity="0", rgba="0.8 0.6 0.1 1")
 
+    if env is None:
+        pairs = [(corner_geom_name(name), wall) for name in model.CORNERS
+                 for wall in ("wall_left", "wall_right")]
+    else:
+        pairs = _environment(world, body, pend, params, s)
     contact = ET.SubElement(root, "contact")
-    for name in model.CORNERS:
-        for wall in ("wall_left", "wall_right"):
-            ET.SubElement(contact, "pair", name=f"{corner_geom_name(name)}@{wall}",
-                          geom1=corner_geom_name(name), geom2=wall, **_pair_attributes(params, s))
+    law = _pair_attributes(params, s)
+    for geom1, geom2 in pairs:
+        ET.SubElement(contact, "pair", name=f"{geom1}@{geom2}", geom1=geom1, geom2=geom2, **law)
 
     act = ET.SubElement(root, "actuator")
     ET.SubElement(act, "position", name="phi_servo", joint="phi", kp=_f(kp))

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dynaclimb.analysis import variational
+from dynaclimb.model.scene import require_planes
 from dynaclimb.analysis.section import (Landing, Leap, MapError, is_landing, is_sticking_landing,
                                         landing_from_trajectory, leap, return_map, section_start)
 from dynaclimb.model import kinematics as model
@@ -354,6 +355,7 @@ def limit_cycle(params: ClimberParams, *, z0: np.ndarray | None = None, corner: 
     variational equations, and ``details`` holds it, its multipliers and the largest
     difference between the two Jacobians (of P^k) over the norm.
     """
+    require_planes(params, "the limit cycle (its return map's section is the right wall x = d/2)")
     if z0 is None or corner is None:
         z0, corner = guess_from_simulation(params, warmup_leaps, engine=engine)
     # a guess that already repeats sooner (to the simulator's steady test) lies on a

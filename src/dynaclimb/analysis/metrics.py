@@ -147,8 +147,17 @@ def _time_ordered(log: EventLog) -> np.ndarray:
     return t
 
 
+def _heights(params, q: np.ndarray) -> np.ndarray:
+    """The CoM's heights against gravity (m) at the rows of q: y, or along
+    (-sin delta, cos delta) when gravity.direction = delta tips gravity."""
+    com = model.com_rows(q, params.robot)
+    delta = params.gravity.direction
+    if delta == 0.0:
+        return com[:, 1]
+    return math.cos(delta) * com[:, 1] - math.sin(delta) * com[:, 0]
+
+
 def _leaps(traj: Trajectory, log: EventLog) -> _Leaps:
-    robot = traj.params.robot
     omega = traj.params.drive.omega
     d = traj.params.channel.d
     t = _time_ordered(log)
@@ -177,11 +186,11 @@ def _leaps(traj: Trajectory, log: EventLog) -> _Leaps:
     z = np.stack([s * q[:, 0] / d, s * q[:, 2], s * q[:, 3], s * qd[:, 0] / (d * omega),
                   qd[:, 1] / (d * omega), s * qd[:, 2] / omega, s * qd[:, 3] / omega,
                   (t_end - t_start) * omega / math.pi], axis=1).reshape(-1, 8)
-    y = model.com_rows(log.q_after[ends], robot)[:, 1]
+    y = _heights(traj.params, log.q_after[ends])
     y0, y1 = y[:-1], y[1:]
     ls = _side(walls[lift])
     q_lift = log.q_before[lift]
-    y_lift = model.com_rows(q_lift, robot)[:, 1]
+    y_lift = _heights(traj.params, q_lift)
     nan = np.full(len(cur), math.nan)
     return _Leaps(t_start=t_start, t_end=t_end, wall=walls[cur], corner=log.corners[cur],
                   dy=y1 - y0, leap_time=t_end - t_start,

@@ -43,6 +43,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from dynaclimb.analysis import limitcycle as lc
+from dynaclimb.model.scene import require_planes
 from dynaclimb.model import kinematics as model
 from dynaclimb.simulation import check_engine, simulate
 from dynaclimb.params import ClimberParams, ParameterError, Robot
@@ -141,6 +142,7 @@ def percussion_study(params: ClimberParams, name: str, values, *, leaps: int = 6
     m_b + m_p.  Every run is on ``engine`` ("auto", "compiled" or "reference";
     :func:`dynaclimb.simulation.simulate`), recorded in the attrs.  Returns an
     ``xarray.Dataset`` over the values; runs that do not climb are NaN, with their gait."""
+    require_planes(params, "the centre-of-percussion study")
     check_engine(engine)
     import xarray as xr
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynaclimb.model import kinematics as model
+from dynaclimb.model.scene import require_planes
 from dynaclimb.params import ClimberParams, Start
 from dynaclimb.simulation import simulate
 
@@ -65,8 +66,10 @@ def section_start(params: ClimberParams, z: np.ndarray, corner: int) -> ClimberP
     """``params`` with its start set to the section point ``z`` on the right wall.
 
     The landing ``corner`` (a right-wall corner index) is put on the right wall at rest,
-    with the hinge at height 0.
+    with the hinge at height 0.  The section is the parallel planes' right wall: a run in
+    an environment is refused in one line (:func:`dynaclimb.model.scene.require_planes`).
     """
+    require_planes(params, "the return map (its section is the right wall x = d/2)")
     theta, theta_dot, varphi = (float(v) for v in z)
     a, b = model.corner_offsets(params.robot)[corner]
     s, c = math.sin(theta), math.cos(theta)

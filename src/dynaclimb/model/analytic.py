@@ -106,8 +106,12 @@ def closed_form(params: ClimberParams) -> ClosedForm:
     Where the lift-off speed of eq. (4) is zero (drive.A = 0, or a speed that underflows)
     the robot does not leap: T = inf and, as eq. (9) gives in the limit v -> 0, dy = -inf
     (it falls) under gravity, NaN without it (it neither leaps nor falls); ``note`` says
-    so.  Raises only :class:`ParameterError` (eq. 10 without a root).
+    so.  Raises only :class:`ParameterError`: eq. 10 without a root, or a run in an
+    environment (the closed form is the parallel channel's).
     """
+    from dynaclimb.model.scene import require_planes
+
+    require_planes(params, "the closed form (eqs. 4-10)")
     r, d, A, omega = params.robot, params.channel.d, params.drive.A, params.drive.omega
     g = params.gravity.g_eff
     theta = theta_trans_eq10(r.L, r.W, d)

@@ -49,7 +49,8 @@ from dynaclimb.model import geometry as geo
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
-__all__ = ["Scene", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND", "scene_of", "uses_scene"]
+__all__ = ["Scene", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND", "scene_of", "uses_scene",
+           "require_planes"]
 
 WALL, VERTEX, PEG = 0, 1, 2
 """Guard kinds: a corner against a wall, a convex wall vertex against the body, a peg."""
@@ -70,6 +71,20 @@ def uses_scene(params: ClimberParams) -> bool:
     """True when ``params`` needs the environment path (:class:`Scene`): an environment,
     or gravity not along -y."""
     return params.environment is not None or getattr(params.gravity, "direction", 0.0) != 0.0
+
+
+def require_planes(params: ClimberParams, what: str) -> None:
+    """Refuse, in one line, an analysis defined only between the parallel planes (the
+    closed form, the return map on the right wall, ...) for a run in an environment."""
+    if not uses_scene(params):
+        return
+    from dynaclimb.params import ParameterError
+
+    has = (f"environment {params.environment.name!r}" if params.environment is not None
+           else f"gravity.direction = {params.gravity.direction:g}")
+    raise ParameterError(f"{what} is defined between the parallel planes x = +/-d/2 under gravity "
+                         f"along -y, and this run has {has}; allowed: no [environment] and "
+                         "gravity.direction = 0 (simulate, figures and report take any environment)")
 
 
 def scene_of(params: ClimberParams) -> Scene:

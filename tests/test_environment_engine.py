@@ -186,3 +186,26 @@ def test_peg_courses_keep_the_laws(seed):
     # constraint: a round-off loss of either sign, nothing more
     assert np.all(np.diff(tr.impact_loss) >= -1e-12 * scale)
     assert _deepest(tr) <= p.tolerances.penetration
+
+
+def test_corner_sliding_into_a_notch_strikes_the_ledge():
+    """Gravity tipped toward the left wall presses the body flat on it; with mu = 0.1 it
+    slides down until its bottom-left corner runs into the concave corner of a ledge: an
+    impact there (not a missed contact), the energy booked, nothing penetrated."""
+    env = Environment(left_wall=((-0.033, -1.0), (-0.033, -0.04), (-0.035, -0.04), (-0.035, 1.0)),
+                      right_wall=((0.05, -1.0), (0.05, 1.0)), name="notch")
+    p = preset("paper-sim")
+    p = dataclasses.replace(p, environment=env, contact=Contact(mu=0.1), drive=Drive(A=0.0, omega=70.0),
+                            gravity=dataclasses.replace(p.gravity, direction=-0.5),
+                            start=Start(x=-0.015, theta=0.0, theta_dot=0.0))
+    tr = reference.simulate(p, leaps=None, t_end=0.3)
+    assert tr.modes[0].startswith("two-point[bottom-left@left[seg 2]:slip-")
+    hit = tr.events[0]
+    assert (hit.kind, hit.corner, hit.wall) == ("impact", "bottom-left", "left")
+    corner = model.corner_positions(np.array(hit.q_after), p.robot)[0]
+    assert abs(corner[0] + 0.035) < 1e-9 and abs(corner[1] + 0.04) < 1e-9
+    E = tr.kinetic + tr.potential
+    residual = (E - E[0]) - (tr.motor_work + tr.friction_work - tr.impact_loss)
+    assert np.max(np.abs(residual)) < 1e-8 * np.max(np.abs(E - E[0]))
+    assert np.all(tr.friction_work <= 1e-12)
+    assert _deepest(tr) <= p.tolerances.penetration

@@ -181,7 +181,7 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
                    forbid: dict[tuple[int, int], str] | None = None,
                    slip_tol: float = rules.SLIP_TOL, rel_tol: float = rules.REL_TOL,
                    force_scale: float = 1.0, accel_scale: float = 1.0, kinematics=None,
-                   g_dir: float = 0.0) -> ContactSolution:
+                   g_dir: float = 0.0, no_slip: frozenset = frozenset()) -> ContactSolution:
     """Solve the contact complementarity problem for the candidate ``pairs``.
 
     Parameters
@@ -208,6 +208,9 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         its keys.  Default: the planes' (corner, wall) pairs.
     g_dir : float
         Direction of gravity (rad, ``gravity.direction``).
+    no_slip : set of pairs
+        Pairs that stick or separate, never slip (a corner on a wall vertex: a point on a
+        point has no direction to slide in).
     """
     previous = previous or {}
     forbid = forbid or {}
@@ -233,6 +236,7 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         options = [(STICK, SEPARATE) if math.isinf(mu) else (STICK, SLIP_UP, SLIP_DOWN, SEPARATE)
                    for _ in range(k)]
 
+    options = [(STICK, SEPARATE) if pairs[i] in no_slip else opts for i, opts in enumerate(options)]
     options = [tuple(o for o in opts if forbid.get(pairs[i]) != o) for i, opts in enumerate(options)]
     candidates = []
     for combo in itertools.product(*options):
@@ -255,7 +259,7 @@ def solve_contacts(q: np.ndarray, qd: np.ndarray, robot: Robot, g_eff: float, ph
         lim = solve_contacts(q, qd, robot, g_eff, phi_ddot, pairs, mu=MU_LIMIT, e=e, level=level,
                              previous=previous, forbid=forbid, slip_tol=slip_tol, rel_tol=rel_tol,
                              force_scale=force_scale, accel_scale=accel_scale,
-                             kinematics=kinematics, g_dir=g_dir)
+                             kinematics=kinematics, g_dir=g_dir, no_slip=no_slip)
         if lim.ok:
             return ContactSolution(True, lim.contacts, lim.qdd_or_dqd, lim.tau, lim.wall_forces,
                                    message="painleve: no-slip state inconsistent; used the "

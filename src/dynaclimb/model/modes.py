@@ -219,7 +219,7 @@ class ModeSystem:
         """The gap guard that watches a pair reopen (release offsets are keyed by it)."""
         return key
 
-    def struck_pair(self, q, guard: tuple) -> tuple:
+    def struck_pair(self, q, guard: tuple, qd=None) -> tuple:
         """The pair a fired gap guard touches."""
         return guard
 

@@ -22,9 +22,11 @@ body, the tangent t is perpendicular with t_y >= 0 (a wall's upward direction):
 pair               normal n
 =================  =======================================================
 corner, segment    the segment's normal (into the free space)
-corner, vertex     the vertex's pseudo-normal (the unit sum of its two
-                   segments' normals): a point meeting a point has no normal
-                   of its own, and this one is mirror-symmetric and fixed
+corner, vertex     the direction the corner came from, kept within the
+                   vertex's normal cone (a point meeting a point has no
+                   normal of its own), fixed for the contact's life; for a
+                   corner at rest the pseudo-normal, the unit sum of the two
+                   segments' normals
 corner, peg        radial, from the peg's centre to the corner
 edge, vertex/peg   the body edge's inward normal
 =================  =======================================================
@@ -156,8 +158,13 @@ class Scene:
         cx, cy = self.pegs.C[key[1]]
         return geo.body_distances(cx, cy, X, Y, TH, self.a0, self.a1, self.half_w) - self.pegs.r[key[1]]
 
-    def resolve(self, q: np.ndarray, key: tuple) -> tuple:
-        """The contact pair (body, side, kind, index) that a fired guard ``key`` touches."""
+    def resolve(self, q: np.ndarray, key: tuple, qd: np.ndarray | None = None) -> tuple:
+        """The contact pair (body, side, kind, index) that a fired guard ``key`` touches.
+
+        A corner meeting a convex wall vertex has no normal of its own: the pair takes the
+        direction the corner comes from (-v, its velocity reversed) kept inside the
+        vertex's normal cone (between its two segments' normals), or the pseudo-normal
+        for a corner at rest, as a fifth entry (its angle, rad)."""
         x, y, th = q[0], q[1], q[2]
         if key[0] == WALL:
             c, w = key[1], key[2]
@@ -169,12 +176,16 @@ class Scene:
                 # a corner reaching a concave vertex touches both its segments; the one
                 # below it takes the contact, and the other joins when its gap is closed
                 return (c, w, SEG, idx - 1)
-            return (c, w, SEG if kind == geo.SEGMENT else VTX, idx)
+            if kind == geo.VERTEX:
+                return self._corner_vertex(q, qd, c, w, idx)
+            return (c, w, SEG, idx)
         if key[0] == VERTEX:
             w, i = key[1], key[2]
             vx, vy = self.walls[w].Vl[i]
             _, feat, fi, _, _ = geo.body_distance(vx, vy, x, y, th, self.a0, self.a1, self.half_w)
-            return (fi if feat == geo.CORNER else 4 + fi, w, VTX, i)
+            if feat == geo.CORNER:
+                return self._corner_vertex(q, qd, fi, w, i)
+            return (4 + fi, w, VTX, i)
         j = key[1]
         cx, cy = self.pegs.C[j]
         _, feat, fi, _, b = geo.body_distance(cx, cy, x, y, th, self.a0, self.a1, self.half_w)
@@ -182,10 +193,24 @@ class Scene:
         side = (0 if self.offsets[fi][1] < 0 else 1) if feat == geo.CORNER else (0 if b < 0 else 1)
         return (body, side, PEG_KIND, j)
 
+    def _corner_vertex(self, q, qd, corner: int, w: int, i: int) -> tuple:
+        """The pair of a corner on convex vertex i of wall w, its normal's angle fixed."""
+        wall = self.walls[w]
+        n0, n1 = wall.N[i - 1], wall.N[i]
+        n = wall.pseudo[i]
+        if qd is not None:
+            a, b = self.offsets[corner]
+            s, c = math.sin(q[2]), math.cos(q[2])
+            v = np.array([qd[0] + (a * c - b * s) * qd[2], qd[1] + (-a * s - b * c) * qd[2]])
+            speed = math.hypot(v[0], v[1])
+            if speed > 0.0:
+                n = _into_cone(-v / speed, n0, n1, wall.pseudo[i])
+        return (corner, w, VTX, i, math.atan2(n[1], n[0]))
+
     @staticmethod
     def guard_of(pair: tuple) -> tuple:
         """The guard key that watches a contact pair reopen and close again."""
-        body, side, kind, idx = pair
+        body, side, kind, idx = pair[:4]
         if kind == PEG_KIND:
             return (PEG, idx)
         if body >= 4:
@@ -199,7 +224,7 @@ class Scene:
     # -- the contact frame and kinematics ----------------------------------------------------
     def _centre(self, pair: tuple) -> tuple[float, float, float]:
         """(x, y, r) of the environment point or disc of a pair."""
-        _, side, kind, idx = pair
+        _, side, kind, idx = pair[:4]
         if kind == PEG_KIND:
             cx, cy = self.pegs.C[idx]
             return float(cx), float(cy), float(self.pegs.r[idx])
@@ -209,7 +234,7 @@ class Scene:
     def frame(self, q: np.ndarray, pair: tuple) -> tuple[float, float, float, float, float, float]:
         """(a, b, nx, ny, tx, ty): the touching body point's body coordinates and the
         contact frame (normal: the force on the body; tangent t_y >= 0)."""
-        body, side, kind, idx = pair
+        body, side, kind, idx = pair[:4]
         th = q[2]
         s, c = math.sin(th), math.cos(th)
         if body < 4:
@@ -219,7 +244,7 @@ class Scene:
                 tx, ty = self.walls[side].Tl[idx]
                 return a, b, nx, ny, tx, ty
             if kind == VTX:
-                nx, ny = self.walls[side].pseudo_l[idx]
+                nx, ny = _vertex_normal(self.walls[side], idx, pair)
             else:
                 cx, cy, _ = self._centre(pair)
                 px, py = q[0] + a * s + b * c, q[1] + a * c - b * s
@@ -252,7 +277,7 @@ class Scene:
         J = np.array([[nx, ny, nx * jx + ny * jy, 0.0], [tx, ty, tx * jx + ty * jy, 0.0]])
         v = J @ qd
         bias_t = tx * bqx + ty * bqy
-        body, _, kind, _ = pair
+        body, _, kind, _ = pair[:4]
         if body < 4:
             bias_n = nx * bqx + ny * bqy
             if kind == PEG_KIND:
@@ -282,6 +307,36 @@ class Scene:
     def edge_end_pair(self, q: np.ndarray, pair: tuple) -> tuple:
         """The corner pair an edge pair becomes at the edge's end (the nearer corner)."""
         return (self.booked_corner(pair, q, self),) + pair[1:]
+
+    def segment_margin(self, q: np.ndarray, pair: tuple) -> float:
+        """For a corner on a segment: how far (m) it is from the segment's nearer finite
+        end (inf on a wall's two infinite ends): 0 when a sliding corner reaches a vertex."""
+        body, side, _, j = pair[:4]
+        wall = self.walls[side]
+        a, b = self.offsets[body]
+        s_, c = math.sin(q[2]), math.cos(q[2])
+        px, py = q[0] + a * s_ + b * c, q[1] + a * c - b * s_
+        (vx, vy), (tx, ty) = wall.Vl[j], wall.Tl[j]
+        along = tx * (px - vx) + ty * (py - vy)
+        lo = along if j > 0 else math.inf
+        hi = wall.Ll[j] - along if j < len(wall.Ll) - 1 else math.inf
+        return min(lo, hi)
+
+    def segment_end_pair(self, q: np.ndarray, pair: tuple) -> tuple[tuple, bool]:
+        """(the pair a corner sliding off a segment's end becomes, whether it strikes it):
+        past a convex vertex the corner sits on the vertex; into a concave one it strikes
+        the next segment (an impact, the old contact staying closed)."""
+        body, side, _, j = pair[:4]
+        wall = self.walls[side]
+        a, b = self.offsets[body]
+        s_, c = math.sin(q[2]), math.cos(q[2])
+        px, py = q[0] + a * s_ + b * c, q[1] + a * c - b * s_
+        (vx, vy), (tx, ty) = wall.Vl[j], wall.Tl[j]
+        at_top = tx * (px - vx) + ty * (py - vy) > 0.5 * wall.Ll[j]
+        v = j + 1 if at_top else j
+        if wall.convex[v]:
+            return (body, side, VTX, v), False
+        return (body, side, SEG, j + 1 if at_top else j - 1), True
 
     def corner_edges(self, corner: int) -> tuple[int, int]:
         """The two edges (codes 0-3) that meet at a corner."""
@@ -317,6 +372,23 @@ class Scene:
             return (0 if edge == 0 else 2) + (0 if b < 0 else 1)
         mid = 0.5 * (scene.a0 + scene.a1)
         return (0 if a < mid else 2) + (1 if edge == 1 else 0)
+
+
+def _vertex_normal(wall, i: int, pair: tuple) -> tuple[float, float]:
+    """The normal of a corner-vertex pair: its stored angle, or the vertex's pseudo-normal."""
+    if len(pair) > 4:
+        return math.cos(pair[4]), math.sin(pair[4])
+    return wall.pseudo_l[i]
+
+
+def _into_cone(u: np.ndarray, n0: np.ndarray, n1: np.ndarray, mid: np.ndarray) -> np.ndarray:
+    """The unit vector u if it lies in the cone between unit vectors n0 and n1 (the side
+    of ``mid``), else the nearer of n0 and n1."""
+    if np.dot(u, mid) >= min(np.dot(n0, mid), np.dot(n1, mid)) and (
+            (n0[0] * u[1] - n0[1] * u[0]) * (n0[0] * mid[1] - n0[1] * mid[0]) >= 0.0
+            and (n1[0] * u[1] - n1[1] * u[0]) * (n1[0] * mid[1] - n1[1] * mid[0]) >= 0.0):
+        return u
+    return n0 if np.dot(u, n0) >= np.dot(u, n1) else n1
 
 
 def _edge_normal_rate(edge: int, s: float, c: float) -> tuple[float, float]:

@@ -60,8 +60,8 @@ class SceneModes(ModeSystem):
     def guard_key(self, key) -> tuple:
         return self.scene.guard_of(key)
 
-    def struck_pair(self, q, guard: tuple) -> tuple:
-        return self.scene.resolve(q, guard)
+    def struck_pair(self, q, guard: tuple, qd=None) -> tuple:
+        return self.scene.resolve(q, guard, qd)
 
     def world_force_of(self, q, key, lam) -> np.ndarray:
         return self.scene.world_force(q, key, lam)
@@ -215,9 +215,16 @@ class SceneModes(ModeSystem):
         return out
 
     def _feature_guards(self, i: int, cp: ct.ContactPoint) -> list[Guard]:
-        """An edge's touching point reaching a corner; an edge turning flush onto the peg
-        a corner sits on (``feature_change`` guards, each naming the pair it becomes)."""
+        """A sliding corner reaching its segment's end; an edge's touching point reaching a
+        corner; an edge turning flush onto the peg a corner sits on (``feature_change``
+        guards, each naming how the pair changes)."""
         scene = self.scene
+        if cp.corner < 4 and cp.feature[0] == 0 and cp.state != ct.STICK:
+            def g_seg(t, s, key=cp.key):
+                q = np.array([s[0], s[1], s[2], 0.0])
+                return scene.segment_margin(q, key)
+
+            return [Guard(("feature_change", i, "segment_end"), g_seg)]
         if cp.corner >= 4:
             def g_end(t, s, key=cp.key):
                 q = np.array([s[0], s[1], s[2], 0.0])
@@ -235,11 +242,21 @@ class SceneModes(ModeSystem):
             out.append(Guard(("feature_change", i, edge), g_flush))
         return out
 
-    def changed_pair(self, q, key: tuple, how) -> tuple:
-        """The pair a ``feature_change`` guard leads to: the edge's end corner, or the edge."""
+    def changed_pair(self, q, cp: ct.ContactPoint, how) -> tuple[tuple, bool]:
+        """(the pair a ``feature_change`` guard leads to, whether it is struck): the edge's
+        end corner, the edge turned flush, or the vertex or next segment past a segment's
+        end.  An edge sliding over a wall vertex off its end leaves the vertex (None): the
+        vertex passes the corner, and a point cannot slide on a point; if the motion then
+        brings the body back onto the vertex or a wall, that is a new impact."""
+        key = cp.key
         if how == "edge_end":
-            return self.scene.edge_end_pair(q, key)
-        return (4 + how,) + key[1:]
+            new = self.scene.edge_end_pair(q, key)
+            if new[2] == 1 and cp.state != ct.STICK:
+                return None, False
+            return new, False
+        if how == "segment_end":
+            return self.scene.segment_end_pair(q, key)
+        return (4 + how,) + key[1:], False
 
     def _end_guards(self, y_com0: float, q_scan: np.ndarray) -> list[Guard]:
         g_dir = self.g_dir
@@ -268,31 +285,27 @@ class SceneModes(ModeSystem):
 
     # -- the contact problems ----------------------------------------------------------------
     def solve_force(self, q, qd, phi_ddot, pairs, previous, forbid=None):
-        sol = ct.solve_contacts(q, qd, self.robot, self.g, phi_ddot, pairs, mu=self._mu_of(pairs),
+        sol = ct.solve_contacts(q, qd, self.robot, self.g, phi_ddot, pairs, mu=self.mu,
                                 level="force", previous=previous, forbid=forbid,
                                 force_scale=self.force_scale, accel_scale=self.accel_scale,
-                                kinematics=self.scene.kinematics, g_dir=self.g_dir)
+                                kinematics=self.scene.kinematics, g_dir=self.g_dir,
+                                no_slip=_no_slip(pairs))
         self._note(sol)
         return sol
 
     def solve_impulse(self, q, qd, pairs, previous, e: float | None = None):
         e = self.e if e is None else e
-        sol = ct.solve_contacts(q, qd, self.robot, self.g, 0.0, pairs, mu=self._mu_of(pairs), e=e,
+        sol = ct.solve_contacts(q, qd, self.robot, self.g, 0.0, pairs, mu=self.mu, e=e,
                                 level="impulse", previous=previous,
                                 force_scale=self.impulse_scale, accel_scale=self.velocity_scale,
-                                kinematics=self.scene.kinematics, g_dir=self.g_dir)
+                                kinematics=self.scene.kinematics, g_dir=self.g_dir,
+                                no_slip=_no_slip(pairs))
         self._note(sol)
         return sol
 
-    def _mu_of(self, pairs) -> float:
-        # a corner on a vertex has no direction to slide in: it sticks or separates
-        if any(k[0] < 4 and k[2] == 1 for k in pairs):
-            return math.inf
-        return self.mu
-
     def project(self, q, qd, contacts):  # noqa: D102
         """The impulse that puts q_dot on a mode's velocity constraints."""
-        return ct.project_velocities(q, qd, self.robot, contacts, self._mu_of([c.key for c in contacts]),
+        return ct.project_velocities(q, qd, self.robot, contacts, self.mu,
                                      kinematics=self.scene.kinematics)
 
     def forces_world(self, contacts, lam, q=None) -> np.ndarray:
@@ -309,3 +322,8 @@ def _where(guard: tuple, wall: str) -> str:
     from dynaclimb.model.scene import PEG as PEG_GUARD
 
     return f"peg {guard[1]}" if guard[0] == PEG_GUARD else f"the {wall} wall"
+
+
+def _no_slip(pairs) -> frozenset:
+    """The pairs that stick or separate only: a corner on a wall vertex (a point on a point)."""
+    return frozenset(k for k in pairs if k[0] < 4 and k[2] == 1)

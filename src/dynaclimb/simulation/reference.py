@@ -280,11 +280,13 @@ def _on_top(run: _Run, kind) -> None:
     run.fail(Status.LEFT_CHANNEL, rules.message_left_top(run.sim.p.channel.height, run.t))
 
 
-def _on_gap(run: _Run, kind) -> None:
+def _on_gap(run: _Run, kind, struck: tuple | None = None) -> None:
     """The GAP guard's reset: the impact problem of every corner that touches, who stays
-    closed, the force problem and the projection onto the new mode, and the event."""
+    closed, the force problem and the projection onto the new mode, and the event.
+    ``struck`` names the struck pair where no guard does (a corner sliding into a notch)."""
     sim, tol, q, qd = run.sim, run.sim.tol, run.q, run.qd
-    struck = sim.struck_pair(q, tuple(kind[1:]))
+    if struck is None:
+        struck = sim.struck_pair(q, tuple(kind[1:]), qd)
     w = struck[1]
     q_before, qd_before = q.copy(), qd.copy()
     contacts = run.contacts
@@ -398,26 +400,41 @@ def _on_contact(run: _Run, kind) -> None:
 
 
 def _on_feature_change(run: _Run, kind) -> None:
-    """A contact moves from a body edge onto its corner, or from a corner onto an edge (the
-    touching feature changes, the contact goes on): the force problem with the new pair in
-    the old one's state, and the projection onto the new mode.  No event: the velocities
-    do not jump, and the mode's label records the change."""
+    """The feature a contact touches changes, and the contact goes on: a body edge's
+    touching point reaches its corner, a corner on a peg turns its edge flush, a sliding
+    corner passes its segment's convex end onto the vertex.  The force problem with the
+    new pair in the old one's state, and the projection onto the new mode; no event (the
+    velocities do not jump; the mode's label records the change).  Two changes end
+    otherwise: a corner sliding into a concave end strikes the next segment (an impact),
+    and an edge sliding off a wall vertex leaves it (a lift-off)."""
     sim, q, qd, contacts = run.sim, run.q, run.qd, run.contacts
     i = kind[1]
-    new_key = sim.changed_pair(q, contacts[i].key, kind[2])
+    old = contacts[i]
+    new_key, struck = sim.changed_pair(q, old, kind[2])
+    if struck:
+        return _on_gap(run, None, struck=new_key)
     pairs = [cp.key for cp in contacts]
-    pairs[i] = new_key
     previous = {cp.key: cp.state for cp in contacts}
-    previous[new_key] = contacts[i].state
+    if new_key is None:
+        del pairs[i]
+        run.release_gaps[sim.guard_key(old.key)] = sim.pair_gap(q, old.key)
+    else:
+        pairs[i] = new_key
+        previous.setdefault(new_key, old.state)
     sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], pairs, previous)
     if not sol_f.ok:
         return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: {sol_f.message}")
     qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, sol_f.contacts)
     run.w_motor += rest_tau * qd[3]
     run.loss += rest_loss
+    kept = {c.key for c in sol_f.contacts}
     for cp in contacts:
-        if cp.key not in {c.key for c in sol_f.contacts} and cp.key != contacts[i].key:
+        if cp is not old and cp.key not in kept:
             run.release_gaps[sim.guard_key(cp.key)] = sim.pair_gap(q, cp.key)
+    if new_key is None:
+        run.events.append(Event(run.t, "liftoff", *sim.names(old.key), tuple(q), tuple(qd), tuple(q),
+                                tuple(qd), mode_after=mode_label(sol_f.contacts)))
+        run.event_times.append(run.t)
     _enter(run, sol_f.contacts, qd)
 
 

@@ -38,16 +38,15 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import numbers
 import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import tomli_w
 
 from dynaclimb.environment.spec import Environment
+from dynaclimb.errors import ParameterError, real_number
 
 __all__ = [
     "ParameterError",
@@ -74,10 +73,6 @@ __all__ = [
 ]
 
 
-class ParameterError(ValueError):
-    """A parameter value outside its allowed range, or an unknown name."""
-
-
 def _p(default: Any, doc: str, unit: str, lo: float | None = None, hi: float | None = None,
        lo_open: bool = False, hi_open: bool = False, allow_inf: bool = False,
        optional: bool = False, whole: bool = False) -> Any:
@@ -101,18 +96,6 @@ def _range_text(md: dict[str, Any]) -> str:
     if md["allow_inf"]:
         text += " (inf allowed)"
     return text
-
-
-def real_number(value: Any) -> float | None:
-    """``value`` as a float if it is a real number (Python or numpy, or a 0-d array of
-    one), else None.  Booleans are not numbers here: ``True`` for a length is a mistake."""
-    if type(value) is float or type(value) is int:  # the common case, without the ABC checks
-        return float(value)
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value.item()
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        return None
-    return float(value)
 
 
 def _check(section: str, obj: Any) -> None:

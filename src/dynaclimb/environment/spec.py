@@ -26,6 +26,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from dynaclimb.errors import ParameterError, real_number
+
 __all__ = ["Environment", "MAX_VERTICES", "MAX_PEGS"]
 
 MAX_VERTICES = 100_000
@@ -37,14 +39,10 @@ MAX_PEGS = 100_000
 
 
 def _error(message: str) -> Exception:
-    from dynaclimb.params import ParameterError  # params imports this module
-
     return ParameterError(message)
 
 
 def _number(value: Any, where: str) -> float:
-    from dynaclimb.params import real_number
-
     v = real_number(value)
     if v is None or not math.isfinite(v):
         raise _error(f"{where} = {value!r} is not a finite number; allowed: a finite number in metres")

@@ -25,12 +25,16 @@ d              m       distance between the two walls (at x = -d/2 and x = +d/2)
 height         m       channel top: the run ends when the CoM rises through it (default inf)
 g              m/s^2   gravitational acceleration
 incline        rad     incline of the climbing plane; g_eff = g sin(incline)
+direction      rad     in-plane direction of gravity from -y (> 0 tips it toward +x)
 A              rad     drive amplitude, phi(t) = A sin(omega t + phase)
 omega          rad/s   drive angular frequency
 phase          rad     drive phase
 e              1       Newton restitution of the normal velocity at impact
 mu             1       Coulomb friction coefficient (inf: no slip, the paper's)
 =============  ======  ==========================================================
+
+An optional ``[environment]`` section replaces the two planes by polyline walls and pegs
+(:class:`dynaclimb.environment.Environment`; ``docs/environments.md``).
 """
 
 from __future__ import annotations
@@ -62,6 +66,7 @@ __all__ = [
     "preset",
     "load_toml",
     "save_toml",
+    "dumps_toml",
     "with_overrides",
     "parse_set",
     "field_names",
@@ -171,11 +176,17 @@ class Channel:
 
 @dataclass(frozen=True, slots=True)
 class Gravity:
-    """Gravity along -y in the climbing plane: g_eff = g sin(incline)."""
+    """Gravity in the climbing plane: g_eff = g sin(incline), along -y turned by ``direction``.
+
+    The gravity vector is g_eff (sin direction, -cos direction): ``direction`` > 0 tips it
+    toward +x, the sense in which theta > 0 tips the body's top (docs/environments.md).
+    """
 
     g: float = _p(9.807, "gravitational acceleration", "m/s^2", 0.0, None)
     incline: float = _p(math.pi / 2, "incline of the climbing plane (pi/2: vertical walls)",
                         "rad", 0.0, math.pi / 2)
+    direction: float = _p(0.0, "in-plane direction of gravity from -y; > 0 tips it toward +x",
+                          "rad", -math.pi, math.pi)
 
     def __post_init__(self) -> None:
         _check("gravity", self)
@@ -184,6 +195,12 @@ class Gravity:
     def g_eff(self) -> float:
         """Effective gravity in the plane, g sin(incline) (m/s^2)."""
         return self.g * math.sin(self.incline)
+
+    @property
+    def vector(self) -> tuple[float, float]:
+        """The gravity vector in the plane, g_eff (sin direction, -cos direction) (m/s^2)."""
+        g = self.g_eff
+        return g * math.sin(self.direction), -g * math.cos(self.direction)
 
 
 @dataclass(frozen=True, slots=True)
@@ -274,10 +291,11 @@ _SECTIONS: dict[str, type] = {
     "contact": Contact, "start": Start, "tolerances": Tolerances,
 }
 
-DESIGN_SECTIONS = ("robot", "channel", "gravity", "drive", "contact")
+DESIGN_SECTIONS = ("robot", "channel", "gravity", "drive", "contact", "environment")
 """The sections that make a design.  A preset's name, and the paper's numbers beside a
 result, follow from these alone: ``start`` says where a run starts and ``tolerances`` how
-it is integrated, not what climbs."""
+it is integrated, not what climbs.  ``environment`` is the optional
+:class:`~dynaclimb.environment.Environment` (None in every preset)."""
 
 _MODIFIED = ", modified"
 """A preset's name followed by this names a design changed from that preset."""
@@ -317,25 +335,34 @@ class ClimberParams:
         if self.environment is not None and not isinstance(self.environment, Environment):
             raise ParameterError(f"environment = {self.environment!r} is not an Environment; "
                                  "allowed: a dynaclimb.environment.Environment or None")
-        r, c = self.robot, self.channel
-        if self.environment is None and r.W >= c.d:
+        r, c, env = self.robot, self.channel, self.environment
+        if env is None and r.W >= c.d:
             raise ParameterError(
                 f"robot.W = {r.W:g} m is out of range; allowed: < channel.d = {c.d:g} m "
                 "(the body must fit between the walls)")
+        if env is not None and r.W >= _widest(env):
+            raise ParameterError(
+                f"robot.W = {r.W:g} m is out of range; allowed: < {_widest(env):g} m, the "
+                f"widest free width of environment {env.name!r} (the body must fit between "
+                "the walls)")
         object.__setattr__(self, "name", _truthful_name(self))
 
     def replace(self, **changes: Any) -> ClimberParams:
         """A validated copy with parameters changed, by the names ``--set`` takes.
 
         Flat names (``p.replace(A=0.45, l_p=0.06)``), dotted ones
-        (``p.replace(**{"robot.l_p": 0.06})``), a whole section (``robot=Robot(...)``) or
-        ``name``.  Unknown names and bad values raise :class:`ParameterError` in one line.
+        (``p.replace(**{"robot.l_p": 0.06})``), a whole section (``robot=Robot(...)``),
+        ``environment`` (an :class:`~dynaclimb.environment.Environment`, None for the planes
+        x = -d/2, +d/2, or a table as in ``[environment]``) or ``name``.  Unknown names and
+        bad values raise :class:`ParameterError` in one line.
         """
         data: dict[str, Any] = {}
         for key, value in changes.items():
             if key == "name":
                 data["name"] = value
             elif key in _SECTIONS and isinstance(value, _SECTIONS[key]):
+                data[key] = value
+            elif key == ENVIRONMENT:  # an Environment or None as it is, a table by from_dict
                 data[key] = value
             else:
                 section, flat = _resolve(key, "replace()")
@@ -345,12 +372,18 @@ class ClimberParams:
         return ClimberParams.from_dict(nested, base=dataclasses.replace(self, **kwargs))
 
     def to_dict(self) -> dict[str, Any]:
-        """Nested plain dict (TOML-ready; unset optional values omitted)."""
+        """Nested plain dict (TOML-ready; unset optional values omitted).
+
+        ``gravity.direction`` is written only when it is not 0, and ``environment`` only
+        when there is one, so that a design without either writes what it always did."""
         out: dict[str, Any] = {"name": self.name}
         for section in _SECTIONS:
             obj = getattr(self, section)
             out[section] = {f.name: getattr(obj, f.name) for f in fields(obj)
-                            if getattr(obj, f.name) is not None}
+                            if getattr(obj, f.name) is not None
+                            and not _unwritten_default(section, f.name, getattr(obj, f.name))}
+        if self.environment is not None:
+            out[ENVIRONMENT] = self.environment.to_dict()
         return out
 
     @classmethod
@@ -359,14 +392,18 @@ class ClimberParams:
         base = base or cls()
         if not isinstance(data, dict):
             raise ParameterError(f"parameters = {data!r} is not a table; allowed: a dict of "
-                                 f"sections {', '.join(_SECTIONS)} (and 'name')")
+                                 f"sections {', '.join(_TABLES)} (and 'name')")
         data = dict(data)
         name = data.pop("name", base.name)
         if not isinstance(name, str):
             raise ParameterError(f"name = {name!r} is not a string; allowed: any text")
+        env_table = data.pop(ENVIRONMENT, _ABSENT)
         kwargs: dict[str, Any] = {}
         for key, value in data.items():
             kwargs[key] = _section_from(key, value, getattr(base, key, None))
+        if env_table is not _ABSENT:  # after [channel]: walls not given are its planes
+            channel = kwargs.get("channel", base.channel)
+            kwargs[ENVIRONMENT] = _environment_from(env_table, base.environment, channel.d)
         return dataclasses.replace(base, name=name, **kwargs)
 
 
@@ -377,8 +414,8 @@ def _section_from(key: str, value: Any, current: Any) -> Any:
         raise ParameterError(f"{key} = {value!r} is outside its section; allowed: {key} inside "
                              f"[{flat[key]}] (or {flat[key]}.{key} with --set)")
     if key not in _SECTIONS:
-        raise ParameterError(f"unknown section {key!r}{_suggest(key, set(_SECTIONS))}; allowed: "
-                             f"{', '.join(_SECTIONS)} (or 'name')")
+        raise ParameterError(f"unknown section {key!r}{_suggest(key, set(_TABLES))}; allowed: "
+                             f"{', '.join(_TABLES)} (or 'name')")
     if not isinstance(value, dict):
         raise ParameterError(f"[{key}] = {value!r} is not a table; allowed: a table of name = value")
     known = {f.name for f in fields(_SECTIONS[key])}
@@ -388,6 +425,57 @@ def _section_from(key: str, value: Any, current: Any) -> Any:
                 f"unknown key {key}.{k}{_suggest(k, known)}; allowed in [{key}]: "
                 f"{', '.join(sorted(known))}")
     return dataclasses.replace(current, **value)
+
+
+ENVIRONMENT = "environment"
+"""The optional section that is no table of numbers: an :class:`Environment` or None."""
+
+_TABLES = (*_SECTIONS, ENVIRONMENT)
+"""Every table a parameter file may hold."""
+
+_ENVIRONMENT_KEYS = frozenset(f.name for f in fields(Environment)) | {"generator"}
+"""The keys of an ``[environment]`` table: the fields of :class:`Environment`, and
+``generator`` (:mod:`dynaclimb.environment.expand`)."""
+
+_ABSENT = object()
+
+
+def _unwritten_default(section: str, name: str, value: Any) -> bool:
+    """Whether ``to_dict`` leaves out this value: ``gravity.direction`` of +0 (the fields
+    added after the first files were written are written only when set)."""
+    return (section, name) == ("gravity", "direction") and value == 0 and math.copysign(1.0, value) > 0
+
+
+def _environment_from(value: Any, current: Environment | None, d: float) -> Environment | None:
+    """``[environment]`` of ``from_dict``: ``generator`` (if any) expanded, then the other
+    keys over it, else over ``current`` (the planes x = -d/2, +d/2 when there is none);
+    None (from Python only) removes the environment."""
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise ParameterError(f"[environment] = {value!r} is not a table; allowed: a table of "
+                             f"{', '.join(sorted(_ENVIRONMENT_KEYS))}")
+    for k in value:
+        if k not in _ENVIRONMENT_KEYS:
+            raise ParameterError(
+                f"unknown key environment.{k}{_suggest(k, set(_ENVIRONMENT_KEYS))}; allowed in "
+                f"[environment]: {', '.join(sorted(_ENVIRONMENT_KEYS))}")
+    value = dict(value)
+    generator = value.pop("generator", None)
+    if generator is not None:
+        from dynaclimb.environment.expand import expand
+
+        start = expand(generator, "environment.generator")
+    else:
+        start = current if current is not None else Environment.parallel(d)
+    return dataclasses.replace(start, **value)
+
+
+@functools.lru_cache(maxsize=64)
+def _widest(env: Environment) -> float:
+    """The widest free width of ``env`` at its vertex heights (m), cached per environment
+    (a sweep builds the same design many times)."""
+    return env.max_width()
 
 
 def _suggest(name: str, known: set[str]) -> str:
@@ -510,8 +598,11 @@ def _modified_name(claimed: str, design: tuple) -> str:
     sections = dict(zip(DESIGN_SECTIONS, design))
     ref = _design(claimed)
     changes = [f"{f.name}={getattr(sections[s], f.name):g}" for s in DESIGN_SECTIONS
-               for f in fields(_SECTIONS[s])
+               if s in _SECTIONS for f in fields(_SECTIONS[s])
                if getattr(sections[s], f.name) != getattr(getattr(ref, s), f.name)]
+    env = sections[ENVIRONMENT]
+    if env != ref.environment:
+        changes.append(f"environment={env.name if env is not None else 'none'}")
     more = len(changes) - _NAMED_CHANGES
     listed = ", ".join(changes[:_NAMED_CHANGES]) + (f" and {more} more" if more > 0 else "")
     return f"{claimed}{_MODIFIED}: {listed}"
@@ -547,7 +638,7 @@ _CONFIG_FIX = "write a valid one with `dynaclimb params --save FILE`"
 def _read_config(path: Path) -> str:
     """The text of config file ``path``, read at most CONFIG_MAX_BYTES; one-line errors."""
     where = f"config file {str(path)!r}"
-    allowed = f"allowed: a UTF-8 TOML file of [{'], ['.join(_SECTIONS)}] tables"
+    allowed = f"allowed: a UTF-8 TOML file of [{'], ['.join(_TABLES)}] tables"
     if path.is_dir():
         raise ParameterError(f"{where} is a directory; {allowed}; {_CONFIG_FIX}")
     try:
@@ -590,9 +681,36 @@ def load_toml(path: str | Path, base: ClimberParams | None = None) -> ClimberPar
         raise ParameterError(f"config file {str(path)!r}: {exc}") from None
 
 
+def dumps_toml(params: ClimberParams) -> str:
+    """``params`` as the TOML text :func:`save_toml` writes (infinities as TOML's ``inf``).
+
+    An ``[environment]`` comes last, one vertex or peg a line (``[x, y]``, ``[x, y, r]``),
+    every number written exactly (its shortest repr), so a course of hundreds of vertices
+    stays short and reads back to the same environment."""
+    data = params.to_dict()
+    env = data.pop(ENVIRONMENT, None)
+    text = tomli_w.dumps(data)
+    if env is None:
+        return text
+    lines = ["", f"[{ENVIRONMENT}]", tomli_w.dumps({"name": env.pop("name")}).rstrip("\n")]
+    for key, value in env.items():
+        if isinstance(value, list):
+            rows = "".join(f"    [{', '.join(_toml_float(v) for v in row)}],\n" for row in value)
+            lines.append(f"{key} = [\n{rows}]" if value else f"{key} = []")
+        else:
+            lines.append(tomli_w.dumps({key: value}).rstrip("\n"))
+    return text + "\n".join(lines) + "\n"
+
+
+def _toml_float(value: float) -> str:
+    """A finite float as TOML: Python's shortest repr (always with a '.' or an exponent),
+    which TOML reads back to the same float."""
+    return repr(float(value))
+
+
 def save_toml(params: ClimberParams, path: str | Path) -> None:
-    """Write ``params`` as TOML; infinities are written as TOML's ``inf``."""
-    Path(path).write_text(tomli_w.dumps(params.to_dict()))
+    """Write ``params`` as TOML (:func:`dumps_toml`)."""
+    Path(path).write_text(dumps_toml(params))
 
 
 # -- --set -----------------------------------------------------------------------------------

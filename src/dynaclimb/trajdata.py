@@ -23,9 +23,9 @@ import sys
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import tomli_w
 
 from dynaclimb.eventlog import KINDS, EventLog
+from dynaclimb.params import dumps_toml
 from dynaclimb.model import kinematics as model
 
 if TYPE_CHECKING:  # (not dynaclimb.trajectory, which imports this module: ``traj`` is a Trajectory)
@@ -60,7 +60,7 @@ def run_attrs(traj) -> dict[str, str]:
     # the package is loaded before any of its modules; importing it here would be a cycle
     version = sys.modules["dynaclimb"].__version__
 
-    return {"params_toml": tomli_w.dumps(traj.params.to_dict()), "status": str(traj.status),
+    return {"params_toml": dumps_toml(traj.params), "status": str(traj.status),
             "message": traj.message, "engine": str(traj.stats.get("engine", "unknown")),
             "dynaclimb_version": version, "format": FORMAT,
             "stats": json.dumps(traj.stats, default=_json_default)}

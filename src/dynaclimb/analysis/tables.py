@@ -77,11 +77,18 @@ def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
 
 
 def parameter_rows(p: ClimberParams) -> list[tuple[str, str, str, str, str]]:
-    """(section, name, value, unit, meaning) of every parameter of ``p``."""
+    """(section, name, value, unit, meaning) of every parameter of ``p``; an environment
+    is one row of its name, vertices and pegs."""
     docs = {(sec, name): (unit, doc) for sec, name, unit, _, doc in P.describe_fields()}
     rows = []
     for section in p.to_dict():
         if section == "name":
+            continue
+        if section == "environment":
+            env = p.environment
+            rows.append((section, "name", env.name, "",
+                         f"walls of {len(env.left_wall)} and {len(env.right_wall)} vertices, "
+                         f"{len(env.pegs)} pegs"))
             continue
         obj = getattr(p, section)
         for fld in fields(obj):

@@ -229,6 +229,4 @@ def params_cmd(preset: str = PresetOpt, config: Optional[Path] = ConfigOpt,
         written = outputs.write_or_fallback(target, lambda path: P.save_toml(p, path), "--save")
         status.print(f"wrote {written}", highlight=False)
         return
-    import tomli_w
-
-    typer.echo(tomli_w.dumps(p.to_dict()))
+    typer.echo(P.dumps_toml(p))

@@ -44,6 +44,8 @@ BAD = [
     ({"left_wall": [[-0.04, 0], [-0.04, 1], [-0.04, 1]]}, "environment.left_wall[2]"),
     ({"left_wall": [[-0.04, 0], [-0.03, 0], [-0.03, 1]]}, "environment.left_wall"),
     ({"right_wall": [[0.04, 0], [0.04, 1], [0.05, 1]]}, "environment.right_wall"),
+    ({"left_wall": [[-0.04, 0], [-0.04, 0.5], [-0.03, 0.5], [-0.035, 0.5], [-0.035, 1]]},
+     "environment.left_wall[2] = [-0.03, 0.5]: the ledge doubles back"),
     ({"right_wall": [[0.04, 0, 1], [0.04, 1]]}, "environment.right_wall[0]"),
     ({"pegs": [[0, 0.5]]}, "environment.pegs[0]"),
     ({"pegs": [[0, 0.5, 0]]}, "environment.pegs[0]"),

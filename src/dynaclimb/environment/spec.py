@@ -118,6 +118,12 @@ def _check_wall(wall: tuple[tuple[float, float], ...], pts: np.ndarray, where: s
                          "to top")
         raise _error(f"{where}[{i + 1}] repeats the vertex before it ([{x1:g}, {y1:g}]); "
                      "allowed: distinct consecutive vertices")
+    back = np.flatnonzero((dy[:-1] == 0) & (dy[1:] == 0) & (dx[:-1] * dx[1:] < 0))
+    if len(back):  # two level segments in a row that run opposite ways
+        i = int(back[0]) + 1
+        x1, y1 = wall[i]
+        raise _error(f"{where}[{i}] = [{x1:g}, {y1:g}]: the ledge doubles back on itself "
+                     "(a solid of zero thickness); allowed: a ledge that runs one way")
     for i in (0, len(wall) - 2):
         if wall[i + 1][1] <= wall[i][1]:
             raise _error(f"{where}: its {'first' if i == 0 else 'last'} segment is horizontal; "

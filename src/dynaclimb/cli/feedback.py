@@ -114,7 +114,12 @@ def load_engine(params, engine: str) -> None:
     # the start's own check first: a t0 that double precision cannot resolve would make
     # t0 + 1 us equal to t0, and the run below would blame a t_end the user never gave
     check_start(params, params.start.t0)
-    announce_compile(engine)
+    from dynaclimb.simulation.compiled.layout import applicable
+
+    if engine != "reference" and applicable(params)[0]:
+        # a run the compiled engine does not model (an environment) takes the reference,
+        # which has nothing to compile or load
+        announce_compile(engine)
     simulate(params, leaps=1, t_end=params.start.t0 + 1e-6, record=False, engine=engine)
 
 

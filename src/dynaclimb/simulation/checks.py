@@ -29,6 +29,7 @@ import sys
 import numpy as np
 
 from dynaclimb.model import contact
+from dynaclimb.model.scene import uses_scene
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
 from dynaclimb.params import ClimberParams, ParameterError, real_number
@@ -104,13 +105,21 @@ def check_start(params: ClimberParams, t_stop: float) -> None:
                              f"to resolve the contacts; allowed: times <= {latest:.3g} s; ask fewer "
                              "leaps or an earlier t_end")
     _, q, _ = rules.start_state(params)
-    gaps = contact.gap(q, params.robot, params.channel.d)
-    if np.any(gaps < -params.tolerances.penetration):
-        c, w = np.unravel_index(np.argmin(gaps), gaps.shape)
-        raise ParameterError(rules.message_bad_start(model.CORNERS[c], model.WALLS[w], -gaps[c, w],
-                                                     params.channel.d))
-    if math.isfinite(height):
+    if uses_scene(params):
+        from dynaclimb.model.scene_modes import SceneModes, height as com_height
+
+        refusal = SceneModes(params).start_refusal(q)
+        if refusal:
+            raise ParameterError(refusal)
+        y_com = com_height(q, params.robot, params.gravity.direction)
+    else:
+        gaps = contact.gap(q, params.robot, params.channel.d)
+        if np.any(gaps < -params.tolerances.penetration):
+            c, w = np.unravel_index(np.argmin(gaps), gaps.shape)
+            raise ParameterError(rules.message_bad_start(model.CORNERS[c], model.WALLS[w], -gaps[c, w],
+                                                         params.channel.d))
         y_com = float(model.com(q, params.robot)[1])
+    if math.isfinite(height):
         if y_com >= height:
             raise ParameterError(f"start.y = {s.y:g} m puts the CoM at {y_com:.4g} m, at or above "
                                  f"channel.height = {height:g} m (where a run ends); allowed: a start "

@@ -506,12 +506,7 @@ def test_parallel_environment_runs_as_the_planes():
 
 
 def tipped_gravity(g, alpha):
-    try:
-        return params.Gravity(g=g.g, incline=g.incline, direction=alpha)
-    except TypeError:  # before Gravity.direction exists: a stand-in with the attribute
-        class Tipped(params.Gravity):
-            direction = alpha
-        return Tipped(g=g.g, incline=g.incline)
+    return params.Gravity(g=g.g, incline=g.incline, direction=alpha)
 
 
 def test_gravity_direction_is_exported_and_a_rotated_world_moves_rotated():

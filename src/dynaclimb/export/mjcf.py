@@ -329,7 +329,7 @@ def gravity_vector(params: ClimberParams) -> tuple[float, float, float]:
     """MuJoCo's gravity (x, y, z) of ``params`` (m/s^2): g_eff (sin delta, -cos delta) in
     dynaclimb's (x, y), delta = ``params.gravity.direction`` (0 where the field is absent)."""
     g_eff = params.gravity.g_eff
-    delta = float(getattr(params.gravity, "direction", 0.0))
+    delta = float(params.gravity.direction)
     if delta == 0.0:
         return 0.0, 0.0, -g_eff
     return g_eff * math.sin(delta), 0.0, -g_eff * math.cos(delta)
@@ -525,7 +525,7 @@ def to_mjcf(params: ClimberParams, settings: MjcfSettings | None = None) -> str:
     env = params.environment
     if env is not None:
         ET.SubElement(custom, "text", name="dynaclimb_environment", data=env.name or "-")
-    delta = float(getattr(params.gravity, "direction", 0.0))
+    delta = float(params.gravity.direction)
     if delta != 0.0:
         ET.SubElement(custom, "numeric", name="dynaclimb_gravity_direction", data=_f(delta))
 

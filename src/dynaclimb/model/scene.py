@@ -72,7 +72,7 @@ lengths from where they were listed (a pure bookkeeping event)."""
 def uses_scene(params: ClimberParams) -> bool:
     """True when ``params`` needs the environment path (:class:`Scene`): an environment,
     or gravity not along -y."""
-    return params.environment is not None or getattr(params.gravity, "direction", 0.0) != 0.0
+    return params.environment is not None or params.gravity.direction != 0.0
 
 
 def require_planes(params: ClimberParams, what: str) -> None:

@@ -41,7 +41,7 @@ class SceneModes(ModeSystem):
     def __init__(self, params: ClimberParams):
         super().__init__(params)
         self.scene: Scene = scene_of(params)
-        self.g_dir = float(getattr(params.gravity, "direction", 0.0))
+        self.g_dir = float(params.gravity.direction)
         self.q_scan = np.zeros(4)
         self.near: list[tuple] = []
 

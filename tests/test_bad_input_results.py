@@ -66,7 +66,7 @@ def _nan_in_q(arrays, meta):
 
 def _bad_corner(arrays, meta):
     arrays["events"] = arrays["events"].copy()
-    arrays["events"][1, 2] = 7.0
+    arrays["events"][1, 2] = 17.0  # beyond every body feature (corners, edges, bob, rod)
 
 
 DAMAGE = {
@@ -75,7 +75,7 @@ DAMAGE = {
     "t of the wrong shape": (lambda a, m: a.update(t=a["t"][:-1]), "has shape"),
     "events of the wrong shape": (lambda a, m: a.update(events=a["events"][:, :20]), "'events' has shape"),
     "NaN in q": (_nan_in_q, "'q' is not finite at sample 3"),
-    "event corner code": (_bad_corner, "event 1 has the corner code 7.0"),
+    "event corner code": (_bad_corner, "event 1 has the corner code 17.0"),
     "newer format": (_meta("format", "dynaclimb-trajectory-3"), "newer than this dynaclimb reads"),
     "older format": (_meta("format", "dynaclimb-trajectory-0"), "older than this dynaclimb reads"),
     "missing format": (_meta("format", None), "has no format version"),

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import time
 
 import numpy as np
 import pytest
@@ -100,16 +99,14 @@ def test_a_body_wider_than_the_environment_is_refused_in_one_line():
     assert wide.robot.W == 0.1 and wide.channel.d == 0.08
 
 
-def test_a_100000_vertex_wall_validates_in_well_under_a_second():
+def test_a_100000_vertex_wall_validates_and_a_fault_near_its_top_is_found():
+    # (how long it takes is benchmarks/bench_environment.py's business, not a test's)
     n = 100_000
     y = np.linspace(0.0, 100.0, n)
     x = -0.04 + 0.005 * np.sin(7 * y)
     wall = [(float(a), float(b)) for a, b in zip(x, y)]
-    Environment(left_wall=wall[:1000])  # warm up
-    t0 = time.perf_counter()
     env = Environment(left_wall=wall)
-    elapsed = time.perf_counter() - t0
-    assert len(env.left_wall) == n and elapsed < 1.0, elapsed
+    assert len(env.left_wall) == n
     bad = list(wall)
     bad[-2] = (0.05, bad[-2][1])  # one vertex beyond the right wall, near the top
     with pytest.raises(ParameterError, match="the left wall .* is not left of the right wall"):

@@ -65,7 +65,9 @@ def _environments(draw):
     if kind == "parallel":
         env = G.parallel(d)
     elif kind == "taper":
-        env = G.taper(d, draw(st.floats(-0.02, 0.2)), draw(st.floats(-1, 1)), draw(st.floats(0.1, 2)))
+        angle, y0, length = draw(st.floats(-0.02, 0.2)), draw(st.floats(-1, 1)), draw(st.floats(0.1, 2))
+        assume(0.5 * d + length * math.tan(angle) > 0.005)  # a taper that keeps a channel open
+        env = G.taper(d, angle, y0, length)
     elif kind == "steps":
         n = draw(st.integers(1, 5))
         step = draw(st.floats(-0.02, 0.004).filter(lambda s: abs(s) > 1e-4))

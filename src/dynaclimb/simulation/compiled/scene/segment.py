@@ -1,0 +1,433 @@
+"""One mode of the scene engine integrated to its first guard zero, as the reference does it.
+
+scipy's ``solve_ivp(method="DOP853")`` step for step (the planes engine's stages, error norm
+and dense output, :mod:`dynaclimb.simulation.compiled.rk`; the same initial step, step
+control, rtol, atol and max_step) on the integrated state (x, y, theta, x_dot, y_dot,
+theta_dot, motor_work, friction_work) in every mode, flight included.  Guards are tested
+for a downward sign change at each step's end and their zero found by Brent's method on
+the step's dense output (scipy's brentq, xtol = rtol = 4 eps); then every gap guard is
+scanned on the reference's grid (period / rules.DIP_GRID) of the segment's dense output
+for a dip below zero inside one step, refined by Brent's method to 1e-14 s
+(reference._first_dip).
+
+Guard rows ``GI`` (n, 4) int64 (type, a, b, c) and ``GF`` (n, 3) float64:
+
+=========  ==========================  =====================================
+type       ints                        floats
+=========  ==========================  =====================================
+GAP        guard key (kind, i, j)      release offset
+LIFT       contact index               -
+ONSET      contact index               -
+STOP       contact index               sigma (+1 slip up, -1 slip down)
+SEGEND     contact index               -
+EDGEEND    contact index               -
+FLUSH      contact index, edge         -
+FALL       -                           threshold height (m)
+TOP        -                           channel top (m)
+RESCAN     -                           reach, x0, y0 (m)
+=========  ==========================  =====================================
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dynaclimb.model import rules
+from dynaclimb.simulation.compiled import rk
+from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.kin import drive
+from dynaclimb.simulation.compiled.complementarity import mass_matrix
+from dynaclimb.simulation.compiled.layout import ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, RTOL, G
+from dynaclimb.simulation.compiled.scene.dynamics import mode_dynamics, rhs
+from dynaclimb.simulation.compiled.scene.geometry import (booked_corner, corner_margin, edge_margin, frame,
+                                                          guard_value, kinematics, segment_margin)
+from dynaclimb.simulation.compiled.scene.pack import GCOS, GDIR, GSIN
+
+__all__ = ["run_segment", "samples", "height", "GAP", "LIFT", "ONSET", "STOP", "SEGEND", "EDGEEND",
+           "FLUSH", "FALL", "TOP", "RESCAN", "FIRED", "STOPPED", "FAILED"]
+
+GAP, LIFT, ONSET, STOP, SEGEND, EDGEEND, FLUSH, FALL, TOP, RESCAN = range(10)
+FIRED, STOPPED, FAILED = 1, 0, -1
+_SLIP_MARGIN = rules.SLIP_MARGIN
+_EPS = np.finfo(np.float64).eps
+
+
+@kernel
+def height(P, SP, x, y, th, phi):
+    """The CoM's height against gravity (m) (scene_modes.height)."""
+    psi = th + phi
+    mb, mbo, mp = P[MB], P[MBODY], P[MP]
+    m = mb + mbo + mp
+    cy = (mb * y + mbo * (y + P[BCOM] * math.cos(th)) + mp * (y + P[LP] * math.cos(psi))) / m
+    if SP[GDIR] == 0.0:
+        return cy
+    cx = (mb * x + mbo * (x + P[BCOM] * math.sin(th)) + mp * (x + P[LP] * math.sin(psi))) / m
+    return SP[GCOS] * cy - SP[GSIN] * cx
+
+
+@kernel
+def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
+    """Guard j's value at (t, s); z holds the mode's solution when have_z (else it is
+    solved here for the force guards)."""
+    typ = GI[j, 0]
+    if typ == GAP:
+        return guard_value(P, E, s[0], s[1], s[2], GI[j, 1], GI[j, 2], GI[j, 3]) + GF[j, 0]
+    if typ == LIFT or typ == ONSET or typ == STOP:
+        phi, phid, phidd = drive(P, t)
+        q = np.empty(4)
+        qd = np.empty(4)
+        q[0], q[1], q[2], q[3] = s[0], s[1], s[2], phi
+        qd[0], qd[1], qd[2], qd[3] = s[3], s[4], s[5], phid
+        i = GI[j, 1]
+        if typ == STOP:
+            J = np.empty((2, 4))
+            vel = np.empty(2)
+            bias = np.empty(2)
+            kinematics(P, E, s[0], s[1], s[2], qd, PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i], J, vel,
+                       bias)
+            return GF[j, 0] * vel[1] + _SLIP_MARGIN
+        if not have_z:
+            mode_dynamics(P, E, q, qd, phidd, PI, PA, states, mu, z)
+        ln, lt = z[5 + 2 * i], z[6 + 2 * i]
+        if typ == LIFT:
+            return ln / P[FSCALE]
+        return (mu * ln - abs(lt)) / P[FSCALE]
+    if typ == SEGEND:
+        i = GI[j, 1]
+        return segment_margin(P, E, s[0], s[1], s[2], PI[i, 0], PI[i, 1], PI[i, 3])
+    if typ == EDGEEND:
+        i = GI[j, 1]
+        return edge_margin(P, E, s[0], s[1], s[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
+    if typ == FLUSH:
+        i = GI[j, 1]
+        return corner_margin(P, E, s[0], s[1], s[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], GI[j, 2])
+    if typ == FALL:
+        phi = drive(P, t)[0]
+        return height(P, E[13], s[0], s[1], s[2], phi) - GF[j, 0]
+    if typ == TOP:
+        phi = drive(P, t)[0]
+        return GF[j, 0] - height(P, E[13], s[0], s[1], s[2], phi)
+    return GF[j, 0] - math.hypot(s[0] - GF[j, 1], s[1] - GF[j, 2])
+
+
+@kernel
+def _all_guards(P, E, PI, PA, states, mu, GI, GF, t, s, z, out):
+    """Every guard's value at (t, s) (the mode solved once)."""
+    phi, phid, phidd = drive(P, t)
+    q = np.empty(4)
+    qd = np.empty(4)
+    q[0], q[1], q[2], q[3] = s[0], s[1], s[2], phi
+    qd[0], qd[1], qd[2], qd[3] = s[3], s[4], s[5], phid
+    if PI.shape[0] > 0:
+        mode_dynamics(P, E, q, qd, phidd, PI, PA, states, mu, z)
+    for j in range(GI.shape[0]):
+        out[j] = _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, True)
+
+
+@kernel
+def _dense(TO, TE, YO, HS, FD, nst, t, last_only, out):
+    """The segment's dense output at t (scipy's OdeSolution: the step whose end is the
+    first at or after t; ``last_only``: the last step's interpolant)."""
+    if last_only:
+        i = nst - 1
+    else:
+        # searchsorted(ts, t, side="left") - 1 over ts = (TO[0], ..., TO[nst-1], TE)
+        lo, hi = 0, nst + 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            v = TO[mid] if mid < nst else TE
+            if v < t:
+                lo = mid + 1
+            else:
+                hi = mid
+        i = min(max(lo - 1, 0), nst - 1)
+    rk.dense_eval(FD[i], YO[i], (t - TO[i]) / HS[i], out)
+
+
+@kernel
+def _g_dense(P, E, PI, PA, states, mu, GI, GF, j, t, TO, TE, YO, HS, FD, nst, last_only, yw, z):
+    _dense(TO, TE, YO, HS, FD, nst, t, last_only, yw)
+    return _guard(P, E, PI, PA, states, mu, GI, GF, j, t, yw, z, False)
+
+
+@kernel
+def _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, last_only, yw, z, xa, xb,
+            xtol, rtol):
+    """scipy's brentq (its C code, 100 iterations) on guard j along the dense output."""
+    xpre, xcur = xa, xb
+    xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
+    fpre = _g_dense(P, E, PI, PA, states, mu, GI, GF, j, xpre, TO, TE, YO, HS, FD, nst, last_only, yw, z)
+    fcur = _g_dense(P, E, PI, PA, states, mu, GI, GF, j, xcur, TO, TE, YO, HS, FD, nst, last_only, yw, z)
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    if (fpre < 0.0) == (fcur < 0.0):
+        return math.nan
+    for _ in range(100):
+        if fpre != 0.0 and fcur != 0.0 and ((fpre < 0.0) != (fcur < 0.0)):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = (xtol + rtol * abs(xcur)) / 2.0
+        sbis = (xblk - xcur) / 2.0
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - delta):
+                spre, scur = scur, stry
+            else:
+                spre, scur = sbis, sbis
+        else:
+            spre, scur = sbis, sbis
+        xpre, fpre = xcur, fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0.0 else -delta
+        fcur = _g_dense(P, E, PI, PA, states, mu, GI, GF, j, xcur, TO, TE, YO, HS, FD, nst, last_only, yw, z)
+    return xcur
+
+
+@kernel
+def _first_step(P, E, PI, PA, states, mu, t, y, f, t_stop, z):
+    """scipy's select_initial_step (order 7, with max_step)."""
+    rtol, atol = P[RTOL], P[ATOL]
+    n = y.shape[0]
+    interval = t_stop - t
+    d0 = rk.rms_scaled(y, y, rtol, atol)
+    d1 = rk.rms_scaled(f, y, rtol, atol)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    y1 = np.empty(n)
+    f1 = np.empty(n)
+    for i in range(n):
+        y1[i] = y[i] + h0 * f[i]
+    rhs(P, E, t + h0, y1, PI, PA, states, mu, f1, z)
+    for i in range(n):
+        y1[i] = f1[i] - f[i]
+    d2 = rk.rms_scaled(y1, y, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval, P[MAX_STEP])
+
+
+@kernel
+def _stages(P, E, PI, PA, states, mu, t, h, y, K, yw, first, last, z):
+    for s in range(first, last):
+        rk.stage_input(y, K, s, h, yw)
+        rhs(P, E, t + rk.C[s] * h, yw, PI, PA, states, mu, K[s], z)
+
+
+@kernel
+def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
+    """Integrate the mode from (t0, s0) to its first guard zero or t_stop.
+
+    Returns (outcome, t, guard index or -1, state there, nfev, and the steps' dense output
+    (starts, end, start states, sizes, coefficients) for the samples)."""
+    rtol, atol = P[RTOL], P[ATOL]
+    max_step = P[MAX_STEP]
+    n = 8
+    ng = GI.shape[0]
+    nz = 5 + 2 * PI.shape[0]
+    z = np.zeros(nz)
+    y = s0.copy()
+    K = np.zeros((16, n))
+    y_new = np.empty(n)
+    yw = np.empty(n)
+    f = np.empty(n)
+    cap = 64
+    TO = np.empty(cap)
+    YO = np.empty((cap, n))
+    HS = np.empty(cap)
+    FD = np.empty((cap, 7, n))
+    nst = 0
+    g_old = np.empty(ng)
+    g_new = np.empty(ng)
+    t = t0
+    rhs(P, E, t, y, PI, PA, states, mu, f, z)
+    nfev = 1
+    _all_guards(P, E, PI, PA, states, mu, GI, GF, t, y, z, g_old)
+    h_abs = _first_step(P, E, PI, PA, states, mu, t, y, f, t_stop, z)
+    nfev += 1
+    outcome = STOPPED
+    t_ev = t_stop
+    j_ev = -1
+    s_ev = y.copy()
+    while True:
+        min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        rejected = False
+        while True:
+            if h_abs < min_step:
+                return FAILED, t, -1, y, nfev, TO[:nst], t, YO[:nst], HS[:nst], FD[:nst]
+            t_new = t + h_abs
+            if t_new > t_stop:
+                t_new = t_stop
+            h = t_new - t
+            h_abs = abs(h)
+            for i in range(n):
+                K[0, i] = f[i]
+            _stages(P, E, PI, PA, states, mu, t, h, y, K, yw, 1, rk.N_STAGES, z)
+            rk.solution(y, K, h, y_new)
+            rhs(P, E, t + h, y_new, PI, PA, states, mu, K[rk.N_STAGES], z)
+            nfev += rk.N_STAGES
+            err = rk.error_norm(K, h, y, y_new, rtol, atol)
+            if err < 1.0:
+                factor = rk.MAX_FACTOR if err == 0.0 else min(rk.MAX_FACTOR,
+                                                             rk.SAFETY * err ** rk.ERROR_EXPONENT)
+                if rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                break
+            fac = rk.SAFETY * err ** rk.ERROR_EXPONENT
+            h_abs *= fac if fac > rk.MIN_FACTOR else rk.MIN_FACTOR
+            rejected = True
+        _stages(P, E, PI, PA, states, mu, t, h, y, K, yw, rk.N_STAGES + 1, 16, z)
+        nfev += 3
+        if nst == cap:
+            cap *= 2
+            TO2 = np.empty(cap)
+            YO2 = np.empty((cap, n))
+            HS2 = np.empty(cap)
+            FD2 = np.empty((cap, 7, n))
+            TO2[:nst], YO2[:nst], HS2[:nst], FD2[:nst] = TO[:nst], YO[:nst], HS[:nst], FD[:nst]
+            TO, YO, HS, FD = TO2, YO2, HS2, FD2
+        TO[nst] = t
+        HS[nst] = h
+        YO[nst] = y
+        rk.dense_prepare(K, h, y, y_new, FD[nst])
+        nst += 1
+        _all_guards(P, E, PI, PA, states, mu, GI, GF, t_new, y_new, z, g_new)
+        best = math.inf
+        for j in range(ng):
+            if g_old[j] >= 0.0 and g_new[j] <= 0.0:
+                root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, t_new, YO, HS, FD, nst, True, yw, z,
+                               t, t_new, 4.0 * _EPS, 4.0 * _EPS)
+                if root < best:
+                    best, j_ev = root, j
+        if j_ev >= 0:
+            outcome = FIRED
+            t_ev = best
+            _dense(TO, t_new, YO, HS, FD, nst, t_ev, True, s_ev)
+            break
+        if t_new >= t_stop:
+            t_ev = t_new
+            s_ev[:] = y_new
+            break
+        t = t_new
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = K[rk.N_STAGES, i]
+        for j in range(ng):
+            g_old[j] = g_new[j]
+    TE = t_ev
+    # the dip scan of the gap guards on the reference's grid (reference._first_dip)
+    if t_ev > t0:
+        nn = max(2, int(math.ceil((t_ev - t0) / spacing)) + 1)
+        step = (t_ev - t0) / (nn - 1)
+        S = np.empty((nn, n))
+        ts = np.empty(nn)
+        for k in range(nn):
+            ts[k] = k * step + t0
+        ts[nn - 1] = t_ev
+        for k in range(nn):
+            _dense(TO, TE, YO, HS, FD, nst, ts[k], False, S[k])
+        dip_t = math.inf
+        dip_j = -1
+        for j in range(ng):
+            if GI[j, 0] != GAP:
+                continue
+            prev = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[0], S[0], z, True)
+            for k in range(1, nn):
+                v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
+                if v < 0.0:
+                    if prev >= 0.0 and ts[k] < t_ev:
+                        root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False,
+                                       yw, z, ts[k - 1], ts[k], 1e-14, 4.0 * _EPS)
+                        if root < dip_t:
+                            dip_t, dip_j = root, j
+                    break
+                prev = v
+        if dip_j >= 0:
+            outcome = FIRED
+            t_ev, j_ev = dip_t, dip_j
+            _dense(TO, TE, YO, HS, FD, nst, t_ev, False, s_ev)
+    return outcome, t_ev, j_ev, s_ev, nfev, TO[:nst], TE, YO[:nst], HS[:nst], FD[:nst]
+
+
+@kernel
+def samples(P, E, TO, TE, YO, HS, FD, times, t_ev, s_ev, PI, PA, states, mu, wf_unused, loss, out):
+    """Dense samples at ``times`` (the last one t_ev takes s_ev): rows t, q (4), q_dot (4),
+    0, forces (4 corners x (x, y)), tau, kinetic, potential, motor_work, friction_work,
+    impact_loss (the reference's _record_segment)."""
+    nst = TO.shape[0]
+    k = PI.shape[0]
+    z = np.zeros(5 + 2 * k)
+    s = np.empty(8)
+    q = np.empty(4)
+    qd = np.empty(4)
+    M = np.empty((4, 4))
+    SP = E[13]
+    for r in range(times.shape[0]):
+        tt = times[r]
+        if tt == t_ev:
+            s[:] = s_ev
+        else:
+            _dense(TO, TE, YO, HS, FD, nst, tt, False, s)
+        phi, phid, phidd = drive(P, tt)
+        q[0], q[1], q[2], q[3] = s[0], s[1], s[2], phi
+        qd[0], qd[1], qd[2], qd[3] = s[3], s[4], s[5], phid
+        mode_dynamics(P, E, q, qd, phidd, PI, PA, states, mu, z)
+        row = out[r]
+        row[:] = 0.0
+        row[0] = tt
+        row[1:5] = q
+        row[5:9] = qd
+        for i in range(k):
+            _, _, nx, ny, tx, ty = frame(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
+            c = booked_corner(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
+            ln, lt = z[5 + 2 * i], z[6 + 2 * i]
+            row[10 + 2 * c] += ln * nx + lt * tx
+            row[11 + 2 * c] += ln * ny + lt * ty
+        row[18] = z[4]
+        mass_matrix(P, q[2], phi, M)
+        T = 0.0
+        for a in range(4):
+            acc = 0.0
+            for b in range(4):
+                acc += M[a, b] * qd[b]
+            T += qd[a] * acc
+        row[19] = 0.5 * T
+        row[20] = _potential(P, SP, q)
+        row[21] = s[6]
+        row[22] = s[7]
+        row[23] = loss
+
+
+@kernel
+def _potential(P, SP, q):
+    """Gravitational potential energy (J), zero at the origin, gravity g_eff (sin d, -cos d)."""
+    th, psi = q[2], q[2] + q[3]
+    mb, mbo, mp = P[MB], P[MBODY], P[MP]
+    bx, by = q[0] + P[BCOM] * math.sin(th), q[1] + P[BCOM] * math.cos(th)
+    px, py = q[0] + P[LP] * math.sin(psi), q[1] + P[LP] * math.cos(psi)
+    if SP[GDIR] != 0.0:
+        c, s = SP[GCOS], SP[GSIN]
+        return P[G] * (mb * (c * q[1] - s * q[0]) + mbo * (c * by - s * bx) + mp * (c * py - s * px))
+    return P[G] * (mb * q[1] + mbo * by + mp * py)

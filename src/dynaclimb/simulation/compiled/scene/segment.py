@@ -43,7 +43,7 @@ from dynaclimb.simulation.compiled.layout import ATOL, BCOM, FSCALE, LP, MAX_STE
 from dynaclimb.simulation.compiled.scene.dynamics import mode_dynamics, rhs
 from dynaclimb.simulation.compiled.scene.geometry import (booked_corner, corner_margin, edge_margin, frame,
                                                           guard_value, kinematics, segment_margin)
-from dynaclimb.simulation.compiled.scene.pack import GCOS, GDIR, GSIN
+from dynaclimb.simulation.compiled.scene.pack import GCOS, GDIR, GSIN, SIZE
 
 __all__ = ["run_segment", "samples", "height", "GAP", "LIFT", "ONSET", "STOP", "SEGEND", "EDGEEND",
            "FLUSH", "FALL", "TOP", "RESCAN", "FIRED", "STOPPED", "FAILED"]
@@ -348,22 +348,42 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
         ts[nn - 1] = t_ev
         for k in range(nn):
             _dense(TO, TE, YO, HS, FD, nst, ts[k], False, S[k])
+        # a gap guard is 1-Lipschitz in the touching point's position, and no point of the
+        # body moves faster than |v_H| + |theta_dot| size: after a value v > 0 the grid
+        # points within v / (speed step) cannot be below zero and are not evaluated
+        vmax = 0.0
+        for k in range(nn):
+            vmax = max(vmax, math.hypot(S[k, 3], S[k, 4]) + abs(S[k, 5]) * E[13][SIZE])
+        reach = 1.0 / (2.0 * vmax * step + 1e-300)
         dip_t = math.inf
         dip_j = -1
         for j in range(ng):
             if GI[j, 0] != GAP:
                 continue
             prev = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[0], S[0], z, True)
-            for k in range(1, nn):
+            k_prev = 0
+            k = 1 if prev < 0.0 else min(nn - 1, 1 + int(prev * reach))
+            while k < nn:
                 v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
                 if v < 0.0:
+                    if k > k_prev + 1:
+                        # back to the first grid point below zero after the last one evaluated
+                        k = k_prev + 1
+                        v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
+                        while v >= 0.0:
+                            prev, k_prev = v, k
+                            k += 1
+                            v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
                     if prev >= 0.0 and ts[k] < t_ev:
                         root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False,
                                        yw, z, ts[k - 1], ts[k], 1e-14, 4.0 * _EPS)
                         if root < dip_t:
                             dip_t, dip_j = root, j
                     break
-                prev = v
+                prev, k_prev = v, k
+                if k == nn - 1:
+                    break
+                k = min(nn - 1, k + max(1, int(v * reach)))
         if dip_j >= 0:
             outcome = FIRED
             t_ev, j_ev = dip_t, dip_j
@@ -400,7 +420,8 @@ def samples(P, E, TO, TE, YO, HS, FD, times, t_ev, s_ev, PI, PA, states, mu, wf_
         row[1:5] = q
         row[5:9] = qd
         for i in range(k):
-            _, _, nx, ny, tx, ty = frame(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
+            _, _, nx, ny, tx, ty = frame(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3],
+                                         PA[i])
             c = booked_corner(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
             ln, lt = z[5 + 2 * i], z[6 + 2 * i]
             row[10 + 2 * c] += ln * nx + lt * tx

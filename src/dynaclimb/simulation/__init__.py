@@ -20,6 +20,7 @@ import numbers
 
 import numpy as np
 
+from dynaclimb.model.scene import uses_scene
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.simulation import budget, checks, handover, tail
 from dynaclimb.simulation.tally import Tally, record_run, tally
@@ -72,12 +73,14 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         event, and the samples of the last K leaps only, for long runs (memory bounded by
         K leaps of samples; see :mod:`dynaclimb.simulation.tail`).
     engine : {"auto", "compiled", "reference"}
-        "compiled": the compiled engine; parameters outside its model raise
-        :class:`ParameterError` naming them, and the leaps with a state it does not model
-        run on the reference (each such hand-over is counted in ``stats["handovers"]``).
-        "reference": the scipy reference alone.  "auto": "compiled" where
-        ``compiled.applicable(params)`` holds, which today is every valid parameter set,
-        else "reference" (``stats["fallback_reason"]`` says why).
+        "compiled": the compiled engine -- between the parallel planes the planes engine,
+        whose leaps with a state it does not model run on the reference (each such
+        hand-over is counted in ``stats["handovers"]``); in an environment or under
+        gravity not along -y (:func:`dynaclimb.model.scene.uses_scene`) the compiled scene
+        engine (:mod:`dynaclimb.simulation.compiled.scene`), and where that meets a state
+        too close to call the whole run is done on the reference
+        (``stats["fallback_reason"]`` says why).  "reference": the scipy reference alone.
+        "auto": the same as "compiled".
 
     Returns
     -------
@@ -114,6 +117,8 @@ def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, 
               engine: str) -> Trajectory:
     if engine == "reference":
         return _reference(params, leaps, t_end, record)
+    if uses_scene(params):
+        return _scene(params, leaps, t_end, record)
     ok, why = applicable(params)
     if not ok:
         if engine == "compiled":
@@ -124,6 +129,20 @@ def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, 
     except compiled_api.FastPathUnsupported as exc:
         return handover.simulate(params, leaps=leaps, t_end=t_end, record=record, first_error=str(exc),
                                  first_t=exc.t, first_partial=exc.partial)
+    traj.stats["handovers"] = 0
+    return traj
+
+
+def _scene(params, leaps, t_end, record) -> Trajectory:
+    """A run in an environment (or under gravity not along -y) on the compiled scene engine;
+    where it meets a state too close to call, the whole run on the reference."""
+    from dynaclimb.simulation.compiled import scene
+
+    try:
+        traj = scene.simulate(params, leaps=leaps, t_end=t_end, record=record)
+    except scene.Unsupported as exc:
+        return _reference(params, leaps, t_end, record,
+                          fallback_reason=f"compiled scene engine unsupported: {exc}")
     traj.stats["handovers"] = 0
     return traj
 

@@ -113,20 +113,23 @@ def _fourier(alpha: float, beta: float, A: float) -> np.ndarray:
 def applicable(params: ClimberParams) -> tuple[bool, str]:
     """(True, "") when the compiled engine models ``params`` exactly, else (False, why not).
 
-    The compiled engine's model is the channel of two parallel planes under gravity along
-    -y, with any mass distribution (m_b, m_body, body_com, I_body, m_p, I_p),
-    hinge_height, friction mu, restitution e, drive, start and tolerances.  States it does
-    not decide (a sign test too close to call, a grazing contact) are found during the
-    run, whose leaps with them are handed to the reference
-    (:mod:`dynaclimb.simulation.handover`).  An ``[environment]`` (polyline walls, pegs)
-    or a ``gravity.direction`` other than 0 is not in it yet: such runs take the reference
-    engine (``engine="auto"``), and ``engine="compiled"`` refuses them.
+    This is the planes engine's model (this package's loop, stream and return map): the
+    channel of two parallel planes under gravity along -y, with any mass distribution (m_b,
+    m_body, body_com, I_body, m_p, I_p), hinge_height, friction mu, restitution e, drive,
+    start and tolerances.  States it does not decide (a sign test too close to call, a
+    grazing contact) are found during the run, whose leaps with them are handed to the
+    reference (:mod:`dynaclimb.simulation.handover`).  An ``[environment]`` (polyline walls,
+    pegs) or a ``gravity.direction`` other than 0 is outside it: such runs are simulated by
+    the compiled scene engine (:mod:`dynaclimb.simulation.compiled.scene`, which
+    :func:`dynaclimb.simulation.simulate` takes for them with engine "auto" or "compiled"),
+    and what needs the planes engine itself (stream, the return map) refuses them.
     """
     if params.environment is not None:
-        return False, (f"environment {params.environment.name!r}: the compiled engine models the "
-                       "parallel planes only; allowed: engine='reference' or 'auto' (which takes "
-                       "the reference)")
+        return False, (f"environment {params.environment.name!r}: the compiled planes engine models "
+                       "the parallel planes only (simulate runs it on the compiled scene engine); "
+                       "allowed here: no [environment]")
     if getattr(params.gravity, "direction", 0.0) != 0.0:
-        return False, (f"gravity.direction = {params.gravity.direction:g}: the compiled engine "
-                       "models gravity along -y only; allowed: engine='reference' or 'auto'")
+        return False, (f"gravity.direction = {params.gravity.direction:g}: the compiled planes engine "
+                       "models gravity along -y only (simulate runs it on the compiled scene engine); "
+                       "allowed here: gravity.direction = 0")
     return True, ""

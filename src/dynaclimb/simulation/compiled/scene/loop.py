@@ -122,7 +122,8 @@ class _Sim:
 
     def world_force(self, q, pair, lam):
         ang = pair[4] if len(pair) > 4 else math.nan
-        _, _, nx, ny, tx, ty = geo.frame(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), *pair[:4], ang)
+        _, _, nx, ny, tx, ty = geo.frame(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), *pair[:4],
+                                         ang)
         return np.array([lam[0] * nx + lam[1] * tx, lam[0] * ny + lam[1] * ty])
 
     def names(self, pair):
@@ -536,7 +537,8 @@ def _on_contact(run, kind):
             sol_f = sim.solve_force(q, qd, phidd, pairs, prefer, forbid={pair_ev: cp_ev.state})
     sol_f = _release_falling(run, pairs, prefer, sol_f)
     if sol_f is None:
-        return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: no consistent contact state")
+        return run.fail(Status.INCONSISTENT,
+                        f"at t={run.t:.6g} s in {run.label}: no consistent contact state")
     new_contacts = sol_f[0]
     qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, new_contacts)
     run.w_motor += rest_tau * qd[3]
@@ -590,7 +592,8 @@ def _on_feature_change(run, kind):
         previous.setdefault(new_key, old.state)
     sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], pairs, previous)
     if sol_f is None:
-        return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: no consistent contact state")
+        return run.fail(Status.INCONSISTENT,
+                        f"at t={run.t:.6g} s in {run.label}: no consistent contact state")
     qd, rest_tau, rest_loss = _enter_mode(sim, q, qd, sol_f[0])
     run.w_motor += rest_tau * qd[3]
     run.loss += rest_loss

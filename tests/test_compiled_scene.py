@@ -1,0 +1,170 @@
+"""The compiled scene engine (environments, tilted gravity) against the reference.
+
+* its distances, resolved pairs and pair kinematics are the model's (model/scene.py);
+* on the planes written as polylines, on seeded courses of every kind and under tilted
+  gravity the event sequence (kind, corner, wall, mode after) is the reference's and the
+  event times agree to 1e-10 s;
+* the energy law holds on its samples;
+* simulate() takes it for environments (auto and compiled), falls back to the reference
+  for a state too close to call, and leaves the planes presets on the planes engine.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from dynaclimb import simulation
+from dynaclimb.environment import Environment
+from dynaclimb.environment.courses import course
+from dynaclimb.model.scene import scene_of
+from dynaclimb.params import preset
+from dynaclimb.simulation import reference
+from dynaclimb.simulation.compiled import scene as cscene
+from dynaclimb.simulation.compiled.layout import pack
+from dynaclimb.simulation.compiled.scene import geometry as cgeo
+from dynaclimb.simulation.compiled.scene.pack import pack_scene
+from dynaclimb.trajectory import Status
+from lawhelpers import check_energy_law
+
+
+def _with(env=None, direction=0.0, name="paper-sim"):
+    p = preset(name)
+    if env is not None:
+        p = dataclasses.replace(p, environment=env)
+    if direction:
+        p = dataclasses.replace(p, gravity=dataclasses.replace(p.gravity, direction=direction))
+    return p
+
+
+def _assert_same(a, b, dt=1e-10):
+    assert a.stats["engine"] == "compiled"
+    assert a.status == b.status, (a.message, b.message)
+    assert a.stats["leaps"] == b.stats["leaps"]
+    ka = [(e.kind, e.corner, e.wall, e.mode_after) for e in a.events]
+    kb = [(e.kind, e.corner, e.wall, e.mode_after) for e in b.events]
+    assert ka == kb
+    worst = max(abs(x.t - y.t) for x, y in zip(a.events, b.events))
+    assert worst <= dt, worst
+    qa = np.array([e.q_after for e in a.events])
+    qb = np.array([e.q_after for e in b.events])
+    assert np.max(np.abs(qa - qb)) < 1e-9
+    return worst
+
+
+def test_geometry_and_pairs_are_the_models():
+    env = course("mixed", "hard", 2)
+    p = _with(env)
+    sc = scene_of(p)
+    P, E = pack(p), pack_scene(p)
+    rng = np.random.default_rng(0)
+    for w, wall in enumerate(sc.walls):
+        for _ in range(300):
+            px, py = rng.uniform(-0.06, 0.06), rng.uniform(-0.1, 1.2)
+            for cap in (math.inf, sc.cap):
+                assert cgeo.wall_distance(E, w, px, py, cap) == pytest.approx(wall.distance(px, py, cap),
+                                                                                rel=0, abs=1e-15)
+    for _ in range(200):
+        x, y, th = rng.uniform(-0.01, 0.01), rng.uniform(0.0, 1.0), rng.uniform(-0.6, 0.6)
+        qd = rng.normal(size=4)
+        q = np.array([x, y, th, 0.3])
+        sc_near = sc.near_features(q)
+        mine = [tuple(int(v) for v in k) for k in cgeo.near_features(E, x, y)]
+        assert [tuple(k) + (-1,) * (3 - len(k)) for k in sc_near] == mine
+        for gk in sc_near:
+            g3 = tuple(gk) + (-1,) * (3 - len(gk))
+            assert cgeo.guard_value(P, E, x, y, th, *g3) == pytest.approx(sc.guard_value(x, y, th, gk),
+                                                                            abs=1e-15)
+            pair = sc.resolve(q, gk, qd)
+            got = cgeo.resolve(P, E, x, y, th, qd[0], qd[1], qd[2], True, *g3)
+            assert got[:4] == pair[:4]
+            ang = pair[4] if len(pair) > 4 else math.nan
+            assert (math.isnan(got[4]) and math.isnan(ang)) or got[4] == pytest.approx(ang, abs=1e-14)
+            J, v, b = sc.kinematics(q, qd, pair)
+            Jc, vc, bc = np.empty((2, 4)), np.empty(2), np.empty(2)
+            cgeo.kinematics(P, E, x, y, th, qd, *pair[:4], ang, Jc, vc, bc)
+            np.testing.assert_allclose(Jc, J, rtol=0, atol=1e-14)
+            np.testing.assert_allclose(vc, v, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(bc, b, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["paper-sim", "paper-experiment"])
+def test_planes_as_polylines(name):
+    p = _with(Environment.parallel(preset(name).channel.d), name=name)
+    a = cscene.simulate(p, leaps=6)
+    b = reference.simulate(p, leaps=6)
+    assert a.status is Status.COMPLETED
+    _assert_same(a, b)
+
+
+@pytest.mark.parametrize("kind", ["taper", "steps", "pegs", "tilt", "mixed"])
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_courses_agree_with_the_reference(kind, seed):
+    p = _with(course(kind, "moderate", seed))
+    a = cscene.simulate(p, leaps=6, record=False)
+    b = reference.simulate(p, leaps=6, record=False)
+    _assert_same(a, b)
+
+
+@pytest.mark.parametrize("direction", [-0.08, 0.05])
+def test_tilted_gravity_agrees_with_the_reference(direction):
+    p = _with(direction=direction)
+    a = cscene.simulate(p, leaps=6)
+    b = reference.simulate(p, leaps=6)
+    _assert_same(a, b)
+
+
+def test_tilted_gravity_on_a_course():
+    p = _with(course("pegs", "hard", 3), direction=0.04)
+    _assert_same(cscene.simulate(p, leaps=6, record=False), reference.simulate(p, leaps=6, record=False))
+
+
+def test_energy_law_on_a_course():
+    tr = cscene.simulate(_with(course("mixed", "moderate", 1)), leaps=8)
+    assert tr.status is Status.COMPLETED and len(tr.t) > 100
+    check_energy_law(tr)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["taper", "steps", "pegs", "tilt", "mixed"])
+@settings(max_examples=6, deadline=None)
+@given(seed=st.integers(0, 10_000), tier=st.sampled_from(["easy", "moderate", "hard"]))
+def test_longer_courses_agree_with_the_reference(kind, seed, tier):
+    p = _with(course(kind, tier, seed))
+    _assert_same(cscene.simulate(p, leaps=20, record=False), reference.simulate(p, leaps=20, record=False))
+
+
+def test_simulate_takes_the_scene_engine():
+    p = _with(course("taper", "easy", 0))
+    for engine in ("auto", "compiled"):
+        tr = simulation.simulate(p, leaps=3, record=False, engine=engine)
+        assert tr.stats["engine"] == "compiled" and tr.stats["handovers"] == 0
+    assert simulation.simulate(p, leaps=3, record=False, engine="reference").stats["engine"] == "reference"
+
+
+def test_a_state_too_close_to_call_falls_back_to_the_reference(monkeypatch):
+    from dynaclimb.simulation.compiled.scene import loop
+
+    def refuse(*args, **kwargs):
+        raise loop.Unsupported("a contact sign test is within its tolerance band (rules.decide)")
+
+    monkeypatch.setattr(loop._Sim, "solve_impulse", refuse)
+    tr = simulation.simulate(_with(direction=0.02), leaps=2, record=False)
+    assert tr.stats["engine"] == "reference"
+    assert "tolerance band" in tr.stats["fallback_reason"] and "\n" not in tr.stats["fallback_reason"]
+
+
+def test_planes_presets_stay_on_the_planes_engine():
+    from dynaclimb.simulation.compiled import api
+
+    p = preset("paper-sim")
+    a = simulation.simulate(p, leaps=4, record=False)
+    b = api.simulate(p, leaps=4, record=False)
+    assert a.stats["engine"] == "compiled"
+    assert [(e.t, e.kind, e.corner, e.wall) for e in a.events] == [(e.t, e.kind, e.corner, e.wall)
+                                                                   for e in b.events]

@@ -362,7 +362,7 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
                 continue
             prev = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[0], S[0], z, True)
             k_prev = 0
-            k = 1 if prev < 0.0 else min(nn - 1, 1 + int(prev * reach))
+            k = 1 if prev < 0.0 else min(nn - 1, 1 + int(min(prev * reach, float(nn))))
             while k < nn:
                 v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
                 if v < 0.0:
@@ -383,7 +383,7 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
                 prev, k_prev = v, k
                 if k == nn - 1:
                     break
-                k = min(nn - 1, k + max(1, int(v * reach)))
+                k = min(nn - 1, k + max(1, int(min(v * reach, float(nn)))))
         if dip_j >= 0:
             outcome = FIRED
             t_ev, j_ev = dip_t, dip_j

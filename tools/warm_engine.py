@@ -23,6 +23,12 @@ def warm() -> None:
               sim.replace(mu=1.0), sim.replace(e=0.1)):
         dc.simulate(p, leaps=6, engine="compiled")
         dc.simulate(p, leaps=6, engine="compiled", record=False)
+    # the scene engine (environments, tilted gravity): walls, steps, pegs and edges
+    from dynaclimb.environment import courses
+
+    for kind in ("taper", "steps", "pegs", "mixed"):
+        dc.simulate(sim.replace(environment=courses.course(kind, "moderate", 1)), leaps=6)
+    dc.simulate(sim.replace(direction=0.05), leaps=6, record=False)
     compiled.stream(sim, 20)
     limitcycle.limit_cycle(sim, engine="compiled")
     res = floquet.steady_and_floquet(sim)  # the stability map's compiled route

@@ -35,9 +35,10 @@ def _status_console():
     return status
 
 
-def cold_kernels() -> Iterator[str]:
+def cold_kernels(scene: bool = True) -> Iterator[str]:
     """The names of the compiled engine's kernels that have no current entry in numba's
-    disk cache.
+    disk cache: the planes engine's, and with ``scene`` the scene engine's too (its
+    subpackage ``compiled.scene``, which also calls the planes engine's kernels).
 
     numba keeps one index file per kernel (``<module>.<name>-<line>.pyXY.nbi`` in the
     package's ``__pycache__``, or under NUMBA_CACHE_DIR); it holds numba's version and the
@@ -51,8 +52,10 @@ def cold_kernels() -> Iterator[str]:
 
     import dynaclimb.simulation.compiled as package
 
-    for info in pkgutil.iter_modules(package.__path__):
-        module = importlib.import_module(f"{package.__name__}.{info.name}")
+    for info in pkgutil.walk_packages(package.__path__, prefix=f"{package.__name__}."):
+        if ".scene" in info.name and not scene:
+            continue
+        module = importlib.import_module(info.name)
         for name, obj in vars(module).items():
             if not isinstance(obj, CPUDispatcher) or obj.__module__ != module.__name__:
                 continue
@@ -66,17 +69,18 @@ def cold_kernels() -> Iterator[str]:
                 yield f"{module.__name__}.{name}"
 
 
-def engine_cache_cold() -> bool:
+def engine_cache_cold(scene: bool = True) -> bool:
     """Whether a kernel of the compiled engine has no current entry in numba's disk cache
-    (:func:`cold_kernels`)."""
-    return next(cold_kernels(), None) is not None
+    (:func:`cold_kernels`; the scene engine's only with ``scene``)."""
+    return next(cold_kernels(scene), None) is not None
 
 
-def announce_compile(engine: str) -> None:
-    """Print :data:`COMPILE_NOTICE` on stderr when ``engine`` may compile and the cache is cold."""
+def announce_compile(engine: str, scene: bool = False) -> None:
+    """Print :data:`COMPILE_NOTICE` on stderr when ``engine`` may compile and the cache is
+    cold (for a run in an environment, ``scene``, the scene engine's kernels count too)."""
     if engine == "reference":
         return
-    if engine_cache_cold():
+    if engine_cache_cold(scene):
         _status_console().print(COMPILE_NOTICE, highlight=False)
 
 
@@ -114,12 +118,9 @@ def load_engine(params, engine: str) -> None:
     # the start's own check first: a t0 that double precision cannot resolve would make
     # t0 + 1 us equal to t0, and the run below would blame a t_end the user never gave
     check_start(params, params.start.t0)
-    from dynaclimb.simulation.compiled.layout import applicable
+    from dynaclimb.model.scene import uses_scene
 
-    if engine != "reference" and applicable(params)[0]:
-        # a run the compiled engine does not model (an environment) takes the reference,
-        # which has nothing to compile or load
-        announce_compile(engine)
+    announce_compile(engine, scene=uses_scene(params))
     simulate(params, leaps=1, t_end=params.start.t0 + 1e-6, record=False, engine=engine)
 
 

@@ -168,3 +168,40 @@ def test_planes_presets_stay_on_the_planes_engine():
     assert a.stats["engine"] == "compiled"
     assert [(e.t, e.kind, e.corner, e.wall) for e in a.events] == [(e.t, e.kind, e.corner, e.wall)
                                                                    for e in b.events]
+
+
+def _rare(case: str):
+    """Runs that reach the rare resets: a corner sliding into a notch (it strikes the
+    ledge), an edge sliding off a wall vertex (it leaves it), a body resting in a V-notch
+    (a wedge that holds until jammed)."""
+    from dynaclimb.params import Contact, Drive, Start, Tolerances
+
+    p = preset("paper-sim")
+    still = Drive(A=0.0, omega=70.0)
+    if case == "notch":
+        env = Environment(left_wall=((-0.033, -1.0), (-0.033, -0.04), (-0.035, -0.04), (-0.035, 1.0)),
+                          right_wall=((0.05, -1.0), (0.05, 1.0)), name="notch")
+        return dataclasses.replace(p, environment=env, contact=Contact(mu=0.1), drive=still,
+                                   gravity=dataclasses.replace(p.gravity, direction=-0.5),
+                                   start=Start(x=-0.015, theta=0.0, theta_dot=0.0)), 0.3
+    if case == "slide-off":
+        env = Environment(left_wall=((-0.03, -1.0), (-0.03, -0.03), (-0.05, -0.03), (-0.05, 1.0)),
+                          right_wall=((0.05, -1.0), (0.05, 1.0)), name="ledge")
+        th = -0.5
+        x = -0.05 - (0.065 * math.sin(th) - 0.02 * math.cos(th))
+        return dataclasses.replace(p, environment=env, contact=Contact(mu=0.2), drive=still,
+                                   start=Start(x=x, theta=th, theta_dot=0.0)), 0.4
+    half, k = 0.5 * p.robot.W, math.tan(0.3)
+    slot = 0.25 * half
+    y_slot = (slot - half) / k
+    env = Environment(left_wall=((-slot, -1.0), (-slot, y_slot), (-half - k, 1.0)),
+                      right_wall=((slot, -1.0), (slot, y_slot), (half + k, 1.0)), name="V-notch")
+    return dataclasses.replace(p, environment=env, drive=still, tolerances=Tolerances(jam_time=2.0)), 0.2
+
+
+@pytest.mark.parametrize("case", ["notch", "slide-off", "V-notch"])
+def test_rare_resets_agree_with_the_reference(case):
+    p, t_end = _rare(case)
+    a = simulation.simulate(p, leaps=None, t_end=t_end)
+    b = reference.simulate(p, leaps=None, t_end=t_end)
+    _assert_same(a, b)

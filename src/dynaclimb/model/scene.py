@@ -16,7 +16,8 @@ When a guard fires, :meth:`Scene.resolve` names the *contact pair* that touches,
 corner 0-3 or 4 + edge, ``side`` 0/1 the wall (for a peg: the side of the body it
 touches, b < 0 left), ``kind`` SEG, VTX or PEG (:data:`contact.FEATURE_KINDS`) and its
 index.  Each pair has a contact frame: the normal n is the direction of the force on the
-body, the tangent t is perpendicular with t_y >= 0 (a wall's upward direction):
+body, the tangent t is n turned a quarter turn, anticlockwise on the left side and
+clockwise on the right (along a wall segment: the segment's direction, bottom to top):
 
 =================  =======================================================
 pair               normal n
@@ -97,12 +98,12 @@ def scene_of(params: ClimberParams) -> Scene:
     return Scene(env, params)
 
 
-def _perp_up(nx: float, ny: float) -> tuple[float, float]:
-    """The unit vector perpendicular to n with a non-negative y (x > 0 when level)."""
-    tx, ty = -ny, nx
-    if ty < 0.0 or (ty == 0.0 and tx < 0.0):
-        tx, ty = ny, -nx
-    return tx, ty
+def _tangent(nx: float, ny: float, side: int) -> tuple[float, float]:
+    """The pair's tangent: its normal turned a quarter turn, anticlockwise on the left side
+    and clockwise on the right, so that along a wall segment it is the segment's direction
+    (bottom to top, "up" between the planes) and it turns continuously with the normal (a
+    choice by the sign of t_y would flip at a level normal, on a ledge)."""
+    return (-ny, nx) if side == 0 else (ny, -nx)
 
 
 class Scene:
@@ -233,7 +234,7 @@ class Scene:
 
     def frame(self, q: np.ndarray, pair: tuple) -> tuple[float, float, float, float, float, float]:
         """(a, b, nx, ny, tx, ty): the touching body point's body coordinates and the
-        contact frame (normal: the force on the body; tangent t_y >= 0)."""
+        contact frame (normal: the force on the body; tangent: :func:`_tangent`)."""
         body, side, kind, idx = pair[:4]
         th = q[2]
         s, c = math.sin(th), math.cos(th)
@@ -250,7 +251,7 @@ class Scene:
                 px, py = q[0] + a * s + b * c, q[1] + a * c - b * s
                 rho = math.hypot(px - cx, py - cy)
                 nx, ny = (px - cx) / rho, (py - cy) / rho
-            return (a, b, nx, ny) + _perp_up(nx, ny)
+            return (a, b, nx, ny) + _tangent(nx, ny, side)
         cx, cy, _ = self._centre(pair)
         dx, dy = cx - q[0], cy - q[1]
         ua, ub = dx * s + dy * c, dx * c - dy * s  # the centre in body coordinates
@@ -264,7 +265,7 @@ class Scene:
             a, b, nx, ny = ua, self.half_w, -c, s
         else:
             a, b, nx, ny = ua, -self.half_w, c, -s
-        return (a, b, nx, ny) + _perp_up(nx, ny)
+        return (a, b, nx, ny) + _tangent(nx, ny, side)
 
     def kinematics(self, q: np.ndarray, qd: np.ndarray, pair: tuple
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -231,11 +231,11 @@ def resolve(P, E, x, y, th, qd0, qd1, qd2, has_qd, g0, g1, g2):
 
 
 @kernel
-def _perp_up(nx, ny):
-    tx, ty = -ny, nx
-    if ty < 0.0 or (ty == 0.0 and tx < 0.0):
-        tx, ty = ny, -nx
-    return tx, ty
+def _tangent(nx, ny, side):
+    """The pair's tangent (:func:`dynaclimb.model.scene._tangent`)."""
+    if side == 0:
+        return -ny, nx
+    return ny, -nx
 
 
 @kernel
@@ -268,7 +268,7 @@ def frame(P, E, x, y, th, body, side, kind, idx, ang):
             px, py = x + a * s + b * c, y + a * c - b * s
             rho = math.hypot(px - cx, py - cy)
             nx, ny = (px - cx) / rho, (py - cy) / rho
-        tx, ty = _perp_up(nx, ny)
+        tx, ty = _tangent(nx, ny, side)
         return a, b, nx, ny, tx, ty
     cx, cy, _ = _centre(E, side, kind, idx)
     dx, dy = cx - x, cy - y
@@ -282,7 +282,7 @@ def frame(P, E, x, y, th, body, side, kind, idx, ang):
         a, b, nx, ny = ua, SP[HALF_W], -c, s
     else:
         a, b, nx, ny = ua, -SP[HALF_W], c, -s
-    tx, ty = _perp_up(nx, ny)
+    tx, ty = _tangent(nx, ny, side)
     return a, b, nx, ny, tx, ty
 
 

@@ -160,6 +160,14 @@ def guard_value(P, E, x, y, th, g0, g1, g2):
 
 
 @kernel
+def guard_values(P, E, x, y, th, G, out):
+    """:func:`guard_value` of every row (g0, g1, g2) of G into ``out``: the event loop asks
+    for all the near guards at once (who touches, who joins, a missed contact)."""
+    for i in range(G.shape[0]):
+        out[i] = guard_value(P, E, x, y, th, G[i, 0], G[i, 1], G[i, 2])
+
+
+@kernel
 def guard_of(body, side, kind, idx):
     """The guard key that watches a pair."""
     if kind == PEG_KIND:

@@ -100,6 +100,13 @@ class _Sim:
         self.q_scan = np.array(q, dtype=float)
         keys = geo.near_features(self.E, float(q[0]), float(q[1]))
         self.near = [(int(a), int(b)) if a == geo.PEG else (int(a), int(b), int(c)) for a, b, c in keys]
+        self.near_rows = np.array([_g3(gk) for gk in self.near], dtype=np.int64).reshape(-1, 3)
+
+    def near_values(self, q) -> np.ndarray:
+        """Every near guard's value at q, in ``self.near``'s order (one kernel call)."""
+        out = np.empty(len(self.near))
+        geo.guard_values(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), self.near_rows, out)
+        return out
 
     def guard_value(self, q, gk) -> float:
         return geo.guard_value(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), *_g3(gk))
@@ -134,12 +141,8 @@ class _Sim:
         return (np.array([s[0], s[1], s[2], phi]), np.array([s[3], s[4], s[5], phid]), phidd)
 
     def touching(self, q, within) -> dict:
-        out = {}
-        for gk in self.near:
-            v = self.guard_value(q, gk)
-            if abs(v) <= within:
-                out[gk] = float(v)
-        return out
+        values = self.near_values(q)
+        return {self.near[i]: float(values[i]) for i in np.flatnonzero(np.abs(values) <= within)}
 
     def touching_pairs(self, q, within, resolve=False) -> dict:
         found = self.touching(q, within)
@@ -152,11 +155,9 @@ class _Sim:
         if struck not in out:
             out.append(struck)
         watched = {_guard_of(k) for k in out}
-        for gk in self.near:
-            if gk in watched:
-                continue
-            v = self.guard_value(q, gk)
-            if _TOUCH_LO < abs(v) <= _TOUCH_HI:
+        values = self.near_values(q)
+        for i in np.flatnonzero((np.abs(values) > _TOUCH_LO) & (np.abs(values) <= _TOUCH_HI)):
+            if self.near[i] not in watched:
                 raise Unsupported("at an impact a gap lies within the band around rules.TOUCH_GAP "
                                   "(who joins is too close to call)")
         for gk in sorted(self.touching(q, rules.TOUCH_GAP)):
@@ -217,11 +218,10 @@ class _Sim:
         return seg.height(self.P, self.E[13], float(q[0]), float(q[1]), float(q[2]), float(q[3]))
 
     def missed_message(self, q, closed, t):
-        for gk in self.near:
-            if gk in closed:
-                continue
-            v = self.guard_value(q, gk)
-            if v < -self.tol.penetration:
+        values = self.near_values(q)
+        for i in np.flatnonzero(values < -self.tol.penetration):
+            gk, v = self.near[i], float(values[i])
+            if gk not in closed:
                 body, wall = self.names(self.resolve(q, gk))
                 return rules.message_missed_contact(body, _where(gk, wall), -v, t)
         return None

@@ -21,8 +21,11 @@ every row alike):
   touches), at ``--mujoco-step`` (2e-5 s, bench_engines.py's reference step), on the parallel
   channel (the planes; and the planes as an Environment, 4 boxes) and on both courses.
 
-Where the compiled engine does not model a course (``compiled.layout.applicable``: it models
-the parallel planes only), its row says "not covered" and a note gives the one-line reason.
+dynaclimb's compiled rows are the planes engine on the planes and the compiled scene engine
+(``dynaclimb.simulation.compiled.scene``) on every Environment, the planes written as one
+included; its environment rows are compared with both (the scene engine on the planes as
+an Environment says what the walls' and pegs' geometry costs; the planes engine, what the
+generality costs).  A run the scene engine hands to the reference says so in its row.
 
 Columns: course, engine, leaps (simulated), wall s and cpu s (the process's CPU time; each the
 best of the repeats), leaps / s (wall), the rate over the same engine's rate on the parallel
@@ -83,7 +86,7 @@ from dynaclimb.analysis.metrics import leap_table
 from dynaclimb.environment import Environment
 from dynaclimb.export import mjcf
 from dynaclimb.model import kinematics as model
-from dynaclimb.simulation.compiled.layout import applicable
+from dynaclimb.model.scene import uses_scene
 
 TARGET = 0.5
 """An environment's leaps per second should be at least this fraction of the planes'."""
@@ -383,18 +386,18 @@ def climb_text(y_end: float, top: float | None) -> str:
 
 def dynaclimb_once(course: str, p: P.ClimberParams, engine: str, leaps: int, top: float | None
                    ) -> Row:
-    """One timed ``simulate(record=False)``, or "not covered" when the compiled engine does not
-    model ``p`` (``compiled.layout.applicable``)."""
-    if engine == "compiled":
-        ok, why = applicable(p)
-        if not ok:
-            return Row(course, engine, status="not covered", note=why)
+    """One timed ``simulate(record=False)``; the compiled engine's rows name which of its two
+    engines ran (planes, or scene for an Environment)."""
     t0, c0 = time.perf_counter(), time.process_time()
     traj = dynaclimb.simulate(p, leaps=leaps, record=False, engine=engine)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     y_end = float(model.com(np.array(traj.events[-1].q_after), p.robot)[1]) if traj.events else math.nan
-    return Row(course, traj.stats.get("engine", engine), int(traj.stats.get("leaps", 0)), wall, cpu,
-               traj.status.value, climb_text(y_end, top), y_end=y_end)
+    ran = traj.stats.get("engine", engine)
+    if ran == "compiled":
+        ran = "compiled scene" if uses_scene(p) else "compiled planes"
+    note = traj.stats.get("fallback_reason", "")
+    return Row(course, ran, int(traj.stats.get("leaps", 0)), wall, cpu, traj.status.value,
+               climb_text(y_end, top), y_end=y_end, note=note)
 
 
 def mujoco_once(course: str, p: P.ClimberParams, leaps: int, step: float, top: float | None) -> Row:
@@ -455,6 +458,9 @@ def table(rows: list[Row], mj: dict[str, Row]) -> tuple[list[str], list[list[str
     """Header, cells and notes.  The planes' row of each engine is its parallel-channel rate;
     each ratio is given on wall-clock time and on CPU time ("wall / cpu")."""
     planes = {r.engine: (r.rate, r.cpu_rate) for r in rows if r.key == "planes"}
+    # the scene engine's parallel channel is the planes written as an Environment
+    planes.update({r.engine: (r.rate, r.cpu_rate) for r in rows
+                   if r.key == "planes-env" and r.engine == "compiled scene"})
     header = ["course", "engine", "leaps", "wall s (best)", "cpu s (best)", "leaps / s",
               "x parallel, wall / cpu", f"target >= {TARGET:.0%}", "x MuJoCo, wall / cpu",
               "status, climb"]
@@ -466,7 +472,7 @@ def table(rows: list[Row], mj: dict[str, Row]) -> tuple[list[str], list[list[str
                           f"not covered (note {len(notes)})"])
             continue
         base, base_cpu = planes.get(r.engine, (math.nan, math.nan))
-        if r.key == "planes":
+        if r.key == "planes" or (r.key == "planes-env" and r.engine == "compiled scene"):
             par_text, target = "1", ""
         else:
             x, xc = r.rate / base, r.cpu_rate / base_cpu
@@ -735,16 +741,19 @@ def write_numbers(path: Path, command: str, rows: list[Row] | None, mj: dict[str
     numbers: dict[str, tuple[str, str]] = {}
     if rows is not None:
         planes = {r.engine: (r.rate, r.cpu_rate) for r in rows if r.key == "planes"}
+        # the scene engine's parallel channel is the planes written as an Environment
+        planes.update({r.engine: (r.rate, r.cpu_rate) for r in rows
+                       if r.key == "planes-env" and r.engine == "compiled scene"})
         for r in rows:
             if r.status == "not covered":
                 continue
-            engine = "mujoco" if r.engine.startswith("MuJoCo") else r.engine
+            engine = "mujoco" if r.engine.startswith("MuJoCo") else r.engine.replace(" ", "_")
             course = r.key.replace("-", "_")
             numbers[f"{engine}.{course}.com_end"] = (
                 f"{r.y_end:.2f} m", f"{r.course}, {r.engine}: the CoM's height at the last impact")
             numbers[f"{engine}.{course}.leaps_per_s"] = (
                 f"{r.rate:,.0f}" if r.rate >= 100 else f"{r.rate:.3g}", f"{r.course}, {r.engine}: leaps / s")
-            if r.key != "planes":
+            if r.key != "planes" and not (r.key == "planes-env" and r.engine == "compiled scene"):
                 base, base_cpu = planes[r.engine]
                 numbers[f"{engine}.{course}.x_parallel"] = (
                     f"{r.rate / base:.2f}", f"{r.course}, {r.engine}: leaps / s over the "

@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast figures bench bench-mujoco bench-engines study docs-numbers clean
+.PHONY: demo test test-fast figures bench bench-mujoco bench-engines study study-env docs-numbers clean
 
 $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -61,6 +61,10 @@ bench-engines: $(STAMP)
 ## study: regenerate the numbers of docs/closed-form-vs-full-model.md
 study: $(STAMP)
 	$(VENV)/bin/python examples/closed_form_study.py
+
+## study-env: regenerate docs/environment-study.md and its figures (tapers, ledges, random pegs), ~5 min on 2 cores
+study-env: $(STAMP)
+	$(VENV)/bin/python examples/environment_study.py --workers 2
 
 ## docs-numbers: recompute the numbers the README and docs/ quote and rewrite them (docs/numbers.json)
 docs-numbers: $(STAMP)

@@ -967,6 +967,12 @@ def gait_table(runs: list[tuple[str, dict]]) -> str:
                   "flight rise (mm)", "dy (mm)"], body)
 
 
+def _engines(runs) -> str:
+    """The engines that ran ``runs``, as the runs' records name them."""
+    names = sorted({str(r.get("engine", "")) or "?" for r in runs})
+    return " and ".join(f"the {n} engine" for n in names)
+
+
 def write_page(rows, plain, fates, shown, *, leaps, seeds, workers, wall, command, least) -> str:
     from dynaclimb.params import preset
 
@@ -992,9 +998,9 @@ def write_page(rows, plain, fates, shown, *, leaps, seeds, workers, wall, comman
         "processes; `make study-env` runs the same). The robot is paper-sim's and so is its "
         f"drive, unchanged: phi = A sin(omega t) (A = {p.drive.A:g} rad, omega = "
         f"{p.drive.omega:g} rad/s) with no feedback, released from rest with the hinge at the "
-        "origin (the default start). Only the walls change. Runs in an environment take the "
-        "reference engine (`docs/environment-contact.md`); the plain channels of section 3, "
-        "without an environment, the compiled one.*")
+        "origin (the default start). Only the walls change. The runs in an environment ran on "
+        f"{_engines(taper + steps + pegs)} (`docs/environment-contact.md`); the plain channels "
+        f"of section 3, without an environment, on {_engines(widths)}.*")
     add("")
     add(summary(rows, plain, fates, leaps, agree, reach))
     add("")

@@ -94,6 +94,7 @@ class ModeSystem:
             r, self.drive, self.g)
         self.period = 2 * math.pi / self.drive.omega
         self.painleve = 0  # contact solves that needed the large-mu limit
+        self.late_zeros = False  # locate a gap guard's zero found only below it (scene_modes)
 
     # -- the vector field of a mode ------------------------------------------------------
     def full_state(self, t: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

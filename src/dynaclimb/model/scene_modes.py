@@ -44,6 +44,9 @@ class SceneModes(ModeSystem):
         self.g_dir = float(params.gravity.direction)
         self.q_scan = np.zeros(4)
         self.near: list[tuple] = []
+        # many guards of small features near the body: a dip that ends a segment below a
+        # guard is located (reference._late_zero) rather than reported as a missed contact
+        self.late_zeros = True
 
     def rescan_at(self, q) -> None:
         """List the features near the pose q (:meth:`Scene.near_features`)."""

@@ -230,6 +230,11 @@ def _segment(run: _Run, t_end: float):
     if dip is not None:
         t_ev, j = dip
         s_ev = sol.sol(t_ev)
+    if sim.late_zeros:
+        late = _late_zero(sol, guards, run.t, s0, t_ev, s_ev, j)
+        if late is not None:
+            t_ev, j = late
+            s_ev = sol.sol(t_ev)
     _record_segment(run, sol, t_seg, t_ev, s_ev, mi)
     run.t = float(t_ev)
     run.q, run.qd, _ = sim.full_state(run.t, s_ev)
@@ -544,6 +549,22 @@ def _first_dip(sol, guards, t0: float, t1: float, spacing: float):
         root = brentq(lambda tt, fn=g.fn: fn(tt, sol.sol(tt)), lo, hi, xtol=1e-14,
                       rtol=4 * np.finfo(float).eps)
         if best is None or root < best[0]:
+            best = (root, i)
+    return best
+
+
+def _late_zero(sol, guards, t0: float, s0: np.ndarray, t1: float, s1: np.ndarray, fired):
+    """(t, guard index) of the earliest zero of a gap guard that is below zero where the
+    segment ends (t1) but was not where it began: a dip inside one step that fell between
+    the scan's grid points.  None when there is none.  An environment's guards only
+    (``sim.late_zeros``): between the planes a guard below zero there is a missed contact."""
+    best = None
+    for i, g in enumerate(guards):
+        if g.kind[0] != "gap" or i == fired or g.fn(t1, s1) >= -rules.GAP_MARGIN or g.fn(t0, s0) < 0.0:
+            continue
+        root = brentq(lambda tt, fn=g.fn: fn(tt, sol.sol(tt)), t0, t1, xtol=1e-14,
+                      rtol=4 * np.finfo(float).eps)
+        if root < t1 and (best is None or root < best[0]):
             best = (root, i)
     return best
 

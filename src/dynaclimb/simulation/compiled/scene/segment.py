@@ -54,6 +54,11 @@ _SLIP_MARGIN = rules.SLIP_MARGIN
 _EPS = np.finfo(np.float64).eps
 
 
+LATE_DEPTH = rules.GAP_MARGIN
+"""A gap guard below -LATE_DEPTH (m) at a segment's end crossed zero unseen: a guard that
+ends a segment (its own zero) or touches at rest is within round-off of zero, not below."""
+
+
 @kernel
 def height(P, SP, x, y, th, phi):
     """The CoM's height against gravity (m) (scene_modes.height)."""
@@ -387,6 +392,25 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
         if dip_j >= 0:
             outcome = FIRED
             t_ev, j_ev = dip_t, dip_j
+            _dense(TO, TE, YO, HS, FD, nst, t_ev, False, s_ev)
+        # a gap guard below zero where the segment ends, though above it where it began,
+        # crossed zero unseen (a dip inside a step and between the scan's grid points): its
+        # zero is located on the dense output (reference._late_zero)
+        late_t, late_j = math.inf, -1
+        for j in range(ng):
+            if GI[j, 0] != GAP or j == j_ev:
+                continue
+            if _guard(P, E, PI, PA, states, mu, GI, GF, j, t_ev, s_ev, z, True) >= -LATE_DEPTH:
+                continue
+            if _guard(P, E, PI, PA, states, mu, GI, GF, j, t0, s0, z, True) < 0.0:
+                continue
+            root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False, yw, z,
+                           t0, t_ev, 1e-14, 4.0 * _EPS)
+            if root < late_t:
+                late_t, late_j = root, j
+        if late_j >= 0 and late_t < t_ev:
+            outcome = FIRED
+            t_ev, j_ev = late_t, late_j
             _dense(TO, TE, YO, HS, FD, nst, t_ev, False, s_ev)
     return outcome, t_ev, j_ev, s_ev, nfev, TO[:nst], TE, YO[:nst], HS[:nst], FD[:nst]
 

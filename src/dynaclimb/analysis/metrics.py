@@ -34,6 +34,9 @@ Definitions (names as in docs/conventions.md):
   torques excluded; see motor_impulse_peak) (N m, W).
 * energy_per_metre: net motor work, impulsive work included, over the steady periods
   divided by the height gained (J/m).
+* environment: the environment's name ("parallel planes" without one).
+* pendulum_crossing: how far and how long the pendulum passed through the walls and pegs
+  (:func:`dynaclimb.analysis.crossing.pendulum_crossing`, as a dict), None without samples.
 * sampled_leaps: the steady leaps whose dense samples mu_required, mu_required_held,
   tau_peak, power_peak and energy_per_metre are taken over: all of them for a fully
   recorded run, the whole steady periods among the recorded leaps of a run that kept
@@ -53,6 +56,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dynaclimb.analysis.crossing import PLANES, pendulum_crossing
 from dynaclimb.eventlog import KINDS, EventLog
 from dynaclimb.model import kinematics as model
 from dynaclimb.trajectory import Status, Trajectory
@@ -103,6 +107,8 @@ class Summary:
     contact_sequence: list[str] = field(default_factory=list)
     contacts_seen: dict[str, int] = field(default_factory=dict)
     dy_leap_error: float = math.nan
+    environment: str = PLANES
+    pendulum_crossing: dict | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -425,4 +431,6 @@ def summarize(traj: Trajectory, *, steady_tol: float = 1e-4, mu_force_floor: flo
         power_peak=demand["power_peak"], motor_impulse_peak=imp_peak,
         energy_per_metre=demand["energy"], liftoff_phi=mean(L.liftoff_phi),
         impact_theta=mean(L.impact_theta), contact_sequence=sequence, contacts_seen=_contacts_seen(log),
-        dy_leap_error=error)
+        dy_leap_error=error,
+        environment=env.name if (env := traj.params.environment) is not None else PLANES,
+        pendulum_crossing=pendulum_crossing(traj).to_dict() if len(traj.t) else None)

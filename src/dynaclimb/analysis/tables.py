@@ -17,7 +17,7 @@ from dynaclimb.analysis.metrics import Summary
 from dynaclimb.model import analytic
 from dynaclimb.params import ClimberParams
 
-__all__ = ["format_value", "comparison_rows", "parameter_rows"]
+__all__ = ["format_value", "comparison_rows", "parameter_rows", "crossing_text"]
 
 
 def format_value(value: Any, unit: str = "", digits: int = 4) -> str:
@@ -71,9 +71,32 @@ def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
         ("gait", s.gait, "period-1 (assumed)", paper_gait),
         ("leaps (steady)", f"{s.leaps} ({s.steady_leaps}){_sampled(s)}", "-", "-"),
         ("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-"),
+        ("pendulum crossing", crossing_text(s.pendulum_crossing),
+         "passes through the walls (assumed)", "passes through the walls"),
         ("status", f"{s.status}: {s.message}", "-", "-"),
     ]
     return rows
+
+
+def crossing_text(c: dict | None) -> str:
+    """One line of a summary's ``pendulum_crossing``: the largest depth beyond a wall (mm)
+    and the time beyond (s, and its share of the samples' span), of the rod (bob and rod
+    where they differ)."""
+    if c is None:
+        return "- (no samples kept)"
+    if not c["rod_wall_depth"] and not c["bob_wall_depth"]:
+        text = f"never beyond the walls (bob {1e3 * c['bob_wall_clearance']:.3g} mm clear)"
+    else:
+        def part(who: str) -> str:
+            return (f"{1e3 * c[who + '_wall_depth']:.3g} mm deep, "
+                    f"{format_value(c[who + '_time_beyond'], 's', 3)} beyond "
+                    f"({format_value(100 * c[who + '_fraction'], '%', 3)}, "
+                    f"{c[who + '_crossings']} crossings)")
+
+        same = all(c["bob_" + k] == c["rod_" + k] for k in ("wall_depth", "time_beyond", "crossings"))
+        text = f"bob and rod {part('bob')}" if same else f"bob {part('bob')}; rod {part('rod')}"
+    peg = max(c["bob_peg_depth"], c["rod_peg_depth"])
+    return text + (f"; {1e3 * peg:.3g} mm into a peg" if peg > 0 else "")
 
 
 def parameter_rows(p: ClimberParams) -> list[tuple[str, str, str, str, str]]:

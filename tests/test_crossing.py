@@ -29,12 +29,13 @@ from dynaclimb.params import ClimberParams, preset
 def _brute_bob(traj) -> dict:
     """The bob against the planes x = +/- d/2, sample by sample, in plain Python."""
     p = traj.params
-    half, l_p = 0.5 * p.channel.d, p.robot.l_p
+    half, l_p, tol = 0.5 * p.channel.d, p.robot.l_p, p.tolerances.penetration
     depth, beyond, runs, inside, t_beyond = -math.inf, [], 0, False, 0.0
     for q in traj.q:
         bx = q[0] + l_p * math.sin(q[2] + q[3])
         dep = abs(bx) - half
         depth = max(depth, dep)
+        dep -= tol  # a contact's drift is no crossing
         beyond.append(dep)
         if dep > 0 and not inside:
             runs += 1
@@ -82,7 +83,7 @@ def test_a_narrow_channel_is_the_plain_check_of_every_sample(d):
     assert c.rod_time_beyond == pytest.approx(c.bob_time_beyond, rel=1e-12, abs=1e-15)
     # resolved to the sample spacing: within half a sample interval per crossing edge
     beyond = np.array([abs(q[0] + traj.params.robot.l_p * math.sin(q[2] + q[3]))
-                       > 0.5 * d for q in traj.q], dtype=float)
+                       > 0.5 * d + traj.params.tolerances.penetration for q in traj.q], dtype=float)
     counted = float(np.sum(np.diff(traj.t) * 0.5 * (beyond[1:] + beyond[:-1])))
     assert abs(counted - c.bob_time_beyond) <= want["runs"] * traj.params.tolerances.sample_dt
 
@@ -117,8 +118,10 @@ def test_a_bob_swinging_through_a_plane_gives_the_known_crossing():
     c = cr.pendulum_crossing(_swing(p, t, phi))
     assert c.bob_wall_depth == pytest.approx(l_p - half, abs=1e-12)  # sampled at phi = +/- pi/2
     assert c.bob_crossings == 2 and c.rod_crossings == 2
-    # beyond while l_p |sin(phi)| > d/2: sin(amp sin(w t)) > d/(2 l_p), twice per period
-    s = math.asin(math.asin(half / l_p) / amp) / (2 * math.pi)  # the first entry, in periods
+    # beyond (by more than the penetration tolerance) while l_p |sin(phi)| > d/2 + tol:
+    # sin(amp sin(w t)) > (d/2 + tol)/l_p, twice per period
+    edge = (half + p.tolerances.penetration) / l_p
+    s = math.asin(math.asin(edge) / amp) / (2 * math.pi)  # the first entry, in periods
     want = 2 * (0.5 - 2 * s) * T
     assert c.bob_time_beyond == pytest.approx(want, abs=1e-8)  # linear in 1e-5 s steps
     assert c.bob_fraction == pytest.approx(want / T, abs=1e-8)
@@ -223,8 +226,6 @@ def test_the_cost_does_not_grow_with_the_walls_length(monkeypatch):
     segments visited per sample (a count, not a time)."""
     from dynaclimb.model import geometry as geo
 
-    # the walls are valid by construction: skip the validation's check of every height
-    monkeypatch.setattr(Environment, "_check_free_space", lambda self: None)
     visits = []
     closer = geo.Wall._closer
     monkeypatch.setattr(geo.Wall, "_closer", staticmethod(lambda *a: visits.append(1) or closer(*a)))

@@ -36,6 +36,8 @@ def _same_summary(a, b, exact=("status", "gait", "period", "leaps", "steady_leap
                                "contact_sequence", "contacts_seen", "message")):
     da, db = a.to_dict(), b.to_dict()
     for key in da:
+        if key == "pendulum_crossing":
+            continue  # over the samples kept, not the steady window (checked below)
         if key in exact:
             assert da[key] == db[key], key
         else:
@@ -55,6 +57,15 @@ def test_the_summary_of_the_recorded_tail_is_the_full_runs(full):
     s = metrics.summarize(tr)
     assert s.sampled_leaps == s.steady_leaps == s_full.steady_leaps
     _same_summary(s, s_full)
+    # the pendulum's crossing is measured over the samples kept: the full run's from the
+    # landing the tail starts at
+    from types import SimpleNamespace
+
+    from dynaclimb.analysis.crossing import pendulum_crossing
+
+    i = int(np.searchsorted(full.t, tr.t[0], side="right")) - 1
+    want = pendulum_crossing(SimpleNamespace(t=full.t[i:], q=full.q[i:], params=full.params))
+    assert s.pendulum_crossing == pytest.approx(want.to_dict(), rel=1e-6, abs=1e-9)
 
 
 def test_the_samples_kept_are_the_full_runs_from_the_landing_on(full):

@@ -18,7 +18,8 @@ bob_wall_clearance     m     smallest distance of the disc to a wall (negative: 
 bob_peg_depth          m     largest depth of the bob's disc into a peg
 rod_wall_depth         m     largest depth of the rod's deepest point beyond a wall
 rod_peg_depth          m     largest depth of the rod into a peg
-bob_time_beyond        s     total time the bob's disc is beyond a wall
+bob_time_beyond        s     total time the bob's disc is beyond a wall (by more than
+                             ``tolerances.penetration``, as the times and crossings below)
 rod_time_beyond        s     total time some point of the rod is beyond a wall
 bob_fraction           1     bob_time_beyond / duration
 rod_fraction           1     rod_time_beyond / duration
@@ -39,7 +40,9 @@ the rod symmetrically, a lower bound otherwise.
 
 Resolved to the sample spacing ``tolerances.sample_dt``: the times integrate over the
 intervals between samples, each interval counted for the part of it where the depth,
-interpolated linearly between its two samples, is positive; a crossing that begins and
+interpolated linearly between its two samples, exceeds ``tolerances.penetration`` (the
+depth a contact's numerical drift stays within: a colliding pendulum that rests on a wall
+crosses nothing); a crossing that begins and
 ends between two samples is not seen.  The depths are the samples' largest.
 
 Cost: O(samples log(segments)) -- a few bisections per wall per sample, the distances
@@ -127,8 +130,10 @@ def pendulum_crossing(traj) -> PendulumCrossing:
     bob_peg, rod_peg = _peg_depths(scene.pegs, hx, hy, bx, by, l_p, r_b)
 
     duration = float(t[-1] - t[0])
-    bob_time, bob_runs = _time_beyond(t, -bob_sd)
-    rod_time, rod_runs = _time_beyond(t, -rod_sd)
+    # a contact's drift (a colliding pendulum resting on a wall) is no crossing
+    tol = float(p.tolerances.penetration)
+    bob_time, bob_runs = _time_beyond(t, -bob_sd - tol)
+    rod_time, rod_runs = _time_beyond(t, -rod_sd - tol)
     frac = (lambda x: x / duration) if duration > 0 else (lambda x: math.nan)
     return PendulumCrossing(
         environment=env.name if env is not None else PLANES, bob_radius=r_b, duration=duration,

@@ -3,7 +3,8 @@
 Definitions (names as in docs/conventions.md):
 
 * leap: one flight from one wall to the other; a leap ends at the first impact on the
-  wall opposite the previous impact.
+  wall opposite the previous impact (the body's impacts: the pendulum's, where it
+  collides, are no leap's).
 * steady state: the leaps from which the impact-to-impact map repeats with period n
   (n = 1..8 leaps), judged on the mirror-normalised impact state (x, theta, phi and their
   rates sign-flipped at left-wall impacts, which makes the symmetric gait a fixed point).
@@ -70,6 +71,7 @@ _MAX_PERIOD = 8
 _IMPACT = KINDS.index("impact")
 _LIFTOFF = KINDS.index("liftoff")
 _RIGHT = model.WALLS.index("right")
+_PENDULUM = model.BODY_FEATURES.index("bob")
 _SEQUENCE_KINDS = ("impact", "touchdown", "liftoff", "stick", "slip")
 
 
@@ -168,7 +170,8 @@ def _leaps(traj: Trajectory, log: EventLog) -> _Leaps:
     d = traj.params.channel.d
     t = _time_ordered(log)
     walls, kinds = log.walls, log.kinds
-    impacts = np.flatnonzero(kinds == _IMPACT)
+    # a leap is the body's: the pendulum's impacts (environment.pendulum_collides) are none
+    impacts = np.flatnonzero((kinds == _IMPACT) & (log.corners < _PENDULUM))
     # the first landing starts the first leap; a leap ends at the first impact on the
     # wall opposite the previous impact
     opens = np.ones(len(impacts), dtype=bool)
@@ -301,7 +304,9 @@ def _sample_demands(traj: Trajectory, log: EventLog, t0: float, t1: float, heigh
     out["mu_req"] = float(np.max(Ft[mask] / Fn[mask])) if mask.any() else nan
     # a corner that leaves the wall while its tangential force is not zero needs
     # F_t / F_n -> infinity just before lift-off: no finite mu holds it to the end
-    lifts = np.flatnonzero((log.kinds == _LIFTOFF) & (log.t > t0) & (log.t <= t1))
+    # (a corner's: the samples hold the corners' forces only)
+    lifts = np.flatnonzero((log.kinds == _LIFTOFF) & (log.t > t0) & (log.t <= t1)
+                           & (log.corners >= 0) & (log.corners < len(model.CORNERS)))
     k = np.searchsorted(traj.t, log.t[lifts], side="left")  # the last stance sample
     if np.any(np.abs(traj.forces[k, log.corners[lifts], 1]) > 1e-6 * max(peak, 1e-12)):
         out["mu_req"] = math.inf

@@ -72,7 +72,7 @@ def comparison_rows(p: ClimberParams, s: Summary, cf: analytic.ClosedForm | None
         ("leaps (steady)", f"{s.leaps} ({s.steady_leaps}){_sampled(s)}", "-", "-"),
         ("contacts seen", ", ".join(f"{k} x{v}" for k, v in s.contacts_seen.items()), "-", "-"),
         ("pendulum crossing", crossing_text(s.pendulum_crossing),
-         "passes through the walls (assumed)", "passes through the walls"),
+         "passes through the walls (assumed)", "-"),
         ("status", f"{s.status}: {s.message}", "-", "-"),
     ]
     return rows

@@ -83,9 +83,7 @@ FEATURE_KINDS: tuple[str, ...] = ("seg", "vertex", "peg")
 def pair_name(key: tuple) -> str:
     """``top-right@right`` between planes; ``top-right@right[seg 3]``, ``left-edge@peg 2``
     in an environment."""
-    from dynaclimb.model.geometry import EDGES
-
-    body = (model.CORNERS + EDGES)[key[0]]
+    body = model.BODY_FEATURES[key[0]]
     if len(key) == 2:
         return f"{body}@{model.WALLS[key[1]]}"
     kind, index = FEATURE_KINDS[key[2]], key[3]

@@ -57,9 +57,12 @@ __all__ = [
 CORNERS: tuple[str, ...] = ("bottom-left", "bottom-right", "top-left", "top-right")
 """Corner names; 'left'/'right' are the -n/+n sides, i.e. left/right when theta = 0."""
 
-BODY_FEATURES: tuple[str, ...] = CORNERS + ("bottom-edge", "right-edge", "top-edge", "left-edge")
-"""The body's corners, then its edges (codes 4-7, :data:`dynaclimb.model.geometry.EDGES`): what
-an event names as touching; edges touch only the vertices and pegs of an environment."""
+BODY_FEATURES: tuple[str, ...] = CORNERS + ("bottom-edge", "right-edge", "top-edge", "left-edge",
+                                             "bob", "rod")
+"""The body's corners, then its edges (codes 4-7, :data:`dynaclimb.model.geometry.EDGES`), then
+the pendulum's bob and rod (codes 8, 9): what an event names as touching.  Edges touch only the
+vertices and pegs of an environment; the bob and the rod touch only where the environment's
+``pendulum_collides`` is true."""
 
 WALLS: tuple[str, ...] = ("left", "right")
 """Wall names: left at x = -d/2, right at x = +d/2."""

@@ -220,6 +220,10 @@ class ModeSystem:
         """The gap guard that watches a pair reopen (release offsets are keyed by it)."""
         return key
 
+    def watched_guards(self, contacts) -> set:
+        """The gap guards the closed ``contacts`` hold at zero (none of them is listed)."""
+        return {self.guard_key(c.key) for c in contacts}
+
     def struck_pair(self, q, guard: tuple, qd=None) -> tuple:
         """The pair a fired gap guard touches."""
         return guard

@@ -9,7 +9,21 @@ guard key            value                                 touches
 (WALL, c, w)         corner c to wall w                    a segment or a convex vertex
 (VERTEX, w, i)       convex vertex i of wall w to the body an edge (or a corner)
 (PEG, j)             peg j's centre to the body, minus r   an edge or a corner
+(BOB_WALL, w)        the bob's centre to wall w, minus     a segment or a convex vertex
+                     bob_radius
+(BOB_PEG, j)         |bob - peg j's centre| - r -          the peg
+                     bob_radius
+(ROD_VERTEX, w, i)   the rod's signed distance to the      the vertex (or the bob's end)
+                     solid at convex vertex i of wall w
+(ROD_PEG, j)         peg j's centre to the rod, minus r    the peg (or the bob's end)
 ===================  ====================================  ==========================
+
+The pendulum's guards are listed only when ``environment.pendulum_collides`` is true; the
+body's are the same either way.  The rod is a segment with no inside, so a point's
+distance to it touches zero and grows again as the point passes through: no sign change
+to find.  The rod's guard on a vertex is instead its signed distance to a piece of the
+solid, the triangle of the vertex and the nearer halves of its two segments (at most half
+the body's width long): negative once the vertex has poked through the rod.
 
 When a guard fires, :meth:`Scene.resolve` names the *contact pair* that touches, the key
 (body, side, kind, index) of :class:`dynaclimb.model.contact.ContactPoint`: ``body`` a
@@ -30,7 +44,19 @@ corner, vertex     the direction the corner came from, kept within the
                    segments' normals
 corner, peg        radial, from the peg's centre to the corner
 edge, vertex/peg   the body edge's inward normal
+bob, segment       the segment's normal
+bob, vertex/peg    radial, from the vertex or peg centre to the bob's centre;
+                   a point bob (bob_radius 0) on a vertex as a corner on one
+rod, vertex/peg    perpendicular to the rod, away from the vertex's solid
+                   (kept in the pair) or from the peg
 =================  =======================================================
+
+The pendulum's pairs have body codes 8 (bob) and 9 (rod), ``kinematics.BODY_FEATURES``.
+Their J has a phi column: the bob's point moves with psi = theta + phi, so its theta and
+phi columns are equal (the servo holds phi and supplies the impulsive torque).  A disc bob
+turns with the pendulum, so its tangential row is the velocity of the rim point that
+touches, which rolls on the wall when it sticks.  Their forces are no corner's: they are
+left out of a trajectory's (4, 2) corner forces (the events keep their impulses).
 
 The kinematics (J, J q_dot, J_dot q_dot) of a pair have the rows (normal, tangential):
 J = (n, t) . dQ/dq at the body point Q that touches.  The normal row's J_dot q_dot is the
@@ -52,11 +78,22 @@ from dynaclimb.model import geometry as geo
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
-__all__ = ["Scene", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND", "scene_of", "uses_scene",
-           "require_planes"]
+__all__ = ["Scene", "WALL", "VERTEX", "PEG", "BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "SEG",
+           "VTX", "PEG_KIND", "BOB", "ROD", "scene_of", "uses_scene", "require_planes"]
 
 WALL, VERTEX, PEG = 0, 1, 2
 """Guard kinds: a corner against a wall, a convex wall vertex against the body, a peg."""
+
+BOB_WALL, BOB_PEG, ROD_VERTEX, ROD_PEG = 3, 4, 5, 6
+"""Guard kinds of the pendulum (``pendulum_collides``): the bob against a wall or a peg,
+the rod against a convex wall vertex or a peg."""
+
+BOB, ROD = 8, 9
+"""Body codes of the pendulum's pairs: the bob and the rod (``kinematics.BODY_FEATURES``)."""
+
+ROD_END_MARGIN = 1e-9
+"""m: a point bob's rod hands its contact on to the bob this far from the bob's centre, so
+that the hand-over comes before the bob's own guard reaches zero there."""
 
 SEG, VTX, PEG_KIND = 0, 1, 2
 """Feature kinds of a contact pair (indices into :data:`contact.FEATURE_KINDS`)."""
@@ -123,6 +160,12 @@ class Scene:
         self.rescan = RESCAN_FACTOR * r.L
         self.has_local_features = bool(len(env.pegs) or any(len(w.convex_index) for w in self.walls))
         """Pegs or convex vertices: features listed by nearness, so the list needs rescans."""
+        self.pendulum = bool(env.pendulum_collides)
+        """The bob and the rod collide with the walls and pegs (their guards are listed)."""
+        self.l_p = r.l_p
+        self.r_bob = float(env.bob_radius)
+        """The bob's disc radius (m; 0: a point)."""
+        self._triangles: dict[tuple[int, int], tuple] = {}
 
     # -- the guards ------------------------------------------------------------------------
     def near_features(self, q: np.ndarray) -> list[tuple]:
@@ -132,10 +175,22 @@ class Scene:
         for w, wall in enumerate(self.walls):
             keys += [(VERTEX, w, int(i)) for i in wall.convex_near(q[1] - reach, q[1] + reach)]
         keys += [(PEG, int(j)) for j in self.pegs.near(q[0], q[1], reach)]
+        if self.pendulum:
+            keys += self._pendulum_features(q)
         return keys
 
-    def guard_value(self, x: float, y: float, th: float, key: tuple) -> float:
-        """The guard's signed distance (m) at the pose (x, y, theta)."""
+    def _pendulum_features(self, q: np.ndarray) -> list[tuple]:
+        """Guard keys of the features the pendulum can reach before the hinge moves ``rescan``."""
+        reach = self.l_p + self.r_bob + self.rescan + self.cap
+        keys: list[tuple] = [(BOB_WALL, 0), (BOB_WALL, 1)]
+        for w, wall in enumerate(self.walls):
+            keys += [(ROD_VERTEX, w, int(i)) for i in wall.convex_near(q[1] - reach, q[1] + reach)]
+        near = [int(j) for j in self.pegs.near(q[0], q[1], reach)]
+        return keys + [(BOB_PEG, j) for j in near] + [(ROD_PEG, j) for j in near]
+
+    def guard_value(self, x: float, y: float, th: float, key: tuple, phi: float = 0.0) -> float:
+        """The guard's signed distance (m) at the pose (x, y, theta) and, for the
+        pendulum's guards, the pendulum angle phi."""
         if key[0] == WALL:
             a, b = self.offsets[key[1]]
             s, c = math.sin(th), math.cos(th)
@@ -143,12 +198,17 @@ class Scene:
         if key[0] == VERTEX:
             vx, vy = self.walls[key[1]].Vl[key[2]]
             return geo.body_distance(vx, vy, x, y, th, self.a0, self.a1, self.half_w)[0]
+        if key[0] >= BOB_WALL:
+            return self._pendulum_value(x, y, th + phi, key)
         cx, cy = self.pegs.C[key[1]]
         return geo.body_distance(cx, cy, x, y, th, self.a0, self.a1, self.half_w)[0] \
             - self.pegs.r[key[1]]
 
-    def guard_values(self, X: np.ndarray, Y: np.ndarray, TH: np.ndarray, key: tuple) -> np.ndarray:
+    def guard_values(self, X: np.ndarray, Y: np.ndarray, TH: np.ndarray, key: tuple,
+                     PHI: np.ndarray | None = None) -> np.ndarray:
         """:meth:`guard_value` at many poses at once (for the dip scan between steps)."""
+        if key[0] >= BOB_WALL:
+            return self._pendulum_values(X, Y, TH + (0.0 if PHI is None else PHI), key)
         if key[0] == WALL:
             a, b = self.offsets[key[1]]
             s, c = np.sin(TH), np.cos(TH)
@@ -167,6 +227,8 @@ class Scene:
         vertex's normal cone (between its two segments' normals), or the pseudo-normal
         for a corner at rest, as a fifth entry (its angle, rad)."""
         x, y, th = q[0], q[1], q[2]
+        if key[0] >= BOB_WALL:
+            return self._resolve_pendulum(q, key, qd)
         if key[0] == WALL:
             c, w = key[1], key[2]
             a, b = self.offsets[c]
@@ -212,15 +274,39 @@ class Scene:
     def guard_of(pair: tuple) -> tuple:
         """The guard key that watches a contact pair reopen and close again."""
         body, side, kind, idx = pair[:4]
+        if body == BOB:
+            return (BOB_PEG, idx) if kind == PEG_KIND else (BOB_WALL, side)
+        if body == ROD:
+            return (ROD_PEG, idx) if kind == PEG_KIND else (ROD_VERTEX, side, idx)
         if kind == PEG_KIND:
             return (PEG, idx)
         if body >= 4:
             return (VERTEX, side, idx)
         return (WALL, body, side)
 
+    def watching(self, pair: tuple) -> set:
+        """The guards a closed pair holds at zero, so that the mode lists none of them: its
+        own (:meth:`guard_of`), and for a point bob on a feature the rod's guard of that
+        feature too (the rod's end touches what the bob touches)."""
+        out = {self.guard_of(pair)}
+        body, side, kind, idx = pair[:4]
+        if body == BOB and self.r_bob == 0.0:
+            if kind == VTX:
+                out.add((ROD_VERTEX, side, idx))
+            elif kind == SEG:
+                out |= {(ROD_VERTEX, side, idx), (ROD_VERTEX, side, idx + 1)}
+            else:
+                out.add((ROD_PEG, idx))
+        return out
+
+    def no_slip(self, pair: tuple) -> bool:
+        """A pair that sticks or separates only: a point (a corner, a point bob) on a wall
+        vertex has no direction to slide in."""
+        return pair[2] == VTX and (pair[0] < 4 or (pair[0] == BOB and self.r_bob == 0.0))
+
     def pair_gap(self, q: np.ndarray, pair: tuple) -> float:
         """The gap (m) of a pair: the value of the guard that watches it."""
-        return self.guard_value(q[0], q[1], q[2], self.guard_of(pair))
+        return self.guard_value(q[0], q[1], q[2], self.guard_of(pair), q[3])
 
     # -- the contact frame and kinematics ----------------------------------------------------
     def _centre(self, pair: tuple) -> tuple[float, float, float]:
@@ -236,6 +322,11 @@ class Scene:
         """(a, b, nx, ny, tx, ty): the touching body point's body coordinates and the
         contact frame (normal: the force on the body; tangent: :func:`_tangent`)."""
         body, side, kind, idx = pair[:4]
+        if body >= BOB:
+            nx, ny, tx, ty, px, py = self._pendulum_frame(q, pair)[:6]
+            s, c = math.sin(q[2]), math.cos(q[2])
+            dx, dy = px - q[0], py - q[1]
+            return dx * s + dy * c, dx * c - dy * s, nx, ny, tx, ty
         th = q[2]
         s, c = math.sin(th), math.cos(th)
         if body < 4:
@@ -270,6 +361,8 @@ class Scene:
     def kinematics(self, q: np.ndarray, qd: np.ndarray, pair: tuple
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(J, J q_dot, J_dot q_dot) of a pair in its (normal, tangential) frame."""
+        if pair[0] >= BOB:
+            return self._pendulum_kinematics(q, qd, pair)
         a, b, nx, ny, tx, ty = self.frame(q, pair)
         s, c = math.sin(q[2]), math.cos(q[2])
         jx, jy = a * c - b * s, -a * s - b * c  # d Q / d theta
@@ -314,9 +407,7 @@ class Scene:
         end (inf on a wall's two infinite ends): 0 when a sliding corner reaches a vertex."""
         body, side, _, j = pair[:4]
         wall = self.walls[side]
-        a, b = self.offsets[body]
-        s_, c = math.sin(q[2]), math.cos(q[2])
-        px, py = q[0] + a * s_ + b * c, q[1] + a * c - b * s_
+        px, py = self._touch_point(q, body)
         (vx, vy), (tx, ty) = wall.Vl[j], wall.Tl[j]
         along = tx * (px - vx) + ty * (py - vy)
         lo = along if j > 0 else math.inf
@@ -329,15 +420,22 @@ class Scene:
         the next segment (an impact, the old contact staying closed)."""
         body, side, _, j = pair[:4]
         wall = self.walls[side]
-        a, b = self.offsets[body]
-        s_, c = math.sin(q[2]), math.cos(q[2])
-        px, py = q[0] + a * s_ + b * c, q[1] + a * c - b * s_
+        px, py = self._touch_point(q, body)
         (vx, vy), (tx, ty) = wall.Vl[j], wall.Tl[j]
         at_top = tx * (px - vx) + ty * (py - vy) > 0.5 * wall.Ll[j]
         v = j + 1 if at_top else j
         if wall.convex[v]:
             return (body, side, VTX, v), False
         return (body, side, SEG, j + 1 if at_top else j - 1), True
+
+    def _touch_point(self, q: np.ndarray, body: int) -> tuple[float, float]:
+        """A corner's position, or the bob's centre (m)."""
+        if body == BOB:
+            psi = q[2] + q[3]
+            return q[0] + self.l_p * math.sin(psi), q[1] + self.l_p * math.cos(psi)
+        a, b = self.offsets[body]
+        s, c = math.sin(q[2]), math.cos(q[2])
+        return q[0] + a * s + b * c, q[1] + a * c - b * s
 
     def corner_edges(self, corner: int) -> tuple[int, int]:
         """The two edges (codes 0-3) that meet at a corner."""
@@ -355,16 +453,214 @@ class Scene:
             return ub - b if b > 0 else b - ub
         return ua - a if a > self.a0 else a - ua
 
+    # -- the pendulum's pairs (pendulum_collides) -----------------------------------------
+    def _triangle(self, w: int, i: int) -> tuple:
+        """(vertices (3, 2) as floats, radius about the vertex, centroid) of the solid's
+        piece at convex vertex i of wall w: the vertex and the points up to half of each
+        of its segments (at most ``cap``) away along them."""
+        tri = self._triangles.get((w, i))
+        if tri is None:
+            wall = self.walls[w]
+            vx, vy = wall.Vl[i]
+            (ax, ay), (bx, by) = wall.Tl[i - 1], wall.Tl[i]
+            h0, h1 = min(0.5 * wall.Ll[i - 1], self.cap), min(0.5 * wall.Ll[i], self.cap)
+            P = ((vx, vy), (vx - ax * h0, vy - ay * h0), (vx + bx * h1, vy + by * h1))
+            G = (sum(p[0] for p in P) / 3.0, sum(p[1] for p in P) / 3.0)
+            tri = self._triangles[(w, i)] = (P, max(h0, h1), G)
+        return tri
+
+    def _pendulum_value(self, x: float, y: float, psi: float, key: tuple) -> float:
+        """A pendulum guard's value (m) with the hinge at (x, y) and the pendulum at the
+        absolute angle psi."""
+        bx, by = x + self.l_p * math.sin(psi), y + self.l_p * math.cos(psi)
+        kind = key[0]
+        if kind == BOB_WALL:
+            return self.walls[key[1]].distance(bx, by, self.cap + self.r_bob)[0] - self.r_bob
+        if kind == ROD_VERTEX:
+            P, radius, _ = self._triangle(key[1], key[2])
+            vx, vy = P[0]
+            # every point of the triangle is within radius of its vertex: a rod farther
+            # than cap + radius from the vertex is clear by more than cap
+            if _point_segment(vx, vy, x, y, bx, by) - radius >= self.cap:
+                return self.cap
+            return min(_segment_triangle(x, y, bx, by, P), self.cap)
+        cx, cy = self.pegs.C[key[1]].tolist()
+        r = float(self.pegs.r[key[1]])
+        if kind == BOB_PEG:
+            return math.hypot(bx - cx, by - cy) - r - self.r_bob
+        return _point_segment(cx, cy, x, y, bx, by) - r
+
+    def _pendulum_values(self, X, Y, PSI, key: tuple) -> np.ndarray:
+        """:meth:`_pendulum_value` at many poses at once."""
+        BX, BY = X + self.l_p * np.sin(PSI), Y + self.l_p * np.cos(PSI)
+        kind = key[0]
+        if kind == BOB_WALL:
+            return self.walls[key[1]].distances(BX, BY, self.cap + self.r_bob) - self.r_bob
+        if kind == ROD_VERTEX:
+            P, _, _ = self._triangle(key[1], key[2])
+            return np.minimum(_segment_triangles(X, Y, BX, BY, P), self.cap)
+        cx, cy = self.pegs.C[key[1]].tolist()
+        r = float(self.pegs.r[key[1]])
+        if kind == BOB_PEG:
+            return np.hypot(BX - cx, BY - cy) - r - self.r_bob
+        return _point_segments(cx, cy, X, Y, BX, BY) - r
+
+    def _resolve_pendulum(self, q: np.ndarray, key: tuple, qd: np.ndarray | None) -> tuple:
+        """The pair a fired pendulum guard touches (:meth:`resolve`)."""
+        kind = key[0]
+        if kind == BOB_WALL:
+            return self._bob_wall_pair(q, qd, key[1])
+        if kind == BOB_PEG:
+            return self._bob_peg_pair(q, key[1])
+        psi = q[2] + q[3]
+        ux, uy, mx, my = math.sin(psi), math.cos(psi), math.cos(psi), -math.sin(psi)
+        if kind == ROD_VERTEX:
+            w, i = key[1], key[2]
+            P, _, (gx, gy) = self._triangle(w, i)
+            vx, vy = P[0]
+            s = ux * (vx - q[0]) + uy * (vy - q[1])
+            bx, by = self._touch_point(q, BOB)
+            reach = abs(self.walls[w].distance(bx, by)[0]) - self.r_bob
+            if 0.0 < s < self.l_p and abs(mx * (vx - q[0]) + my * (vy - q[1])) <= reach:
+                # the side of the rod the solid lies on: the triangle's centroid's side
+                c = 1.0 if mx * (gx - q[0]) + my * (gy - q[1]) > 0.0 else -1.0
+                return (ROD, w, VTX, i, c)
+            return self._bob_wall_pair(q, qd, w)  # the rod's end: the bob touches
+        j = key[1]
+        cx, cy = self.pegs.C[j].tolist()
+        if ux * (cx - q[0]) + uy * (cy - q[1]) >= self.l_p:
+            return self._bob_peg_pair(q, j)
+        c = 1.0 if mx * (cx - q[0]) + my * (cy - q[1]) > 0.0 else -1.0
+        return (ROD, 0 if -c * mx >= 0.0 else 1, PEG_KIND, j)
+
+    def _bob_wall_pair(self, q: np.ndarray, qd: np.ndarray | None, w: int) -> tuple:
+        """The pair of the bob on wall w: a segment, or a convex vertex (for a point bob
+        with the normal it came from, as a corner's, :meth:`_corner_vertex`)."""
+        bx, by = self._touch_point(q, BOB)
+        wall = self.walls[w]
+        _, kind, idx = wall.distance(bx, by)
+        if kind == geo.VERTEX and not wall.convex[idx]:
+            return (BOB, w, SEG, idx - 1)
+        if kind == geo.SEGMENT:
+            return (BOB, w, SEG, idx)
+        if self.r_bob > 0.0:
+            return (BOB, w, VTX, idx)  # a disc on a point: radial
+        n = wall.pseudo[idx]
+        if qd is not None:
+            psi, rate = q[2] + q[3], qd[2] + qd[3]
+            v = np.array([qd[0] + self.l_p * rate * math.cos(psi),
+                          qd[1] - self.l_p * rate * math.sin(psi)])
+            speed = math.hypot(v[0], v[1])
+            if speed > 0.0:
+                n = _into_cone(-v / speed, wall.N[idx - 1], wall.N[idx], wall.pseudo[idx])
+        return (BOB, w, VTX, idx, math.atan2(n[1], n[0]))
+
+    def _bob_peg_pair(self, q: np.ndarray, j: int) -> tuple:
+        """The pair of the bob on peg j; its side is the one the peg pushes from."""
+        bx, by = self._touch_point(q, BOB)
+        cx, cy = self.pegs.C[j].tolist()
+        return (BOB, 0 if bx - cx >= 0.0 else 1, PEG_KIND, j)
+
+    def _pendulum_frame(self, q: np.ndarray, pair: tuple) -> tuple:
+        """(nx, ny, tx, ty, px, py, rho, c) of a pendulum pair: the normal (the force on the
+        pendulum) and tangent, the material point P that touches, the radius of the radial
+        gap (0 where the normal is fixed) and the rod's side of the solid (+/-1)."""
+        body, side, kind, idx = pair[:4]
+        psi = q[2] + q[3]
+        sp, cp = math.sin(psi), math.cos(psi)
+        if body == BOB:
+            bx, by = q[0] + self.l_p * sp, q[1] + self.l_p * cp
+            r_b = self.r_bob
+            if kind == SEG:
+                nx, ny = self.walls[side].Nl[idx]
+                tx, ty = self.walls[side].Tl[idx]
+                return nx, ny, tx, ty, bx - r_b * nx, by - r_b * ny, 0.0, 0.0
+            if kind == VTX and r_b == 0.0:
+                nx, ny = _vertex_normal(self.walls[side], idx, pair)
+                return (nx, ny) + _perp_up(nx, ny) + (bx, by, 0.0, 0.0)
+            cx, cy, _ = self._centre(pair)
+            rho = math.hypot(bx - cx, by - cy)
+            nx, ny = (bx - cx) / rho, (by - cy) / rho
+            return (nx, ny) + _perp_up(nx, ny) + (bx - r_b * nx, by - r_b * ny, rho, 0.0)
+        cx, cy, _ = self._centre(pair)
+        dx, dy = cx - q[0], cy - q[1]
+        if kind == VTX:
+            c = pair[4]
+        else:
+            c = 1.0 if cp * dx - sp * dy > 0.0 else -1.0
+        nx, ny = -c * cp, c * sp  # -c m, m = (cos psi, -sin psi): away from the feature
+        s = sp * dx + cp * dy  # the feature's foot on the rod
+        return (nx, ny) + _perp_up(nx, ny) + (q[0] + s * sp, q[1] + s * cp, 0.0, c)
+
+    def _pendulum_kinematics(self, q: np.ndarray, qd: np.ndarray, pair: tuple
+                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J, J q_dot, J_dot q_dot) of a pendulum pair: P's velocity is H_dot + psi_dot
+        R (P - H), R turning a vector a right angle clockwise (the sense of psi), so the
+        theta and phi columns are equal."""
+        nx, ny, tx, ty, px, py, rho, c = self._pendulum_frame(q, pair)
+        psi, w = q[2] + q[3], qd[2] + qd[3]
+        ux, uy, mx, my = math.sin(psi), math.cos(psi), math.cos(psi), -math.sin(psi)
+        rx, ry = px - q[0], py - q[1]
+        jx, jy = ry, -rx  # d P / d psi
+        jn, jt = nx * jx + ny * jy, tx * jx + ty * jy
+        J = np.array([[nx, ny, jn, jn], [tx, ty, jt, jt]])
+        v = J @ qd
+        # the material point's acceleration beyond J q_ddot: it turns about the hinge
+        bias_t = -w * w * (tx * rx + ty * ry)
+        if pair[0] == BOB:
+            # the gap follows the bob's centre B = H + l_p u, whose bias is -psi_dot^2 l_p u
+            bias_n = -w * w * self.l_p * (nx * ux + ny * uy)
+            if rho > 0.0:  # a radial gap |B - C|: the normal turns with B
+                vbx, vby = qd[0] + self.l_p * w * mx, qd[1] + self.l_p * w * my
+                bias_n += (vbx * vbx + vby * vby - v[0] * v[0]) / rho
+        else:
+            # the gap c m . (C - H) - r, with m turning as -psi_dot u
+            cx, cy, _ = self._centre(pair)
+            bias_n = -c * w * w * (mx * (cx - q[0]) + my * (cy - q[1])) \
+                + 2.0 * c * w * (ux * qd[0] + uy * qd[1])
+        return J, v, np.array([bias_n, bias_t])
+
+    def rod_margin(self, q: np.ndarray, pair: tuple) -> float:
+        """For a rod pair: how far (m) the feature's foot is from the rod's nearer end (0
+        when it reaches the hinge, or the bob: a point bob takes the contact on at
+        ROD_END_MARGIN from its centre)."""
+        cx, cy, _ = self._centre(pair)
+        psi = q[2] + q[3]
+        s = math.sin(psi) * (cx - q[0]) + math.cos(psi) * (cy - q[1])
+        end = self.l_p - (ROD_END_MARGIN if self.r_bob == 0.0 else 0.0)
+        return min(s, end - s)
+
+    def rod_end_pair(self, q: np.ndarray, pair: tuple) -> tuple | None:
+        """The pair a rod pair becomes at the rod's end: at the bob's, the bob on the same
+        feature (a point bob on a vertex keeps the rod's normal, clipped into the vertex's
+        cone); at the hinge's, None (the feature leaves the rod for the body)."""
+        body, side, kind, idx = pair[:4]
+        cx, cy, _ = self._centre(pair)
+        psi = q[2] + q[3]
+        if math.sin(psi) * (cx - q[0]) + math.cos(psi) * (cy - q[1]) < 0.5 * self.l_p:
+            return None
+        if kind == PEG_KIND:
+            return self._bob_peg_pair(q, idx)
+        if self.r_bob > 0.0:
+            return (BOB, side, VTX, idx)
+        wall = self.walls[side]
+        nx, ny = self._pendulum_frame(q, pair)[:2]
+        n = _into_cone(np.array([nx, ny]), wall.N[idx - 1], wall.N[idx], wall.pseudo[idx])
+        return (BOB, side, VTX, idx, math.atan2(n[1], n[0]))
+
     def world_force(self, q: np.ndarray, pair: tuple, lam: np.ndarray) -> np.ndarray:
         """A pair's (normal, tangential) force or impulse in world (x, y)."""
         _, _, nx, ny, tx, ty = self.frame(q, pair)
         return np.array([lam[0] * nx + lam[1] * tx, lam[0] * ny + lam[1] * ty])
 
     @staticmethod
-    def booked_corner(pair: tuple, q: np.ndarray, scene: Scene) -> int:
+    def booked_corner(pair: tuple, q: np.ndarray, scene: Scene) -> int | None:
         """The corner whose column holds a pair's force in a trajectory's (4, 2) forces:
-        the corner itself, or for an edge the edge's corner nearer the touching point."""
+        the corner itself, or for an edge the edge's corner nearer the touching point;
+        None for the pendulum's pairs (no corner carries their force)."""
         body = pair[0]
+        if body >= BOB:
+            return None
         if body < 4:
             return body
         a, b = scene.frame(q, pair)[:2]
@@ -402,3 +698,75 @@ def _edge_normal_rate(edge: int, s: float, c: float) -> tuple[float, float]:
     if edge == 1:
         return -s, -c
     return s, c
+
+
+def _point_segment(px: float, py: float, x0: float, y0: float, x1: float, y1: float) -> float:
+    """Distance (m) from a point to the segment (x0, y0)-(x1, y1)."""
+    dx, dy = x1 - x0, y1 - y0
+    ll = dx * dx + dy * dy
+    s = 0.0 if ll == 0.0 else min(1.0, max(0.0, ((px - x0) * dx + (py - y0) * dy) / ll))
+    return math.hypot(px - x0 - s * dx, py - y0 - s * dy)
+
+
+def _point_segments(px, py, X0, Y0, X1, Y1) -> np.ndarray:
+    """:func:`_point_segment` of arrays of points or segments."""
+    DX, DY = X1 - X0, Y1 - Y0
+    LL = DX * DX + DY * DY
+    with np.errstate(invalid="ignore", divide="ignore"):
+        S = np.where(LL == 0.0, 0.0, np.clip(((px - X0) * DX + (py - Y0) * DY) / LL, 0.0, 1.0))
+    return np.hypot(px - X0 - S * DX, py - Y0 - S * DY)
+
+
+def _segment_triangle(x0: float, y0: float, x1: float, y1: float, P) -> float:
+    """Signed distance (m) between the segment (x0, y0)-(x1, y1) and the triangle P: their
+    distance when apart, minus the depth of their overlap (the least push that parts them,
+    by separating axes: the segment's normal and the triangle's edge normals) when not."""
+    dx, dy = x1 - x0, y1 - y0
+    axes = [(-dy, dx)] + [(P[k][1] - P[k - 1][1], P[k - 1][0] - P[k][0]) for k in range(3)]
+    overlap = math.inf
+    for ax, ay in axes:
+        norm = math.hypot(ax, ay)
+        if norm == 0.0:
+            continue
+        ax, ay = ax / norm, ay / norm
+        r0, r1 = ax * x0 + ay * y0, ax * x1 + ay * y1
+        ts = [ax * px + ay * py for px, py in P]
+        overlap = min(overlap, min(max(r0, r1) - min(ts), max(ts) - min(r0, r1)))
+    if overlap >= 0.0:
+        return -overlap
+    apart = min(_point_segment(px, py, x0, y0, x1, y1) for px, py in P)
+    for k in range(3):
+        (ax, ay), (bx, by) = P[k - 1], P[k]
+        apart = min(apart, _point_segment(x0, y0, ax, ay, bx, by),
+                    _point_segment(x1, y1, ax, ay, bx, by))
+    return apart
+
+
+def _segment_triangles(X0, Y0, X1, Y1, P) -> np.ndarray:
+    """:func:`_segment_triangle` of arrays of segments and one triangle."""
+    DX, DY = X1 - X0, Y1 - Y0
+    overlap = np.full(np.shape(X0), np.inf)
+    norm = np.hypot(DX, DY)
+    fixed = [(P[k][1] - P[k - 1][1], P[k - 1][0] - P[k][0]) for k in range(3)]
+    axes = [(-DY / norm, DX / norm)] + [(ax / math.hypot(ax, ay), ay / math.hypot(ax, ay))
+                                        for ax, ay in fixed if (ax, ay) != (0.0, 0.0)]
+    for ax, ay in axes:
+        r0, r1 = ax * X0 + ay * Y0, ax * X1 + ay * Y1
+        ts = [ax * px + ay * py for px, py in P]
+        tmin = np.minimum(np.minimum(ts[0], ts[1]), ts[2])
+        tmax = np.maximum(np.maximum(ts[0], ts[1]), ts[2])
+        overlap = np.minimum(overlap, np.minimum(np.maximum(r0, r1) - tmin, tmax - np.minimum(r0, r1)))
+    apart = np.minimum.reduce([_point_segments(px, py, X0, Y0, X1, Y1) for px, py in P])
+    for k in range(3):
+        (ax, ay), (bx, by) = P[k - 1], P[k]
+        apart = np.minimum(apart, np.minimum(_points_segment(X0, Y0, ax, ay, bx, by),
+                                             _points_segment(X1, Y1, ax, ay, bx, by)))
+    return np.where(overlap >= 0.0, -overlap, apart)
+
+
+def _points_segment(PX, PY, x0: float, y0: float, x1: float, y1: float) -> np.ndarray:
+    """Distances (m) from arrays of points to one segment."""
+    dx, dy = x1 - x0, y1 - y0
+    ll = dx * dx + dy * dy
+    S = np.zeros(np.shape(PX)) if ll == 0.0 else np.clip(((PX - x0) * dx + (PY - y0) * dy) / ll, 0.0, 1.0)
+    return np.hypot(PX - x0 - S * dx, PY - y0 - S * dy)

@@ -21,7 +21,7 @@ from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
 from dynaclimb.model.modes import GAP_MARGIN, SLIP_MARGIN, TOUCH_GAP, Guard, ModeSystem
-from dynaclimb.model.scene import Scene, scene_of
+from dynaclimb.model.scene import BOB, BOB_WALL, Scene, scene_of
 from dynaclimb.params import ClimberParams
 
 __all__ = ["SceneModes", "height"]
@@ -63,6 +63,13 @@ class SceneModes(ModeSystem):
     def guard_key(self, key) -> tuple:
         return self.scene.guard_of(key)
 
+    def watched_guards(self, contacts) -> set:
+        """The guards the closed contacts hold at zero (:meth:`Scene.watching`)."""
+        out: set = set()
+        for c in contacts:
+            out |= self.scene.watching(c.key)
+        return out
+
     def struck_pair(self, q, guard: tuple, qd=None) -> tuple:
         return self.scene.resolve(q, guard, qd)
 
@@ -80,7 +87,7 @@ class SceneModes(ModeSystem):
         """Guard key -> value of every near guard with |value| <= within."""
         out = {}
         for gk in self.near:
-            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            v = self.scene.guard_value(q[0], q[1], q[2], gk, q[3])
             if abs(v) <= within:
                 out[gk] = float(v)
         return out
@@ -97,7 +104,7 @@ class SceneModes(ModeSystem):
         out = [cp.key for cp in contacts]
         if struck not in out:
             out.append(struck)
-        watched = {self.scene.guard_of(k) for k in out}
+        watched = set().union(*(self.scene.watching(k) for k in out))
         for gk in sorted(self._touching(q, TOUCH_GAP)):
             if gk in watched:
                 continue
@@ -110,7 +117,7 @@ class SceneModes(ModeSystem):
         for gk in self.near:
             if gk in closed:
                 continue
-            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            v = self.scene.guard_value(q[0], q[1], q[2], gk, q[3])
             if v < -self.tol.penetration:
                 body, wall = self.names(self.scene.resolve(q, gk))
                 return rules.message_missed_contact(body, _where(gk, wall), -v, t)
@@ -120,7 +127,7 @@ class SceneModes(ModeSystem):
         self.rescan_at(q)
         worst, where = 0.0, None
         for gk in self.near:
-            v = self.scene.guard_value(q[0], q[1], q[2], gk)
+            v = self.scene.guard_value(q[0], q[1], q[2], gk, q[3])
             if v < -self.tol.penetration and v < worst:
                 worst, where = v, gk
         if where is None:
@@ -169,7 +176,7 @@ class SceneModes(ModeSystem):
         """Every guard of the mode: gaps of the features near the last rescan's pose,
         contact changes, fall and top, and the rescan."""
         scene, q_scan = self.scene, self.q_scan
-        watched = {scene.guard_of(cp.key) for cp in contacts}
+        watched = self.watched_guards(contacts)
         out: list[Guard] = []
         for gk in self.near:
             if gk in watched:
@@ -177,6 +184,9 @@ class SceneModes(ModeSystem):
             offset = 0.0
             if gk in release_gaps:
                 offset = max(0.0, -release_gaps[gk]) + GAP_MARGIN
+            if gk[0] >= BOB_WALL:
+                out.append(self._pendulum_gap_guard(gk, offset))
+                continue
 
             def g_gap(t, s, gk=gk, offset=offset):
                 return scene.guard_value(s[0], s[1], s[2], gk) + offset
@@ -189,6 +199,19 @@ class SceneModes(ModeSystem):
         out += self._end_guards(y_com0, q_scan)
         return out
 
+    def _pendulum_gap_guard(self, gk: tuple, offset: float) -> Guard:
+        """The gap guard of a pendulum feature: phi is the drive's at time t."""
+        scene, drive = self.scene, self.drive
+
+        def g_gap(t, s):
+            return scene.guard_value(s[0], s[1], s[2], gk, drive.phi(t)[0]) + offset
+
+        def g_gap_vec(t, S):
+            phi = drive.A * np.sin(drive.omega * t + drive.phase)
+            return scene.guard_values(S[0], S[1], S[2], gk, phi) + offset
+
+        return Guard(("gap",) + gk, g_gap, g_gap_vec)
+
     def _contact_guards(self, contacts, dyn, muted) -> list[Guard]:
         out: list[Guard] = []
         for i, cp in enumerate(contacts):
@@ -200,7 +223,7 @@ class SceneModes(ModeSystem):
 
             out.append(Guard(("liftoff", i), g_lift))
             out += self._feature_guards(i, cp)
-            slides = cp.feature[0] != 1 or cp.corner >= 4  # a corner on a vertex cannot slide
+            slides = not self.scene.no_slip(cp.key)  # a point on a vertex cannot slide
             if cp.state == ct.STICK and math.isfinite(self.mu) and slides:
                 def g_cone(t, s, i=i):
                     lam = dyn(t, s)[4][i]
@@ -222,6 +245,8 @@ class SceneModes(ModeSystem):
         corner; an edge turning flush onto the peg a corner sits on (``feature_change``
         guards, each naming how the pair changes)."""
         scene = self.scene
+        if cp.corner >= BOB:
+            return self._pendulum_feature_guards(i, cp)
         if cp.corner < 4 and cp.feature[0] == 0 and cp.state != ct.STICK:
             def g_seg(t, s, key=cp.key):
                 q = np.array([s[0], s[1], s[2], 0.0])
@@ -245,6 +270,24 @@ class SceneModes(ModeSystem):
             out.append(Guard(("feature_change", i, edge), g_flush))
         return out
 
+    def _pendulum_feature_guards(self, i: int, cp: ct.ContactPoint) -> list[Guard]:
+        """A sliding bob reaching its segment's end; a feature's foot on the rod reaching
+        the rod's end (``feature_change`` guards, as the body's)."""
+        scene, drive = self.scene, self.drive
+        if cp.corner == BOB:
+            if cp.feature[0] != 0 or cp.state == ct.STICK:
+                return []
+
+            def g_seg(t, s, key=cp.key):
+                return scene.segment_margin(np.array([s[0], s[1], s[2], drive.phi(t)[0]]), key)
+
+            return [Guard(("feature_change", i, "segment_end"), g_seg)]
+
+        def g_rod(t, s, key=cp.key):
+            return scene.rod_margin(np.array([s[0], s[1], s[2], drive.phi(t)[0]]), key)
+
+        return [Guard(("feature_change", i, "rod_end"), g_rod)]
+
     def changed_pair(self, q, cp: ct.ContactPoint, how) -> tuple[tuple, bool]:
         """(the pair a ``feature_change`` guard leads to, whether it is struck): the edge's
         end corner, the edge turned flush, or the vertex or next segment past a segment's
@@ -252,6 +295,8 @@ class SceneModes(ModeSystem):
         vertex passes the corner, and a point cannot slide on a point; if the motion then
         brings the body back onto the vertex or a wall, that is a new impact."""
         key = cp.key
+        if how == "rod_end":
+            return self.scene.rod_end_pair(q, key), False
         if how == "edge_end":
             new = self.scene.edge_end_pair(q, key)
             if new[2] == 1 and cp.state != ct.STICK:
@@ -292,7 +337,7 @@ class SceneModes(ModeSystem):
                                 level="force", previous=previous, forbid=forbid,
                                 force_scale=self.force_scale, accel_scale=self.accel_scale,
                                 kinematics=self.scene.kinematics, g_dir=self.g_dir,
-                                no_slip=_no_slip(pairs))
+                                no_slip=self._no_slip(pairs))
         self._note(sol)
         return sol
 
@@ -302,9 +347,14 @@ class SceneModes(ModeSystem):
                                 level="impulse", previous=previous,
                                 force_scale=self.impulse_scale, accel_scale=self.velocity_scale,
                                 kinematics=self.scene.kinematics, g_dir=self.g_dir,
-                                no_slip=_no_slip(pairs))
+                                no_slip=self._no_slip(pairs))
         self._note(sol)
         return sol
+
+    def _no_slip(self, pairs) -> frozenset:
+        """The pairs that stick or separate only: a point (a corner, a point bob) on a wall
+        vertex (:meth:`Scene.no_slip`)."""
+        return frozenset(k for k in pairs if self.scene.no_slip(k))
 
     def project(self, q, qd, contacts):  # noqa: D102
         """The impulse that puts q_dot on a mode's velocity constraints."""
@@ -316,17 +366,15 @@ class SceneModes(ModeSystem):
         (:meth:`Scene.booked_corner`)."""
         F = np.zeros((4, 2))
         for c, l in zip(contacts, lam):
-            F[Scene.booked_corner(c.key, q, self.scene)] += self.scene.world_force(q, c.key, l)
+            corner = Scene.booked_corner(c.key, q, self.scene)
+            if corner is not None:  # the pendulum's force is no corner's
+                F[corner] += self.scene.world_force(q, c.key, l)
         return F
 
 
 def _where(guard: tuple, wall: str) -> str:
     """The environment feature a guard watches, for messages: "the left wall", "peg 3"."""
+    from dynaclimb.model.scene import BOB_PEG, ROD_PEG
     from dynaclimb.model.scene import PEG as PEG_GUARD
 
-    return f"peg {guard[1]}" if guard[0] == PEG_GUARD else f"the {wall} wall"
-
-
-def _no_slip(pairs) -> frozenset:
-    """The pairs that stick or separate only: a corner on a wall vertex (a point on a point)."""
-    return frozenset(k for k in pairs if k[0] < 4 and k[2] == 1)
+    return f"peg {guard[1]}" if guard[0] in (PEG_GUARD, BOB_PEG, ROD_PEG) else f"the {wall} wall"

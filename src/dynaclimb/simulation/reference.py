@@ -31,6 +31,9 @@ from dynaclimb.trajectory import Event, Status, Trajectory
 
 __all__ = ["simulate", "initial_state"]
 
+_PENDULUM = model.BODY_FEATURES.index("bob")
+"""Body codes from here on are the pendulum's (bob, rod)."""
+
 
 
 def initial_state(params: ClimberParams) -> tuple[float, np.ndarray, np.ndarray]:
@@ -192,7 +195,7 @@ def _segment(run: _Run, t_end: float):
     label = mode_label(contacts)
     run.label = label
     mi = run.mode_index(label)
-    closed = {sim.guard_key(c.key) for c in contacts}
+    closed = sim.watched_guards(contacts)
     if len({c.wall for c in contacts}) == 2:
         run.wedged_since = run.t if run.wedged_since is None else run.wedged_since
     else:
@@ -342,7 +345,8 @@ def _on_gap(run: _Run, kind, struck: tuple | None = None) -> None:
                             tuple(q_before), tuple(qd_before), tuple(q), tuple(qd),
                             tuple(total_impulse), float(tau_impulse + rest_tau), impact_loss + rest_loss,
                             mode_label(new_contacts)))
-    if true_impact:
+    if true_impact and struck[0] < _PENDULUM:
+        # a leap is the body's, wall to wall: the pendulum's impacts are none
         if run.last_impact_wall is not None and w != run.last_impact_wall:
             run.n_leaps += 1
         run.last_impact_wall = w

@@ -23,6 +23,7 @@ from hypothesis import strategies as st
 from dynaclimb.analysis import crossing as cr
 from dynaclimb.analysis import metrics
 from dynaclimb.environment import Environment
+from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import scene as sc
 from dynaclimb.params import ClimberParams, preset
@@ -319,3 +320,61 @@ def _body_depth(tr) -> float:
             for (cx, cy), r in zip(scene.pegs.C, scene.pegs.r):
                 worst = min(worst, math.hypot(P[0] - cx, P[1] - cy) - r)
     return -worst
+
+
+def test_the_compiled_engine_leaves_the_pendulums_contacts_to_the_reference():
+    from dynaclimb import simulation
+    from dynaclimb.params import ParameterError
+
+    p = _narrow(True)
+    with pytest.raises(ParameterError, match="pendulum_collides") as err:
+        simulation.simulate(p, leaps=2, engine="compiled")
+    assert "\n" not in str(err.value)
+    tr = simulation.simulate(p, leaps=2)
+    assert tr.stats["engine"] == "reference" and "pendulum" in tr.stats["fallback_reason"]
+    # without the pendulum's contacts an environment still runs compiled
+    assert simulation.reference_only(_narrow(False)) == ""
+
+
+def test_a_contact_at_the_end_of_its_feature_hands_over():
+    """A bob sliding to its segment's end sits on the convex vertex there (or strikes the
+    next segment past a concave one); a foot sliding along the rod to the bob's end becomes
+    the bob's contact on the same feature, and to the hinge's end leaves the rod."""
+    from dynaclimb.model.contact import ContactPoint
+    from dynaclimb.model.scene_modes import SceneModes
+
+    for r_b in (0.0, 0.004):
+        env = Environment(**WALLS, pendulum_collides=True, bob_radius=r_b)
+        sim = SceneModes(ClimberParams(environment=env))
+        scene = sim.scene
+        wall = scene.walls[0]
+        l_p = scene.robot.l_p
+        # the bob's centre r_b off the slanted segment 1, at its top end (vertex 2, convex)
+        V, n = np.array(wall.V[2]), np.array(wall.N[1])
+        psi = -0.9
+        B = V + r_b * n
+        H = B - l_p * np.array([math.sin(psi), math.cos(psi)])
+        q = np.array([H[0], H[1], 0.0, psi])
+        bob_seg = (BOB, 0, sc.SEG, 1)
+        assert abs(scene.segment_margin(q, bob_seg)) < 1e-12
+        new, struck = sim.changed_pair(q, ContactPoint(BOB, 0, ct.SLIP_UP, (sc.SEG, 1)), "segment_end")
+        assert new[:4] == (BOB, 0, sc.VTX, 2) and not struck
+        # its bottom end (vertex 1) is concave: the bob strikes segment 0
+        V1 = np.array(wall.V[1])
+        H1 = V1 + r_b * n - l_p * np.array([math.sin(psi), math.cos(psi)])
+        new, struck = scene.segment_end_pair(np.array([H1[0], H1[1], 0.0, psi]), bob_seg)
+        assert new == (BOB, 0, sc.SEG, 0) and struck
+    # the rod on the peg, its foot at the bob's end and at the hinge's
+    scene = _scene(0.0)
+    C = np.array(scene.pegs.C[0])
+    r = scene.pegs.r[0]
+    for s_foot, becomes_bob in ((scene.robot.l_p - sc.ROD_END_MARGIN, True), (0.0, False)):
+        psi = 0.3
+        u, m = np.array([math.sin(psi), math.cos(psi)]), np.array([math.cos(psi), -math.sin(psi)])
+        H = C - r * m - s_foot * u
+        q = np.array([H[0], H[1], 0.0, psi])
+        pair = (ROD, 1, sc.PEG_KIND, 0)
+        assert abs(scene.rod_margin(q, pair)) < 1e-12
+        new = scene.rod_end_pair(q, pair)
+        assert (new is not None and new[0] == BOB and new[2:4] == (sc.PEG_KIND, 0)) if becomes_bob \
+            else new is None

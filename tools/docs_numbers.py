@@ -95,10 +95,33 @@ def _simulate(preset: str, leaps: int, *overrides: str) -> dict[str, float]:
     from dynaclimb.analysis import metrics
     traj = dynaclimb.simulate(_params(preset, overrides), leaps=leaps, record=200)
     s = metrics.summarize(traj)
+    c = s.pendulum_crossing
     return {"dy_leap": s.dy_leap, "climb_rate": s.climb_rate, "theta_trans": s.theta_trans,
             "flight_rise": s.flight_rise,
             "leap_time": s.leap_time, "liftoff_phi": s.liftoff_phi,
-            "mu_required_held": s.mu_required_held}
+            "mu_required_held": s.mu_required_held,
+            "bob_wall_clearance": c["bob_wall_clearance"], "bob_wall_depth": c["bob_wall_depth"],
+            "bob_time_beyond": c["bob_time_beyond"], "bob_percent": 100 * c["bob_fraction"],
+            "bob_crossings": c["bob_crossings"]}
+
+
+NARROW = {"name": "narrow planes", "generator": {"kind": "parallel", "d": 0.075},
+          "pendulum_collides": True}
+"""The ``[environment]`` of docs/environments.md's narrow.toml: paper-sim's planes closed to
+d = 0.075 m, the pendulum colliding."""
+
+
+def _collide_narrow(leaps: int = 40) -> dict[str, float]:
+    """What ``dynaclimb simulate --preset paper-sim --config narrow.toml --leaps 40 --json``
+    reports (narrow.toml holding :data:`NARROW`), and its bob's impacts."""
+    import dynaclimb
+    from dynaclimb.analysis import metrics
+    traj = dynaclimb.simulate(_params("paper-sim").replace(environment=NARROW), leaps=leaps,
+                              record=200)
+    s = metrics.summarize(traj)
+    bob = sum(1 for e in traj.events if e.kind == "impact" and e.corner == "bob")
+    return {"dy_leap": s.dy_leap, "bob_impacts": bob,
+            "bob_time_beyond": s.pendulum_crossing["bob_time_beyond"]}
 
 
 def _closed_form(preset: str) -> dict[str, float]:
@@ -195,6 +218,12 @@ SOURCES: dict[str, Source] = {
                                   lambda: _simulate("paper-two-point", 40)),
     "sim.paper_experiment": Source("dynaclimb simulate --preset paper-experiment --leaps 60 --json",
                                    lambda: _simulate("paper-experiment", 60)),
+    "sim.paper_sim_d075": Source("dynaclimb simulate --preset paper-sim --leaps 40 --set d=0.075 --json",
+                                 lambda: _simulate("paper-sim", 40, "d=0.075")),
+    "collide.paper_sim_d075": Source(
+        "dynaclimb simulate --preset paper-sim --config narrow.toml --leaps 40 --json (narrow.toml: "
+        "the [environment] of docs/environments.md, Pendulum crossing and collision)",
+        _collide_narrow),
     "sim.paper_sim_mu1": Source("dynaclimb simulate --preset paper-sim --leaps 60 --set mu=1 --json",
                                 lambda: _simulate("paper-sim", 60, "mu=1")),
     "sim.paper_experiment_mu1": Source(
@@ -336,6 +365,16 @@ DERIVED: dict[str, Derived] = {
     "constants.touch_gap": Derived("constants", "TOUCH_GAP", "g", "m"),
     "constants.gap_margin": Derived("constants", "GAP_MARGIN", "g", "m"),
     "constants.fall_distance": Derived("constants", "fall_distance", "g", "m"),
+    "sim.paper_sim.bob_clearance": Derived("sim.paper_sim", "bob_wall_clearance", ".3g", "mm", MM),
+    "sim.paper_experiment.bob_clearance": Derived("sim.paper_experiment", "bob_wall_clearance",
+                                                  ".3g", "mm", MM),
+    "sim.paper_sim_d075.bob_depth": Derived("sim.paper_sim_d075", "bob_wall_depth", ".3g", "mm", MM),
+    "sim.paper_sim_d075.bob_time": Derived("sim.paper_sim_d075", "bob_time_beyond", ".2g", "s"),
+    "sim.paper_sim_d075.bob_percent": Derived("sim.paper_sim_d075", "bob_percent", ".2g", "%"),
+    "sim.paper_sim_d075.bob_crossings": Derived("sim.paper_sim_d075", "bob_crossings", "g"),
+    "sim.paper_sim_d075.dy_leap": Derived("sim.paper_sim_d075", "dy_leap", ".3g", "mm", MM),
+    "collide.paper_sim_d075.bob_impacts": Derived("collide.paper_sim_d075", "bob_impacts", "g"),
+    "collide.paper_sim_d075.dy_leap": Derived("collide.paper_sim_d075", "dy_leap", ".3g", "mm", MM),
 }
 
 BLOCKS: dict[str, tuple[str, ...]] = {

@@ -110,7 +110,9 @@ def test_normal_row_is_the_gaps_derivative(r_b, pair, u):
     assert abs(rate - v[0]) <= 1e-6 * (1 + abs(v[0]))
     assert abs(accel - (J[0] @ qdd0 + bias[0])) <= 2e-4 * (1 + abs(accel))
     _, _, nx, ny, tx, ty = scene.frame(q0, pair)
-    assert abs(nx * tx + ny * ty) < 1e-15 and abs(math.hypot(nx, ny) - 1) < 1e-15 and ty >= 0
+    assert abs(nx * tx + ny * ty) < 1e-15 and abs(math.hypot(nx, ny) - 1) < 1e-15
+    # the tangent is the normal turned a quarter turn toward the side's "up", as the body's
+    assert (tx, ty) == ((-ny, nx) if pair[1] == 0 else (ny, -nx))
 
 
 @settings(max_examples=25, deadline=None)

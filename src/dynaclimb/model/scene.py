@@ -577,11 +577,11 @@ class Scene:
                 return nx, ny, tx, ty, bx - r_b * nx, by - r_b * ny, 0.0, 0.0
             if kind == VTX and r_b == 0.0:
                 nx, ny = _vertex_normal(self.walls[side], idx, pair)
-                return (nx, ny) + _perp_up(nx, ny) + (bx, by, 0.0, 0.0)
+                return (nx, ny) + _tangent(nx, ny, side) + (bx, by, 0.0, 0.0)
             cx, cy, _ = self._centre(pair)
             rho = math.hypot(bx - cx, by - cy)
             nx, ny = (bx - cx) / rho, (by - cy) / rho
-            return (nx, ny) + _perp_up(nx, ny) + (bx - r_b * nx, by - r_b * ny, rho, 0.0)
+            return (nx, ny) + _tangent(nx, ny, side) + (bx - r_b * nx, by - r_b * ny, rho, 0.0)
         cx, cy, _ = self._centre(pair)
         dx, dy = cx - q[0], cy - q[1]
         if kind == VTX:
@@ -590,7 +590,7 @@ class Scene:
             c = 1.0 if cp * dx - sp * dy > 0.0 else -1.0
         nx, ny = -c * cp, c * sp  # -c m, m = (cos psi, -sin psi): away from the feature
         s = sp * dx + cp * dy  # the feature's foot on the rod
-        return (nx, ny) + _perp_up(nx, ny) + (q[0] + s * sp, q[1] + s * cp, 0.0, c)
+        return (nx, ny) + _tangent(nx, ny, side) + (q[0] + s * sp, q[1] + s * cp, 0.0, c)
 
     def _pendulum_kinematics(self, q: np.ndarray, qd: np.ndarray, pair: tuple
                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

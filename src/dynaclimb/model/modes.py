@@ -132,8 +132,7 @@ class ModeSystem:
             friction_power = 0.0
             for c, l in zip(contacts, lam):
                 if c.state != ct.STICK:
-                    v_t = ct.contact_kinematics(q, qd, self.robot, c.corner, c.wall)[1][1]
-                    friction_power += l[1] * v_t
+                    friction_power += l[1] * self.tangential_velocity(q, qd, c)
             return np.array([s[3], s[4], s[5], qdd[0], qdd[1], qdd[2], tau * qd[3], friction_power])
 
         return dyn, rhs

@@ -152,25 +152,6 @@ class SceneModes(ModeSystem):
         """A contact's sliding speed along its tangent (m/s)."""
         return float(self.scene.kinematics(q, qd, cp.key)[1][1])
 
-    def vector_field(self, contacts):
-        cache: dict = {}
-
-        def dyn(t, s):
-            key = (t, s.tobytes())
-            if cache.get("key") != key:
-                cache["key"] = key
-                cache["val"] = self.dynamics(t, s, contacts)
-            return cache["val"]
-
-        def rhs(t, s):
-            with np.errstate(all="ignore"):
-                q, qd, qdd, tau, lam = dyn(t, s)
-                power = sum(l[1] * self.tangential_velocity(q, qd, c)
-                            for c, l in zip(contacts, lam) if c.state != ct.STICK)
-                return np.array([s[3], s[4], s[5], qdd[0], qdd[1], qdd[2], tau * qd[3], power])
-
-        return dyn, rhs
-
     # -- the guards ------------------------------------------------------------------------
     def guards(self, contacts, dyn, release_gaps: dict, muted: set, y_com0: float) -> list[Guard]:
         """Every guard of the mode: gaps of the features near the last rescan's pose,

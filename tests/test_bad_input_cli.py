@@ -395,7 +395,7 @@ def test_an_empty_cache_directory_is_cold(tmp_path):
 def test_a_cold_cache_says_so_on_stderr_only(tmp_path, monkeypatch, capsys):
     from dynaclimb.cli import feedback
 
-    monkeypatch.setattr(feedback, "engine_cache_cold", lambda: True)
+    monkeypatch.setattr(feedback, "engine_cache_cold", lambda scene=True: True)
     feedback.announce_compile("auto")
     feedback.announce_compile("reference")  # the reference engine compiles nothing
     captured = capsys.readouterr()
@@ -503,7 +503,7 @@ def test_a_store_of_another_run_is_refused_alone_even_on_a_cold_cache(command, t
     out = tmp_path / "s.zarr"
     sweep.run_sweep(dynaclimb.preset("paper-sim"), sweep.grid([("A", [0.5])]), out,
                     settings=sweep.Settings(warmup_leaps=4, floquet=False), workers=1)
-    monkeypatch.setattr(feedback, "engine_cache_cold", lambda: True)
+    monkeypatch.setattr(feedback, "engine_cache_cold", lambda scene=True: True)
     capsys.readouterr()
     flags = (["--grid", "omega=60,70", "--out"] if command == "sweep"
              else ["--x", "A=0.5", "--y", "omega=60,70", "--out", str(tmp_path / "m.nc"), "--store"])
@@ -516,7 +516,7 @@ def test_a_start_beyond_a_wall_is_refused_alone_even_on_a_cold_cache(monkeypatch
     notice never precedes that refusal."""
     from dynaclimb.cli import feedback
 
-    monkeypatch.setattr(feedback, "engine_cache_cold", lambda: True)
+    monkeypatch.setattr(feedback, "engine_cache_cold", lambda scene=True: True)
     assert _run(["simulate", "--set", "theta=1.2", "--leaps", "2"]) == 2
     assert "beyond the" in one_line(capsys.readouterr().err)
 

@@ -166,30 +166,7 @@ class ModeSystem:
                     return sign * xc + 0.5 * self.d + offset
 
                 out.append(Guard(("gap", c, w), g_gap, g_gap_vec))
-        for i, cp in enumerate(contacts):
-            if (cp.corner, cp.wall) in muted:
-                continue
-
-            def g_lift(t, s, i=i):
-                return dyn(t, s)[4][i, 0] / self.force_scale
-
-            out.append(Guard(("liftoff", i), g_lift))
-            if cp.state == ct.STICK and math.isfinite(self.mu):
-                def g_cone(t, s, i=i):
-                    lam = dyn(t, s)[4][i]
-                    return (self.mu * lam[0] - abs(lam[1])) / self.force_scale
-
-                out.append(Guard(("slip_onset", i), g_cone))
-            elif cp.state in (ct.SLIP_UP, ct.SLIP_DOWN):
-                sigma = 1.0 if cp.state == ct.SLIP_UP else -1.0
-
-                def g_slip(t, s, sigma=sigma, cp=cp):
-                    q, qd = dyn(t, s)[:2]
-                    v_t = ct.contact_kinematics(q, qd, self.robot, cp.corner, cp.wall)[1][1]
-                    return sigma * v_t + SLIP_MARGIN
-
-                out.append(Guard(("slip_stop", i), g_slip))
-
+        out += self._contact_guards(contacts, dyn, muted)
 
         def g_fall(t, s):
             q = np.array([s[0], s[1], s[2], self.drive.phi(t)[0]])
@@ -204,6 +181,43 @@ class ModeSystem:
 
             out.append(Guard(("top",), g_top))
         return out
+
+    def _contact_guards(self, contacts, dyn, muted) -> list[Guard]:
+        """Each closed contact's lift-off guard, its feature guards (:meth:`_feature_guards`)
+        and its slip-onset or slip-stop guard; lift-off guards of ``muted`` pairs left out."""
+        out: list[Guard] = []
+        for i, cp in enumerate(contacts):
+            if cp.key in muted:
+                continue
+
+            def g_lift(t, s, i=i):
+                return dyn(t, s)[4][i, 0] / self.force_scale
+
+            out.append(Guard(("liftoff", i), g_lift))
+            out += self._feature_guards(i, cp)
+            if cp.state == ct.STICK and math.isfinite(self.mu) and self._slides(cp):
+                def g_cone(t, s, i=i):
+                    lam = dyn(t, s)[4][i]
+                    return (self.mu * lam[0] - abs(lam[1])) / self.force_scale
+
+                out.append(Guard(("slip_onset", i), g_cone))
+            elif cp.state in (ct.SLIP_UP, ct.SLIP_DOWN):
+                sigma = 1.0 if cp.state == ct.SLIP_UP else -1.0
+
+                def g_slip(t, s, sigma=sigma, cp=cp):
+                    q, qd = dyn(t, s)[:2]
+                    return sigma * self.tangential_velocity(q, qd, cp) + SLIP_MARGIN
+
+                out.append(Guard(("slip_stop", i), g_slip))
+        return out
+
+    def _feature_guards(self, i: int, cp) -> list[Guard]:
+        """Guards of a contact's touching feature changing (none between the planes)."""
+        return []
+
+    def _slides(self, cp) -> bool:
+        """Whether a sticking contact can start to slide (every one between the planes)."""
+        return True
 
     # -- the contact pairs: here (corner, wall) between the planes x = -d/2, +d/2 ----------
     # (dynaclimb.model.scene_modes.SceneModes gives an environment's pairs the same methods)

@@ -20,7 +20,7 @@ import numpy as np
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
-from dynaclimb.model.modes import GAP_MARGIN, SLIP_MARGIN, TOUCH_GAP, Guard, ModeSystem
+from dynaclimb.model.modes import GAP_MARGIN, TOUCH_GAP, Guard, ModeSystem
 from dynaclimb.model.scene import BOB, BOB_WALL, Scene, scene_of
 from dynaclimb.params import ClimberParams
 
@@ -193,33 +193,8 @@ class SceneModes(ModeSystem):
 
         return Guard(("gap",) + gk, g_gap, g_gap_vec)
 
-    def _contact_guards(self, contacts, dyn, muted) -> list[Guard]:
-        out: list[Guard] = []
-        for i, cp in enumerate(contacts):
-            if cp.key in muted:
-                continue
-
-            def g_lift(t, s, i=i):
-                return dyn(t, s)[4][i, 0] / self.force_scale
-
-            out.append(Guard(("liftoff", i), g_lift))
-            out += self._feature_guards(i, cp)
-            slides = not self.scene.no_slip(cp.key)  # a point on a vertex cannot slide
-            if cp.state == ct.STICK and math.isfinite(self.mu) and slides:
-                def g_cone(t, s, i=i):
-                    lam = dyn(t, s)[4][i]
-                    return (self.mu * lam[0] - abs(lam[1])) / self.force_scale
-
-                out.append(Guard(("slip_onset", i), g_cone))
-            elif cp.state in (ct.SLIP_UP, ct.SLIP_DOWN):
-                sigma = 1.0 if cp.state == ct.SLIP_UP else -1.0
-
-                def g_slip(t, s, sigma=sigma, cp=cp):
-                    q, qd = dyn(t, s)[:2]
-                    return sigma * self.tangential_velocity(q, qd, cp) + SLIP_MARGIN
-
-                out.append(Guard(("slip_stop", i), g_slip))
-        return out
+    def _slides(self, cp) -> bool:
+        return not self.scene.no_slip(cp.key)  # a point on a vertex cannot slide
 
     def _feature_guards(self, i: int, cp: ct.ContactPoint) -> list[Guard]:
         """A sliding corner reaching its segment's end; an edge's touching point reaching a

@@ -17,12 +17,12 @@ import math
 
 import numpy as np
 
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import corner_ab
 from dynaclimb.simulation.compiled.scene.pack import A0, A1, CAP, HALF_W, RESCAN, RMAX, SIZE
 
-__all__ = ["wall_distance", "body_distance", "guard_value", "resolve", "frame", "kinematics",
-           "near_features", "segment_margin", "edge_margin", "corner_margin", "booked_corner",
+__all__ = ["wall_distance", "body_distance", "body_distance_sc", "guard_value", "resolve", "frame",
+           "kinematics", "near_features", "segment_margin", "edge_margin", "corner_margin", "booked_corner",
            "guard_of", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND"]
 
 WALL, VERTEX, PEG = 0, 1, 2
@@ -117,7 +117,13 @@ def _closer(V, T, LN, w, j, px, py, best, kind, idx, last):
 def body_distance(px, py, x, y, th, a0, a1, half_w):
     """(signed distance, 0 corner / 1 edge, its index, a, b) of a point to the body
     rectangle (:func:`dynaclimb.model.geometry.body_distance`)."""
-    s, c = math.sin(th), math.cos(th)
+    return body_distance_sc(px, py, x, y, math.sin(th), math.cos(th), a0, a1, half_w)
+
+
+@inlined_kernel
+def body_distance_sc(px, py, x, y, s, c, a0, a1, half_w):
+    """:func:`body_distance` with sin(theta), cos(theta) given: a guard loop computes them
+    once per state, not once per feature."""
     dx, dy = px - x, py - y
     a = dx * s + dy * c
     b = dx * c - dy * s

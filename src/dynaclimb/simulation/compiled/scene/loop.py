@@ -101,6 +101,9 @@ class _Sim:
         keys = geo.near_features(self.E, float(q[0]), float(q[1]))
         self.near = [(int(a), int(b)) if a == geo.PEG else (int(a), int(b), int(c)) for a, b, c in keys]
         self.near_rows = np.array([_g3(gk) for gk in self.near], dtype=np.int64).reshape(-1, 3)
+        self.near_index = {gk: i for i, gk in enumerate(self.near)}
+        self.near_gap_rows = np.column_stack([np.full(len(self.near), seg.GAP, dtype=np.int64),
+                                              self.near_rows])
 
     def near_values(self, q) -> np.ndarray:
         """Every near guard's value at q, in ``self.near``'s order (one kernel call)."""
@@ -241,17 +244,19 @@ class _Sim:
 
     # -- the guards of a mode (SceneModes.guards' order) ------------------------------------
     def guards(self, contacts, release_gaps, muted, y_com0):
-        kinds, GI, GF = [], [], []
-        watched = {_guard_of(cp.key) for cp in contacts}
-        for gk in self.near:
-            if gk in watched:
-                continue
-            off = 0.0
-            if gk in release_gaps:
-                off = max(0.0, -release_gaps[gk]) + rules.GAP_MARGIN
-            kinds.append(("gap",) + gk)
-            GI.append((seg.GAP,) + _g3(gk))
-            GF.append((off, 0.0, 0.0))
+        # the near features' gap guards, in their order, as arrays (a long wall has hundreds)
+        keep = np.ones(len(self.near), dtype=bool)
+        for cp in contacts:
+            i = self.near_index.get(_guard_of(cp.key))
+            if i is not None:
+                keep[i] = False
+        gap_off = np.zeros(len(self.near))
+        for gk, gap in release_gaps.items():
+            i = self.near_index.get(gk)
+            if i is not None:
+                gap_off[i] = max(0.0, -gap) + rules.GAP_MARGIN
+        gaps = np.flatnonzero(keep)
+        kinds, GI, GF = _Kinds(self.near, gaps), [], []
         for i, cp in enumerate(contacts):
             if cp.key in muted:
                 continue
@@ -293,7 +298,26 @@ class _Sim:
             kinds.append(("rescan",))
             GI.append((seg.RESCAN, 0, 0, 0))
             GF.append((self.E[13][RESCAN], self.q_scan[0], self.q_scan[1]))
-        return kinds, np.array(GI, dtype=np.int64).reshape(-1, 4), np.array(GF, dtype=float).reshape(-1, 3)
+        gap_GF = np.zeros((len(gaps), 3))
+        gap_GF[:, 0] = gap_off[gaps]
+        GI = np.concatenate([self.near_gap_rows[gaps], np.array(GI, dtype=np.int64).reshape(-1, 4)])
+        return kinds, GI, np.concatenate([gap_GF, np.array(GF, dtype=float).reshape(-1, 3)])
+
+
+class _Kinds:
+    """The guards' kinds in the kernel's row order: ("gap", *key) for each near feature kept
+    (made when asked: a long wall's hundreds are rarely read), then the others, appended."""
+
+    def __init__(self, near, gaps):
+        self.near, self.gaps, self.others = near, gaps, []
+
+    def append(self, kind: tuple) -> None:
+        self.others.append(kind)
+
+    def __getitem__(self, j: int) -> tuple:
+        if j < len(self.gaps):
+            return ("gap",) + self.near[self.gaps[j]]
+        return self.others[j - len(self.gaps)]
 
 
 def _where(guard, wall):

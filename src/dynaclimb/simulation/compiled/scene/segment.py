@@ -36,14 +36,15 @@ import numpy as np
 
 from dynaclimb.model import rules
 from dynaclimb.simulation.compiled import rk
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import drive
 from dynaclimb.simulation.compiled.complementarity import mass_matrix
 from dynaclimb.simulation.compiled.layout import ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, RTOL, G
 from dynaclimb.simulation.compiled.scene.dynamics import mode_dynamics, rhs
-from dynaclimb.simulation.compiled.scene.geometry import (booked_corner, corner_margin, edge_margin, frame,
-                                                          guard_value, kinematics, segment_margin)
-from dynaclimb.simulation.compiled.scene.pack import GCOS, GDIR, GSIN, SIZE
+from dynaclimb.simulation.compiled.scene.geometry import (PEG, VERTEX, body_distance_sc, booked_corner,
+                                                          corner_margin, edge_margin, frame, guard_value,
+                                                          kinematics, segment_margin)
+from dynaclimb.simulation.compiled.scene.pack import A0, A1, GCOS, GDIR, GSIN, HALF_W, SIZE
 
 __all__ = ["run_segment", "samples", "height", "GAP", "LIFT", "ONSET", "STOP", "SEGEND", "EDGEEND",
            "FLUSH", "FALL", "TOP", "RESCAN", "FIRED", "STOPPED", "FAILED"]
@@ -118,8 +119,52 @@ def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
 
 
 @kernel
-def _all_guards(P, E, PI, PA, states, mu, GI, GF, t, s, z, out):
-    """Every guard's value at (t, s) (the mode solved once)."""
+def _fixed_points(E, GI):
+    """(ng, 3): each vertex or peg gap guard's fixed point and radius (x, y, r; m; r = 0 for
+    a vertex), nan for the other guards: the body's distance to it needs no other array."""
+    GP = np.full((GI.shape[0], 3), math.nan)
+    V, PC = E[0], E[7]
+    for j in range(GI.shape[0]):
+        if GI[j, 0] != GAP:
+            continue
+        if GI[j, 1] == VERTEX:
+            GP[j, 0], GP[j, 1], GP[j, 2] = V[GI[j, 2], GI[j, 3], 0], V[GI[j, 2], GI[j, 3], 1], 0.0
+        elif GI[j, 1] == PEG:
+            GP[j, 0], GP[j, 1], GP[j, 2] = PC[GI[j, 2], 0], PC[GI[j, 2], 1], PC[GI[j, 2], 2]
+    return GP
+
+
+@inlined_kernel
+def _point_gap(GP, GF, SP, j, s, sn, cs):
+    """A vertex or peg gap guard's value at the state s, sin and cos of theta given: the
+    body's distance to the fixed point GP[j] (the same arithmetic as guard_value).
+
+    Inlined and array-light: a call that passes the environment's arrays (a compiled call
+    reference-counts each one; E alone holds 14) costs ten times the distance itself.  So
+    the guard loops test ``GP[j, 0] == GP[j, 0]`` (a point) themselves and call
+    :func:`_guard` only for the others (a corner's wall, at most eight)."""
+    d = body_distance_sc(GP[j, 0], GP[j, 1], s[0], s[1], sn, cs, SP[A0], SP[A1], SP[HALF_W])[0]
+    return (d - GP[j, 2]) + GF[j, 0]
+
+
+@kernel
+def _step_travel(K, h, size):
+    """A bound (m) on how far any point of the body moves over a step of size h: twice h
+    times the largest body-point speed |v_H| + |theta_dot| size over the step's stages
+    (which span it; the factor 2 covers the speed between them)."""
+    vmax = 0.0
+    for s in range(rk.N_STAGES + 1):
+        vmax = max(vmax, math.hypot(K[s, 0], K[s, 1]) + abs(K[s, 2]) * size)
+    return 2.0 * abs(h) * vmax
+
+
+@kernel
+def _step_guards(P, E, PI, PA, states, mu, GI, GF, GP, t, s, z, travel, g_old, g_new):
+    """Every guard's value at the step's end (t, s) into g_new, except a gap guard whose
+    value g_old at the step's start exceeds ``travel``: a gap guard is 1-Lipschitz in the
+    body's points, so it stays above g_old - travel > 0 over the step and cannot change
+    sign; that bound stands in for its value (only its sign is tested).  Far features (most
+    vertices of a long wall, most pegs) then cost nothing per step."""
     phi, phid, phidd = drive(P, t)
     q = np.empty(4)
     qd = np.empty(4)
@@ -127,8 +172,17 @@ def _all_guards(P, E, PI, PA, states, mu, GI, GF, t, s, z, out):
     qd[0], qd[1], qd[2], qd[3] = s[3], s[4], s[5], phid
     if PI.shape[0] > 0:
         mode_dynamics(P, E, q, qd, phidd, PI, PA, states, mu, z)
+    sn, cs = math.sin(s[2]), math.cos(s[2])
+    SP = E[13]
     for j in range(GI.shape[0]):
-        out[j] = _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, True)
+        if GI[j, 0] != GAP:
+            g_new[j] = _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, True)
+        elif g_old[j] > travel:
+            g_new[j] = g_old[j] - travel
+        elif GP[j, 0] == GP[j, 0]:
+            g_new[j] = _point_gap(GP, GF, SP, j, s, sn, cs)
+        else:
+            g_new[j] = _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, True)
 
 
 @kernel
@@ -261,10 +315,12 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
     nst = 0
     g_old = np.empty(ng)
     g_new = np.empty(ng)
+    GP = _fixed_points(E, GI)
     t = t0
     rhs(P, E, t, y, PI, PA, states, mu, f, z)
     nfev = 1
-    _all_guards(P, E, PI, PA, states, mu, GI, GF, t, y, z, g_old)
+    g_old[:] = -math.inf  # below any travel: every guard evaluated at the start
+    _step_guards(P, E, PI, PA, states, mu, GI, GF, GP, t, y, z, 0.0, g_old, g_old)
     h_abs = _first_step(P, E, PI, PA, states, mu, t, y, f, t_stop, z)
     nfev += 1
     outcome = STOPPED
@@ -318,7 +374,8 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
         YO[nst] = y
         rk.dense_prepare(K, h, y, y_new, FD[nst])
         nst += 1
-        _all_guards(P, E, PI, PA, states, mu, GI, GF, t_new, y_new, z, g_new)
+        _step_guards(P, E, PI, PA, states, mu, GI, GF, GP, t_new, y_new, z,
+                     _step_travel(K, h, E[13][SIZE]), g_old, g_new)
         best = math.inf
         for j in range(ng):
             if g_old[j] >= 0.0 and g_new[j] <= 0.0:
@@ -342,77 +399,116 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
         for j in range(ng):
             g_old[j] = g_new[j]
     TE = t_ev
-    # the dip scan of the gap guards on the reference's grid (reference._first_dip)
     if t_ev > t0:
-        nn = max(2, int(math.ceil((t_ev - t0) / spacing)) + 1)
-        step = (t_ev - t0) / (nn - 1)
-        S = np.empty((nn, n))
-        ts = np.empty(nn)
-        for k in range(nn):
-            ts[k] = k * step + t0
-        ts[nn - 1] = t_ev
-        for k in range(nn):
-            _dense(TO, TE, YO, HS, FD, nst, ts[k], False, S[k])
-        # a gap guard is 1-Lipschitz in the touching point's position, and no point of the
-        # body moves faster than |v_H| + |theta_dot| size: after a value v > 0 the grid
-        # points within v / (speed step) cannot be below zero and are not evaluated
-        vmax = 0.0
-        for k in range(nn):
-            vmax = max(vmax, math.hypot(S[k, 3], S[k, 4]) + abs(S[k, 5]) * E[13][SIZE])
-        reach = 1.0 / (2.0 * vmax * step + 1e-300)
-        dip_t = math.inf
-        dip_j = -1
-        for j in range(ng):
-            if GI[j, 0] != GAP:
-                continue
-            prev = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[0], S[0], z, True)
-            k_prev = 0
-            k = 1 if prev < 0.0 else min(nn - 1, 1 + int(min(prev * reach, float(nn))))
-            while k < nn:
-                v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
-                if v < 0.0:
-                    if k > k_prev + 1:
-                        # back to the first grid point below zero after the last one evaluated
-                        k = k_prev + 1
-                        v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
-                        while v >= 0.0:
-                            prev, k_prev = v, k
-                            k += 1
-                            v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
-                    if prev >= 0.0 and ts[k] < t_ev:
-                        root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False,
-                                       yw, z, ts[k - 1], ts[k], 1e-14, 4.0 * _EPS)
-                        if root < dip_t:
-                            dip_t, dip_j = root, j
-                    break
-                prev, k_prev = v, k
-                if k == nn - 1:
-                    break
-                k = min(nn - 1, k + max(1, int(min(v * reach, float(nn)))))
+        dip_t, dip_j = _dip_scan(P, E, PI, PA, states, mu, GI, GF, GP, z, TO, TE, YO, HS, FD, nst, t0,
+                                 spacing, yw)
         if dip_j >= 0:
             outcome = FIRED
             t_ev, j_ev = dip_t, dip_j
             _dense(TO, TE, YO, HS, FD, nst, t_ev, False, s_ev)
-        # a gap guard below zero where the segment ends, though above it where it began,
-        # crossed zero unseen (a dip inside a step and between the scan's grid points): its
-        # zero is located on the dense output (reference._late_zero)
-        late_t, late_j = math.inf, -1
-        for j in range(ng):
-            if GI[j, 0] != GAP or j == j_ev:
-                continue
-            if _guard(P, E, PI, PA, states, mu, GI, GF, j, t_ev, s_ev, z, True) >= -LATE_DEPTH:
-                continue
-            if _guard(P, E, PI, PA, states, mu, GI, GF, j, t0, s0, z, True) < 0.0:
-                continue
-            root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False, yw, z,
-                           t0, t_ev, 1e-14, 4.0 * _EPS)
-            if root < late_t:
-                late_t, late_j = root, j
+        late_t, late_j = _late_zero(P, E, PI, PA, states, mu, GI, GF, GP, z, TO, TE, YO, HS, FD, nst, t0, s0,
+                                    t_ev, s_ev, j_ev, yw)
         if late_j >= 0 and late_t < t_ev:
             outcome = FIRED
             t_ev, j_ev = late_t, late_j
             _dense(TO, TE, YO, HS, FD, nst, t_ev, False, s_ev)
     return outcome, t_ev, j_ev, s_ev, nfev, TO[:nst], TE, YO[:nst], HS[:nst], FD[:nst]
+
+
+@kernel
+def _dip_scan(P, E, PI, PA, states, mu, GI, GF, GP, z, TO, TE, YO, HS, FD, nst, t0, spacing, yw):
+    """(time, guard) of the first gap guard that dips below zero inside a step, on the
+    reference's grid (spacing s) of the segment's dense output from t0 to TE, refined by
+    Brent's method to 1e-14 s (reference._first_dip); (inf, -1): none."""
+    n = YO.shape[1]
+    nn = max(2, int(math.ceil((TE - t0) / spacing)) + 1)
+    step = (TE - t0) / (nn - 1)
+    S = np.empty((nn, n))
+    ts = np.empty(nn)
+    SN = np.empty(nn)
+    CS = np.empty(nn)
+    for k in range(nn):
+        ts[k] = k * step + t0
+    ts[nn - 1] = TE
+    for k in range(nn):
+        _dense(TO, TE, YO, HS, FD, nst, ts[k], False, S[k])
+        SN[k], CS[k] = math.sin(S[k, 2]), math.cos(S[k, 2])
+    SP = E[13]
+    # a gap guard is 1-Lipschitz in the touching point's position, and no point of the
+    # body moves faster than |v_H| + |theta_dot| size: after a value v > 0 the grid
+    # points within v / (speed step) cannot be below zero and are not evaluated
+    vmax = 0.0
+    for k in range(nn):
+        vmax = max(vmax, math.hypot(S[k, 3], S[k, 4]) + abs(S[k, 5]) * SP[SIZE])
+    reach = 1.0 / (2.0 * vmax * step + 1e-300)
+    dip_t, dip_j = math.inf, -1
+    for j in range(GI.shape[0]):
+        if GI[j, 0] != GAP:
+            continue
+        point = GP[j, 0] == GP[j, 0]
+        # the first grid point below zero: jumps while the guard is far, and after a jump
+        # that lands below zero, back to the point after the last one evaluated, step by step
+        k, k_prev, prev, back = 0, 0, 0.0, False
+        while True:
+            if point:
+                v = _point_gap(GP, GF, SP, j, S[k], SN[k], CS[k])
+            else:
+                v = _guard(P, E, PI, PA, states, mu, GI, GF, j, ts[k], S[k], z, True)
+            if k == 0:
+                prev = v
+                k = 1 if v < 0.0 else min(nn - 1, 1 + int(min(v * reach, float(nn))))
+                continue
+            if v < 0.0:
+                if not back and k > k_prev + 1:
+                    back, k = True, k_prev + 1
+                    continue
+                if prev >= 0.0 and ts[k] < TE:
+                    root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False, yw,
+                                   z, ts[k - 1], ts[k], 1e-14, 4.0 * _EPS)
+                    if root < dip_t:
+                        dip_t, dip_j = root, j
+                break
+            prev, k_prev = v, k
+            if back:
+                k += 1
+                continue
+            if k == nn - 1:
+                break
+            k = min(nn - 1, k + max(1, int(min(v * reach, float(nn)))))
+    return dip_t, dip_j
+
+
+@kernel
+def _late_zero(P, E, PI, PA, states, mu, GI, GF, GP, z, TO, TE, YO, HS, FD, nst, t0, s0, t_ev, s_ev, j_ev,
+               yw):
+    """(time, guard) of a gap guard below zero where the segment ends (t_ev, s_ev), though
+    not where it began: it crossed zero unseen (a dip inside a step and between the scan's
+    grid points), and its zero is located on the dense output (reference._late_zero)."""
+    SP = E[13]
+    late_t, late_j = math.inf, -1
+    sn_ev, cs_ev = math.sin(s_ev[2]), math.cos(s_ev[2])
+    sn0, cs0 = math.sin(s0[2]), math.cos(s0[2])
+    for j in range(GI.shape[0]):
+        if GI[j, 0] != GAP or j == j_ev:
+            continue
+        point = GP[j, 0] == GP[j, 0]
+        if point:
+            v_end = _point_gap(GP, GF, SP, j, s_ev, sn_ev, cs_ev)
+        else:
+            v_end = _guard(P, E, PI, PA, states, mu, GI, GF, j, t_ev, s_ev, z, True)
+        if v_end >= -LATE_DEPTH:
+            continue
+        if point:
+            v_start = _point_gap(GP, GF, SP, j, s0, sn0, cs0)
+        else:
+            v_start = _guard(P, E, PI, PA, states, mu, GI, GF, j, t0, s0, z, True)
+        if v_start < 0.0:
+            continue
+        root = _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, False, yw, z, t0, t_ev,
+                       1e-14, 4.0 * _EPS)
+        if root < late_t:
+            late_t, late_j = root, j
+    return late_t, late_j
 
 
 @kernel

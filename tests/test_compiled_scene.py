@@ -208,3 +208,98 @@ def test_rare_resets_agree_with_the_reference(case):
     a = simulation.simulate(p, leaps=None, t_end=t_end)
     b = reference.simulate(p, leaps=None, t_end=t_end)
     _assert_same(a, b)
+
+
+def _benchmark_courses():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_environment as be
+
+    return {"segments": be.segment_course(0), "pegs": be.peg_course(0)}
+
+
+_BENCH = _benchmark_courses()
+
+
+@settings(max_examples=60, deadline=None)
+@given(which=st.sampled_from(sorted(_BENCH)), y=st.floats(0.05, 0.6), x=st.floats(-0.01, 0.01),
+       th=st.floats(-0.3, 0.3), dx=st.floats(-2e-3, 2e-3), dy=st.floats(-2e-3, 2e-3),
+       dth=st.floats(-0.05, 0.05))
+def test_gap_guards_are_lipschitz_in_the_body_points(which, y, x, th, dx, dy, dth):
+    """The law the engine's guard culling and dip scan rest on: between two poses a gap
+    guard changes by no more than the farthest any body point moved (the corners', the
+    displacement being affine in the body point)."""
+    p = _with(_BENCH[which])
+    P, E = pack(p), pack_scene(p)
+    q1, q2 = (x, y, th), (x + dx, y + dy, th + dth)
+    moved = max(math.hypot(a[0] - b[0], a[1] - b[1])
+                for a, b in zip(_corners(p, q1), _corners(p, q2)))
+    for g in cgeo.near_features(E, x, y):
+        g1 = cgeo.guard_value(P, E, *q1, *g)
+        g2 = cgeo.guard_value(P, E, *q2, *g)
+        assert abs(g1 - g2) <= moved * (1 + 1e-9) + 1e-15, (g, g1, g2, moved)
+
+
+def _corners(p, q):
+    r = p.robot
+    s, c = math.sin(q[2]), math.cos(q[2])
+    out = []
+    for a in (-r.hinge_height, r.L - r.hinge_height):
+        for b in (-0.5 * r.W, 0.5 * r.W):
+            out.append((q[0] + a * s + b * c, q[1] + a * c - b * s))
+    return out
+
+
+@pytest.mark.parametrize("which", sorted(_BENCH))
+def test_benchmark_courses_agree_with_the_reference(which):
+    """The courses of benchmarks/bench_environment.py (1,000 segments; 200 pegs), where
+    hundreds of guards are watched and most are skipped step by step as too far to reach
+    zero: the same events as the reference, which evaluates every guard."""
+    p = _with(_BENCH[which])
+    a = cscene.simulate(p, leaps=8, record=False)
+    b = reference.simulate(p, leaps=8, record=False)
+    assert a.stats.get("fallback_reason") is None
+    _assert_same(a, b)
+
+
+@settings(max_examples=40, deadline=None)
+@given(t=st.floats(0.0, 0.2), thd=st.floats(-40.0, 40.0), vx=st.floats(-1.5, 1.5), vy=st.floats(-1.5, 1.5),
+       th=st.floats(-0.4, 0.4), h=st.floats(1e-4, 8e-3))
+def test_a_steps_travel_bounds_every_body_points_motion(t, thd, vx, vy, th, h):
+    """The other half of the culling: the bound a step's stages give (twice h times their
+    largest body-point speed) is at least how far any body point moves over the step, here
+    against a fine integration of the same flight (the drive swinging the pendulum)."""
+    from scipy.integrate import solve_ivp
+
+    from dynaclimb.simulation.compiled import rk
+    from dynaclimb.simulation.compiled.scene import dynamics as cdyn
+    from dynaclimb.simulation.compiled.scene import segment as cseg
+
+    p = _with()
+    P, E = pack(p), pack_scene(p)
+    PI, PA, states = np.zeros((0, 4), dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64)
+    z = np.zeros(5)
+    y0 = np.array([0.0, 0.1, th, vx, vy, thd, 0.0, 0.0])
+
+    def f(tt, s):
+        out = np.empty(8)
+        cdyn.rhs(P, E, tt, np.ascontiguousarray(s), PI, PA, states, 0.5, out, z)
+        return out
+
+    K = np.zeros((16, 8))
+    K[0] = f(t, y0)
+    cseg._stages(P, E, PI, PA, states, 0.5, t, h, y0, K, np.empty(8), 1, rk.N_STAGES, z)
+    y1 = np.empty(8)
+    rk.solution(y0, K, h, y1)
+    K[rk.N_STAGES] = f(t + h, y1)
+    bound = cseg._step_travel(K, h, pack_scene(p)[13][cscene.pack.SIZE])
+    fine = solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)
+    start = _corners(p, y0[:3])
+    moved = 0.0
+    for tt in np.linspace(t, t + h, 201):
+        s = fine.sol(tt)
+        moved = max(moved, max(math.hypot(a[0] - b[0], a[1] - b[1])
+                               for a, b in zip(start, _corners(p, s[:3]))))
+    assert moved <= bound, (moved, bound)

@@ -169,8 +169,19 @@ def guard_value(P, E, x, y, th, g0, g1, g2):
 def guard_values(P, E, x, y, th, G, out):
     """:func:`guard_value` of every row (g0, g1, g2) of G into ``out``: the event loop asks
     for all the near guards at once (who touches, who joins, a missed contact)."""
+    SP, V, PC = E[13], E[0], E[7]
+    s, c = math.sin(th), math.cos(th)
     for i in range(G.shape[0]):
-        out[i] = guard_value(P, E, x, y, th, G[i, 0], G[i, 1], G[i, 2])
+        g0, g1, g2 = G[i, 0], G[i, 1], G[i, 2]
+        # a vertex's or a peg's distance inline (guard_value's arithmetic): a call per row
+        # that passes E would cost ten times the distance
+        if g0 == VERTEX:
+            out[i] = body_distance_sc(V[g1, g2, 0], V[g1, g2, 1], x, y, s, c, SP[A0], SP[A1], SP[HALF_W])[0]
+        elif g0 == PEG:
+            d = body_distance_sc(PC[g1, 0], PC[g1, 1], x, y, s, c, SP[A0], SP[A1], SP[HALF_W])[0]
+            out[i] = d - PC[g1, 2]
+        else:
+            out[i] = guard_value(P, E, x, y, th, g0, g1, g2)
 
 
 @kernel

@@ -114,23 +114,10 @@ def _dip_rates(chart, K, y, y_new):
 def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
     """scipy's select_initial_step (order 7): (step, rhs evaluations)."""
     rtol, atol = P[RTOL], P[ATOL]
-    n = y.shape[0]
     interval = t_stop - t
-    d0 = rk.rms_scaled(y, y, rtol, atol)
-    d1 = rk.rms_scaled(f, y, rtol, atol)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    for i in range(n):
-        yw[i] = y[i] + h0 * f[i]
+    h0, d1 = rk.first_trial(y, f, rtol, atol, interval, yw)
     rhs(P, chart, md, cf, t + h0, yw, y_new, lam, vt)
-    for i in range(n):
-        yw[i] = y_new[i] - f[i]
-    d2 = rk.rms_scaled(yw, y, rtol, atol) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, interval, P[MAX_STEP])
+    return rk.first_size(y, f, y_new, h0, d1, rtol, atol, interval, P[MAX_STEP], yw)
 
 
 @kernel
@@ -246,11 +233,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     h_abs = _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt)
     nfev += 1
     while True:
-        min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
-        if h_abs > max_step:
-            h_abs = max_step
-        elif h_abs < min_step:
-            h_abs = min_step
+        h_abs, min_step = rk.bound_step(h_abs, t, max_step)
         rejected = False
         while True:
             if h_abs < min_step:
@@ -265,14 +248,9 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
             else:
                 err = _trial(P, chart, md, cf, t, h, y, K, yw, y_new, lam, vt, rtol, atol)
             nfev += rk.N_STAGES
-            if err < 1.0:
-                factor = rk.MAX_FACTOR if err == 0.0 else min(rk.MAX_FACTOR,
-                                                             rk.SAFETY * err ** rk.ERROR_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            accepted, h_abs = rk.next_step(err, h_abs, rejected)
+            if accepted:
                 break
-            h_abs *= max(rk.MIN_FACTOR, rk.SAFETY * err ** rk.ERROR_EXPONENT)
             rejected = True
         # dense output of the accepted step: three extra stages
         if stick:

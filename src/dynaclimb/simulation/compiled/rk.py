@@ -15,11 +15,14 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from dynaclimb.simulation.compiled._dop853_tableau import A, B, C, D, E3, E5, N_STAGES
 from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 
 __all__ = ["C", "N_STAGES", "stage_input", "solution", "error_norm", "dense_prepare",
-           "dense_eval", "rms_scaled", "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
+           "dense_eval", "rms_scaled", "first_trial", "first_size", "bound_step", "next_step",
+           "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
 
 SAFETY = 0.9
 MIN_FACTOR = 0.2
@@ -110,3 +113,54 @@ def dense_eval(Fd, y_old, x, out):
             else:
                 acc *= 1.0 - x
         out[i] = acc + y_old[i]
+
+
+@inlined_kernel
+def first_trial(y, f, rtol, atol, interval, out):
+    """scipy's select_initial_step, first half: (h0, d1), and out = y + h0 f, where the
+    caller evaluates its field for :func:`first_size`."""
+    d0 = rms_scaled(y, y, rtol, atol)
+    d1 = rms_scaled(f, y, rtol, atol)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(y.shape[0]):
+        out[i] = y[i] + h0 * f[i]
+    return h0, d1
+
+
+@inlined_kernel
+def first_size(y, f, f1, h0, d1, rtol, atol, interval, max_step, work):
+    """scipy's select_initial_step, second half (order 7), f1 the field at y + h0 f: the
+    first step (s); ``work`` is scratch of y's size."""
+    for i in range(y.shape[0]):
+        work[i] = f1[i] - f[i]
+    d2 = rms_scaled(work, y, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval, max_step)
+
+
+@inlined_kernel
+def bound_step(h_abs, t, max_step):
+    """(step, min_step) before a step from t: the step within scipy's bounds, max_step and
+    ten ulps of t."""
+    min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
+    if h_abs > max_step:
+        h_abs = max_step
+    elif h_abs < min_step:
+        h_abs = min_step
+    return h_abs, min_step
+
+
+@inlined_kernel
+def next_step(err, h_abs, rejected):
+    """(accepted, next step) after a trial step of size h_abs with error norm err: scipy's
+    step-size control (no growth right after a rejection)."""
+    if err < 1.0:
+        factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err ** ERROR_EXPONENT)
+        if rejected:
+            factor = min(1.0, factor)
+        return True, h_abs * factor
+    return False, h_abs * max(MIN_FACTOR, SAFETY * err ** ERROR_EXPONENT)

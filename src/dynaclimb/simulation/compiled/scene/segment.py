@@ -262,25 +262,12 @@ def _brentq(P, E, PI, PA, states, mu, GI, GF, j, TO, TE, YO, HS, FD, nst, last_o
 def _first_step(P, E, PI, PA, states, mu, t, y, f, t_stop, z):
     """scipy's select_initial_step (order 7, with max_step)."""
     rtol, atol = P[RTOL], P[ATOL]
-    n = y.shape[0]
     interval = t_stop - t
-    d0 = rk.rms_scaled(y, y, rtol, atol)
-    d1 = rk.rms_scaled(f, y, rtol, atol)
-    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-    h0 = min(h0, interval)
-    y1 = np.empty(n)
-    f1 = np.empty(n)
-    for i in range(n):
-        y1[i] = y[i] + h0 * f[i]
+    y1 = np.empty(y.shape[0])
+    f1 = np.empty(y.shape[0])
+    h0, d1 = rk.first_trial(y, f, rtol, atol, interval, y1)
     rhs(P, E, t + h0, y1, PI, PA, states, mu, f1, z)
-    for i in range(n):
-        y1[i] = f1[i] - f[i]
-    d2 = rk.rms_scaled(y1, y, rtol, atol) / h0
-    if d1 <= 1e-15 and d2 <= 1e-15:
-        h1 = max(1e-6, h0 * 1e-3)
-    else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
-    return min(100.0 * h0, h1, interval, P[MAX_STEP])
+    return rk.first_size(y, f, f1, h0, d1, rtol, atol, interval, P[MAX_STEP], y1)
 
 
 @kernel
@@ -328,11 +315,7 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
     j_ev = -1
     s_ev = y.copy()
     while True:
-        min_step = 10.0 * abs(np.nextafter(t, math.inf) - t)
-        if h_abs > max_step:
-            h_abs = max_step
-        elif h_abs < min_step:
-            h_abs = min_step
+        h_abs, min_step = rk.bound_step(h_abs, t, max_step)
         rejected = False
         while True:
             if h_abs < min_step:
@@ -349,15 +332,9 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
             rhs(P, E, t + h, y_new, PI, PA, states, mu, K[rk.N_STAGES], z)
             nfev += rk.N_STAGES
             err = rk.error_norm(K, h, y, y_new, rtol, atol)
-            if err < 1.0:
-                factor = rk.MAX_FACTOR if err == 0.0 else min(rk.MAX_FACTOR,
-                                                             rk.SAFETY * err ** rk.ERROR_EXPONENT)
-                if rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
+            accepted, h_abs = rk.next_step(err, h_abs, rejected)
+            if accepted:
                 break
-            fac = rk.SAFETY * err ** rk.ERROR_EXPONENT
-            h_abs *= fac if fac > rk.MIN_FACTOR else rk.MIN_FACTOR
             rejected = True
         _stages(P, E, PI, PA, states, mu, t, h, y, K, yw, rk.N_STAGES + 1, 16, z)
         nfev += 3

@@ -174,7 +174,7 @@ def guard_values(P, E, x, y, th, G, out):
     for i in range(G.shape[0]):
         g0, g1, g2 = G[i, 0], G[i, 1], G[i, 2]
         # a vertex's or a peg's distance inline (guard_value's arithmetic): a call per row
-        # that passes E would cost ten times the distance
+        # that passes E would cost several times the distance
         if g0 == VERTEX:
             out[i] = body_distance_sc(V[g1, g2, 0], V[g1, g2, 1], x, y, s, c, SP[A0], SP[A1], SP[HALF_W])[0]
         elif g0 == PEG:

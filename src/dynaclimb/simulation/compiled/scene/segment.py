@@ -140,7 +140,7 @@ def _point_gap(GP, GF, SP, j, s, sn, cs):
     body's distance to the fixed point GP[j] (the same arithmetic as guard_value).
 
     Inlined and array-light: a call that passes the environment's arrays (a compiled call
-    reference-counts each one; E alone holds 14) costs ten times the distance itself.  So
+    reference-counts each one; E alone holds 14) costs several times the distance itself.  So
     the guard loops test ``GP[j, 0] == GP[j, 0]`` (a point) themselves and call
     :func:`_guard` only for the others (a corner's wall, at most eight)."""
     d = body_distance_sc(GP[j, 0], GP[j, 1], s[0], s[1], sn, cs, SP[A0], SP[A1], SP[HALF_W])[0]

@@ -371,16 +371,22 @@ def _check(z, J, vel, bias, states, impulse, e, mu, ftol, atol):
 
 
 @kernel
-def _options(vel, impulse, mu, forbid, opt, nopt):
+def _options(vel, no_slip, impulse, mu, forbid, opt, nopt):
     """Each contact's candidate states in the reference's order, less the forbidden one;
-    False when a tangential speed is too close to the 'not sliding' speed to call."""
+    False when a tangential speed is too close to the 'not sliding' speed to call.
+
+    A ``no_slip`` contact (the scene engine's point on a wall vertex: no direction to slide
+    in) sticks or separates only, whatever its tangential speed, so its speed is never too
+    close to call; between the planes no contact is one."""
     k = vel.shape[0]
     for i in range(k):
         n = 0
         vt = vel[i, 1]
-        if not impulse and abs(abs(vt) - _SLIP_TOL) < 1e-3 * _SLIP_TOL:
+        if no_slip[i]:
+            cands = (STICK, SEPARATE, -1, -1)
+        elif not impulse and abs(abs(vt) - _SLIP_TOL) < 1e-3 * _SLIP_TOL:
             return False
-        if impulse or abs(vt) <= _SLIP_TOL:
+        elif impulse or abs(vt) <= _SLIP_TOL:
             cands = (STICK, SEPARATE, -1, -1) if math.isinf(mu) else (STICK, SLIP_UP, SLIP_DOWN, SEPARATE)
         else:
             cands = ((SLIP_UP if vt > 0.0 else SLIP_DOWN), SEPARATE, -1, -1)
@@ -402,13 +408,14 @@ def _combo(c, nopt, opt, states):
 
 
 @kernel
-def _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rhs, ftol, atol, fscale,
-               out_states, z_out):
-    """The reference's choice among all combinations at friction ``mu`` (module docstring)."""
+def _enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, mu, e, phi_rhs, ftol, atol,
+               fscale, out_states, z_out):
+    """The reference's choice among all combinations at friction ``mu`` (module docstring);
+    ``no_slip`` (k,) flags the contacts that stick or separate only (:func:`_options`)."""
     k = J.shape[0]
     opt = np.full((k, 4), -1, dtype=np.int64)
     nopt = np.zeros(k, dtype=np.int64)
-    if not _options(vel, impulse, mu, forbid, opt, nopt):
+    if not _options(vel, no_slip, impulse, mu, forbid, opt, nopt):
         return AMBIGUOUS
     total = 1
     for i in range(k):
@@ -504,11 +511,12 @@ def solve(P, th, phi, qd, phidd, pc, pw, prev, forbid, impulse, mu, e, out_state
     acs = P[IVSCALE] if impulse else P[ASCALE]
     ftol, atol = _REL_TOL * fs, _REL_TOL * acs
     phi_rhs = 0.0 if impulse else phidd
-    out = _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rhs, ftol, atol, fs,
-                     out_states, z_out)
+    no_slip = np.zeros(pc.shape[0], dtype=np.bool_)  # a corner on a plane can always slide
+    out = _enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, mu, e, phi_rhs, ftol,
+                     atol, fs, out_states, z_out)
     if out == NONE and math.isinf(mu):
-        out = _enumerate(M, N, J, vel, bias, targets, prev, forbid, impulse, _MU_LIMIT, e, phi_rhs, ftol,
-                         atol, fs, out_states, z_out)
+        out = _enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, _MU_LIMIT, e,
+                         phi_rhs, ftol, atol, fs, out_states, z_out)
         return out, out == OK
     return out, False
 

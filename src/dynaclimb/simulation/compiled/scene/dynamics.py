@@ -3,10 +3,10 @@
 The vector field of a mode, the force and impulse problems and the projection onto a mode
 are those of :mod:`dynaclimb.model.contact` with the pairs' kinematics from
 :func:`.geometry.kinematics` and gravity in any direction (:func:`.pack.bias_forces`).
-The linear systems and the consistency tests are the planes engine's
+The linear systems, the consistency tests and the enumeration are the planes engine's
 (:mod:`dynaclimb.simulation.compiled.complementarity`: ``_assemble``, ``_linsolve``,
-``_check``, ``_combo``); the enumeration is repeated here for the pairs that stick or
-separate only (a corner on a wall vertex, ``no_slip``).
+``_enumerate``), told which pairs stick or separate only (a corner on a wall vertex,
+:func:`_no_slip`).
 
 Pairs: ``PI`` (k, 4) int64 rows (body, side, kind, index), ``PA`` (k,) their normal angles.
 """
@@ -28,10 +28,8 @@ from dynaclimb.simulation.compiled.scene.pack import bias_forces
 __all__ = ["setup", "mode_dynamics", "rhs", "solve", "project", "OK", "NONE", "AMBIGUOUS"]
 
 OK, NONE, AMBIGUOUS = cpl.OK, cpl.NONE, cpl.AMBIGUOUS
-STICK, SLIP_UP, SLIP_DOWN, SEPARATE = cpl.STICK, cpl.SLIP_UP, cpl.SLIP_DOWN, cpl.SEPARATE
+STICK = cpl.STICK
 _REL_TOL = rules.REL_TOL
-_RESIDUAL = rules.RESIDUAL_TOL
-_SLIP_TOL = rules.SLIP_TOL
 _MU_LIMIT = rules.MU_LIMIT
 
 
@@ -97,83 +95,15 @@ def rhs(P, E, t, s, PI, PA, states, mu, ds, z):
 
 
 @kernel
-def _options(PI, vel, impulse, mu, forbid, opt, nopt):
-    """Each pair's candidate states in the reference's order, less the forbidden one; a
-    corner on a wall vertex sticks or separates only.  False when a tangential speed is
-    too close to the 'not sliding' speed to call."""
-    k = vel.shape[0]
+def _no_slip(PI):
+    """(k,) flags of the pairs that stick or separate only: a body corner (body 0-3) on a
+    wall vertex has no direction to slide in (:meth:`dynaclimb.model.scene.Scene.no_slip`;
+    an edge on a vertex slides along the edge)."""
+    k = PI.shape[0]
+    out = np.zeros(k, dtype=np.bool_)
     for i in range(k):
-        n = 0
-        vt = vel[i, 1]
-        if PI[i, 0] < 4 and PI[i, 2] == VTX:
-            cands = (STICK, SEPARATE, -1, -1)
-        elif not impulse and abs(abs(vt) - _SLIP_TOL) < 1e-3 * _SLIP_TOL:
-            return False
-        elif impulse or abs(vt) <= _SLIP_TOL:
-            cands = (STICK, SEPARATE, -1, -1) if math.isinf(mu) else (STICK, SLIP_UP, SLIP_DOWN, SEPARATE)
-        else:
-            cands = ((SLIP_UP if vt > 0.0 else SLIP_DOWN), SEPARATE, -1, -1)
-        for c in cands:
-            if c >= 0 and c != forbid[i]:
-                opt[i, n] = c
-                n += 1
-        nopt[i] = n
-    return True
-
-
-@kernel
-def _enumerate(PI, M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rhs, ftol, atol,
-               fscale, out_states, z_out):
-    """The reference's choice among all combinations at friction mu (the planes engine's
-    ``complementarity._enumerate`` with the pairs' own options)."""
-    k = J.shape[0]
-    opt = np.full((k, 4), -1, dtype=np.int64)
-    nopt = np.zeros(k, dtype=np.int64)
-    if not _options(PI, vel, impulse, mu, forbid, opt, nopt):
-        return AMBIGUOUS
-    total = 1
-    for i in range(k):
-        total *= nopt[i]
-    n = 5 + 2 * k
-    A = np.empty((n, n))
-    b = np.empty(n)
-    states = np.empty(k, dtype=np.int64)
-    thr = _RESIDUAL * max(1.0, fscale)
-    for ch in range(k + 1):
-        for c in range(total):
-            cpl._combo(c, nopt, opt, states)
-            changes = 0
-            for i in range(k):
-                p = prev[i] if prev[i] >= 0 else STICK
-                if p != states[i]:
-                    changes += 1
-            if changes != ch:
-                continue
-            cpl._assemble(M, N, J, states, targets, mu, phi_rhs, A, b)
-            z, exact = cpl._linsolve(A, b, k)
-            finite = True
-            for i in range(n):
-                if not math.isfinite(z[i]):
-                    finite = False
-            if not finite:
-                continue
-            res = 0.0
-            if not exact:
-                Az = A @ z
-                for i in range(n):
-                    res = max(res, abs(Az[i] - b[i]))
-            if res > 1.02 * thr:
-                continue
-            v = cpl._check(z, J, vel, bias, states, impulse, e, mu, ftol, atol)
-            if v == 0:
-                continue
-            if v == -1 or res > 0.98 * thr:
-                return AMBIGUOUS
-            for i in range(k):
-                out_states[i] = states[i]
-            z_out[:n] = z
-            return OK
-    return NONE
+        out[i] = PI[i, 0] < 4 and PI[i, 2] == VTX
+    return out
 
 
 @kernel
@@ -185,11 +115,12 @@ def solve(P, E, q, qd, phidd, PI, PA, prev, forbid, impulse, mu, e, out_states, 
     acs = P[IVSCALE] if impulse else P[ASCALE]
     ftol, atol = _REL_TOL * fs, _REL_TOL * acs
     phi_rhs = 0.0 if impulse else phidd
-    out = _enumerate(PI, M, N, J, vel, bias, targets, prev, forbid, impulse, mu, e, phi_rhs, ftol, atol,
-                     fs, out_states, z_out)
+    no_slip = _no_slip(PI)
+    out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, mu, e, phi_rhs, ftol,
+                         atol, fs, out_states, z_out)
     if out == NONE and math.isinf(mu):
-        out = _enumerate(PI, M, N, J, vel, bias, targets, prev, forbid, impulse, _MU_LIMIT, e, phi_rhs,
-                         ftol, atol, fs, out_states, z_out)
+        out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, _MU_LIMIT, e,
+                             phi_rhs, ftol, atol, fs, out_states, z_out)
         return out, out == OK
     return out, False
 

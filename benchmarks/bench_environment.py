@@ -223,32 +223,12 @@ def wall_x(wall, y):
     return x
 
 
-@dataclasses.dataclass
-class MjRun(bm.MjRun):
-    """``bench_mujoco.MjRun`` with the stepping loop's CPU time (s)."""
-
-    cpu: float = math.nan
-
-
-def run_mujoco(params: P.ClimberParams, settings: mjcf.MjcfSettings, leaps: int, transient: int = 0
-               ) -> MjRun:
-    """``bench_mujoco.run_mujoco`` for any exported model, with or without an environment.
-
-    The same loop: ``mj_step``, the controls before each step, a leap at a contact onset on
-    the side opposite the previous one, the impact's CoM height from the pre-step state, a
-    fall, a blow-up or the time limit ending the run.  A wall geom is ``wall_left``/
-    ``wall_right`` (the planes) or ``wall_left_<i>``/``wall_right_<i>`` (an environment's
-    boxes); a peg counts for the side of the body it touches (the contact point left or right
-    of the body's centre), as dynaclimb's events name it.  A corner farther than W / 4 beyond
-    its wall's x at its height has left the channel.
-    """
-    m = mujoco.MjModel.from_xml_string(mjcf.to_mjcf(params, settings))
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
-    A, omega, phase = params.drive.A, params.drive.omega, params.drive.phase
-    Jw2 = mjcf.phi_armature(params, settings) * omega * omega
-    dt = m.opt.timestep
-    body, centre = m.body("body").id, m.geom("body_box").id
+def environment_sides(m: mujoco.MjModel) -> bm.SideRule:
+    """The contact-side rule of any exported model (``bench_mujoco.SideRule``): a wall geom
+    is ``wall_left``/``wall_right`` (the planes) or ``wall_left_<i>``/``wall_right_<i>`` (an
+    environment's boxes); a peg counts for the side of the body it touches (the contact
+    point left or right of the body's centre), as dynaclimb's events name it."""
+    centre = m.geom("body_box").id
     side_of: dict[int, int] = {}  # geom -> 0 left wall, 1 right wall, -1 a peg
     for g in range(m.ngeom):
         name = m.geom(g).name
@@ -258,67 +238,40 @@ def run_mujoco(params: P.ClimberParams, settings: mjcf.MjcfSettings, leaps: int,
             side_of[g] = 1
         elif name.startswith("peg_"):
             side_of[g] = -1
-    env = params.environment
-    corners = [m.geom(mjcf.corner_geom_name(c)).id for c in model.CORNERS]
-    slack = 0.25 * params.robot.W
-    t_end = d.time + (leaps + 20) * 2 * math.pi / omega
-    mujoco.mj_forward(m, d)
-    y_start = float(d.subtree_com[body][2])
-    impacts: list[tuple[float, int, float]] = []
-    last_wall, prev, status, steps = -1, 0, "time limit", 0
-    sin, cos, ctrl = math.sin, math.cos, d.ctrl
-    t0, c0 = time.perf_counter(), time.process_time()
-    while d.time < t_end:
-        arg = omega * d.time + phase
-        s = A * sin(arg)
-        ctrl[0] = s
-        ctrl[1] = A * omega * cos(arg)
-        ctrl[2] = -Jw2 * s
-        mujoco.mj_step(m, d)
-        steps += 1
+
+    def sides(d: mujoco.MjData) -> int:
         now = 0
-        if d.ncon:
-            con, cx = d.contact, None
-            for i in range(d.ncon):
-                w = side_of.get(int(con.geom1[i]), side_of.get(int(con.geom2[i])))
-                if w is None:
-                    continue
-                if w < 0:
-                    if cx is None:
-                        cx = float(d.geom_xpos[centre][0])
-                    w = 0 if con.pos[i][0] < cx else 1
-                now |= 1 << w
-        new = now & ~prev
-        prev = now
-        if new:
-            wall = 0 if new & 1 else 1
-            if wall != last_wall:
-                impacts.append((d.time - dt, wall, float(d.subtree_com[body][2])))
-                last_wall = wall
-                if len(impacts) > leaps:
-                    status = "completed"
-                    break
-        if steps % 256 == 0:
-            if not np.all(np.isfinite(d.qpos)) or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
-                status = "unstable"
-                break
-            if d.subtree_com[body][2] < y_start - params.tolerances.fall_distance:
-                status = "fell"
-                break
-            xs, zs = d.geom_xpos[corners, 0], d.geom_xpos[corners, 2]
-            if env is None:
-                lo, hi = -0.5 * params.channel.d, 0.5 * params.channel.d
-            else:
-                lo, hi = wall_x(env.left_wall, zs), wall_x(env.right_wall, zs)
-            if np.any(xs < lo - slack) or np.any(xs > hi + slack):
-                status = "left channel"
-                break
-    wall_s, cpu_s = time.perf_counter() - t0, time.process_time() - c0
-    dys = [b[2] - a[2] for a, b in zip(impacts, impacts[1:])]
-    times = [b[0] - a[0] for a, b in zip(impacts, impacts[1:])]
-    period, dy, bound, leap_time = bm.steady_mean(dys, times, transient, dt)
-    return MjRun(timestep=dt, wall=wall_s, steps=steps, leaps=len(dys), status=status, dy_leap=dy,
-                 dy_bound=bound, leap_time=leap_time, period=period, impacts=impacts, dys=dys, cpu=cpu_s)
+        con, cx = d.contact, None
+        for i in range(d.ncon):
+            w = side_of.get(int(con.geom1[i]), side_of.get(int(con.geom2[i])))
+            if w is None:
+                continue
+            if w < 0:
+                if cx is None:  # the body's centre x (m), once a step
+                    cx = float(d.geom_xpos[centre][0])
+                w = 0 if con.pos[i][0] < cx else 1
+            now |= 1 << w
+        return now
+
+    return sides
+
+
+def environment_channel(params: P.ClimberParams, z: np.ndarray) -> tuple:
+    """x (m) of the left and the right wall at heights ``z`` (m): the environment's walls
+    (:func:`wall_x`), or the planes without one."""
+    env = params.environment
+    if env is None:
+        return bm.plane_channel(params, z)
+    return wall_x(env.left_wall, z), wall_x(env.right_wall, z)
+
+
+def run_mujoco(params: P.ClimberParams, settings: mjcf.MjcfSettings, leaps: int, transient: int = 0
+               ) -> bm.MjRun:
+    """``bench_mujoco.run_mujoco`` for any exported model, with or without an environment:
+    the walls' and pegs' sides from :func:`environment_sides`, the channel's walls from
+    :func:`environment_channel`."""
+    return bm.run_mujoco(params, settings, leaps, transient, sides=environment_sides,
+                         channel=environment_channel)
 
 
 def collision_cost(params: P.ClimberParams, settings: mjcf.MjcfSettings, calls: int = 2000

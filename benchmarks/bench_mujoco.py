@@ -30,6 +30,7 @@ import math
 import platform
 import sys
 import time
+from collections.abc import Callable
 
 try:
     import mujoco
@@ -47,7 +48,11 @@ from dynaclimb.params import ClimberParams, preset
 
 @dataclasses.dataclass
 class MjRun:
-    """One MuJoCo run: leap impacts and what they give."""
+    """One MuJoCo run: leap impacts and what they give.
+
+    ``wall`` and ``cpu`` are the stepping loop's wall-clock and process CPU time (s),
+    ``impacts`` its leap impacts (t s, wall 0 left / 1 right, CoM height m), ``dys`` the CoM
+    height gain (m) of each leap, ``period`` the gait's period in leaps (0: none found)."""
 
     timestep: float
     wall: float
@@ -60,15 +65,52 @@ class MjRun:
     impacts: list = dataclasses.field(default_factory=list)
     dys: list = dataclasses.field(default_factory=list)
     period: int = 0
+    cpu: float = math.nan
 
     @property
     def per_leap(self) -> float:
         return self.wall / self.leaps if self.leaps else math.nan
 
 
+SideRule = Callable[[mujoco.MjData], int]
+"""Which walls a step's contacts touch, as a bit mask (1: the left wall, 2: the right one),
+read from ``data.contact``; called only at a step with contacts."""
+
+
+def plane_sides(m: mujoco.MjModel) -> SideRule:
+    """The contact-side rule of the planes' model: a contact with the geom ``wall_left`` is
+    on the left wall, one with ``wall_right`` on the right (the other geom is a corner)."""
+    walls = {m.geom("wall_left").id: 0, m.geom("wall_right").id: 1}
+
+    def sides(d: mujoco.MjData) -> int:
+        now = 0
+        for g in d.contact.geom.ravel():  # (ncon, 2): a wall and a corner, either order
+            w = walls.get(int(g))
+            if w is not None:
+                now |= 1 << w
+        return now
+
+    return sides
+
+
+def plane_channel(params: ClimberParams, z: np.ndarray) -> tuple[float, float]:
+    """x (m) of the left and the right wall at the corners' heights ``z`` (m): the planes
+    x = -/+ d/2 at every height."""
+    half = 0.5 * params.channel.d
+    return -half, half
+
+
 def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, transient: int,
-               max_periods: float | None = None) -> MjRun:
-    """Step the exported model until ``leaps`` leaps (or a fall, a blow-up, the time limit)."""
+               max_periods: float | None = None,
+               sides: Callable[[mujoco.MjModel], SideRule] = plane_sides,
+               channel: Callable[[ClimberParams, np.ndarray], tuple] = plane_channel) -> MjRun:
+    """Step the exported model until ``leaps`` leaps (or a fall, a blow-up, the time limit:
+    ``max_periods`` forcing periods, default leaps + 20).
+
+    ``sides(model)`` gives the rule that says which walls a step's contacts touch (a leap
+    ends at a contact onset on the wall opposite the previous one); ``channel(params, z)``
+    the walls' x (m) at the corners' heights z (m): a corner farther than W / 4 beyond its
+    wall has left the channel.  The defaults are the planes' model."""
     m = mujoco.MjModel.from_xml_string(mjcf.to_mjcf(params, settings))
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key("start").id)
@@ -76,9 +118,9 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
     Jw2 = mjcf.phi_armature(params, settings) * omega * omega
     dt = m.opt.timestep
     body = m.body("body").id
-    walls = {m.geom("wall_left").id: 0, m.geom("wall_right").id: 1}
+    contact_sides = sides(m)
     corners = [m.geom(mjcf.corner_geom_name(c)).id for c in mjcf.model.CORNERS]
-    half = 0.5 * params.channel.d
+    slack = 0.25 * params.robot.W
     t_end = d.time + (max_periods or (leaps + 20)) * 2 * math.pi / omega
     mujoco.mj_forward(m, d)
     y_start = float(d.subtree_com[body][2])
@@ -89,7 +131,7 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
     sin, cos = math.sin, math.cos
     ctrl = d.ctrl
     steps = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     while d.time < t_end:
         arg = omega * d.time + phase
         s = A * sin(arg)
@@ -98,12 +140,7 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
         ctrl[2] = -Jw2 * s
         mujoco.mj_step(m, d)
         steps += 1
-        now = 0
-        if d.ncon:
-            for g in d.contact.geom.ravel():  # (ncon, 2): a wall and a corner, either order
-                w = walls.get(int(g))
-                if w is not None:
-                    now |= 1 << w
+        now = contact_sides(d) if d.ncon else 0
         new = now & ~prev
         prev = now
         if new:
@@ -122,16 +159,17 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
             if d.subtree_com[body][2] < y_start - params.tolerances.fall_distance:
                 status = "fell"
                 break
-            xs = d.geom_xpos[corners, 0]
-            if np.max(np.abs(xs)) > half + 0.25 * params.robot.W:
+            xs, zs = d.geom_xpos[corners, 0], d.geom_xpos[corners, 2]
+            lo, hi = channel(params, zs)
+            if np.any(xs < lo - slack) or np.any(xs > hi + slack):
                 status = "left channel"
                 break
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     dys = [impacts[k + 1][2] - impacts[k][2] for k in range(len(impacts) - 1)]
     times = [impacts[k + 1][0] - impacts[k][0] for k in range(len(impacts) - 1)]
     period, dy, bound, leap_time = steady_mean(dys, times, transient, dt)
     return MjRun(timestep=dt, wall=wall, steps=steps, leaps=len(dys), status=status, dy_leap=dy,
-                 dy_bound=bound, leap_time=leap_time, period=period, impacts=impacts, dys=dys)
+                 dy_bound=bound, leap_time=leap_time, period=period, impacts=impacts, dys=dys, cpu=cpu)
 
 
 def steady_mean(dys: list[float], times: list[float], transient: int, dt: float

@@ -294,7 +294,7 @@ def test_a_steps_travel_bounds_every_body_points_motion(t, thd, vx, vy, th, h):
     y1 = np.empty(8)
     rk.solution(y0, K, h, y1)
     K[rk.N_STAGES] = f(t + h, y1)
-    bound = cseg._step_travel(K, h, pack_scene(p)[13][cscene.pack.SIZE])
+    bound = cseg._step_travel(P, E, K, h)
     fine = solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)
     start = _corners(p, y0[:3])
     moved = 0.0

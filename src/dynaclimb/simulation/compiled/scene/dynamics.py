@@ -2,14 +2,17 @@
 
 The vector field of a mode, the force and impulse problems and the projection onto a mode
 are those of :mod:`dynaclimb.model.contact` with the pairs' kinematics from
-:func:`.geometry.kinematics` and gravity in any direction (:func:`.pack.bias_forces`).
-The linear systems, the consistency tests and the enumeration are the planes engine's
-(:mod:`dynaclimb.simulation.compiled.complementarity`: ``_assemble``, ``_linsolve``,
-``_enumerate``), told which pairs stick or separate only (a corner on a wall vertex,
-:func:`_no_slip`).
+:func:`.pairs.kinematics` (the body's and the pendulum's) and gravity in any direction
+(:func:`.pack.bias_forces`).  The linear systems, the consistency tests and the
+enumeration are the planes engine's (:mod:`dynaclimb.simulation.compiled.complementarity`:
+``_assemble``, ``_linsolve``, ``_enumerate``), told which pairs stick or separate only (a
+point on a wall vertex, :func:`_no_slip`).
 
-Pairs: ``PI`` (k, 4) int64 rows (body, side, kind, index), ``PA`` (k,) their normal angles.
-"""
+Pairs: ``PI`` (k, 4) int64 rows (body, side, kind, index), ``PA`` (k,) their floats (a
+normal's angle; the rod's side of a vertex, :mod:`.pendulum`).  A pendulum pair's J has a
+phi column, so its force enters phi's equation too: the system's phi row holds phi_ddot
+to the drive's (at an impact, phi_dot's jump to 0) and the motor's torque (impulse) is
+what that takes, as in the reference."""
 
 from __future__ import annotations
 
@@ -22,8 +25,8 @@ from dynaclimb.simulation.compiled import complementarity as cpl
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import drive
 from dynaclimb.simulation.compiled.layout import ASCALE, FSCALE, IFSCALE, IVSCALE
-from dynaclimb.simulation.compiled.scene.geometry import VTX, kinematics
 from dynaclimb.simulation.compiled.scene.pack import bias_forces
+from dynaclimb.simulation.compiled.scene.pairs import kinematics, no_slip
 
 __all__ = ["setup", "mode_dynamics", "rhs", "solve", "project", "OK", "NONE", "AMBIGUOUS"]
 
@@ -48,7 +51,7 @@ def setup(P, E, q, qd, PI, PA, impulse, e):
     bias = np.empty((k, 2))
     targets = np.empty((k, 2))
     for i in range(k):
-        kinematics(P, E, q[0], q[1], q[2], qd, PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i],
+        kinematics(P, E, q[0], q[1], q[2], q[3], qd, PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i],
                    J[i], vel[i], bias[i])
         if impulse:
             vn_target = -e * vel[i, 0] if vel[i, 0] < 0.0 else 0.0
@@ -95,14 +98,14 @@ def rhs(P, E, t, s, PI, PA, states, mu, ds, z):
 
 
 @kernel
-def _no_slip(PI):
-    """(k,) flags of the pairs that stick or separate only: a body corner (body 0-3) on a
-    wall vertex has no direction to slide in (:meth:`dynaclimb.model.scene.Scene.no_slip`;
-    an edge on a vertex slides along the edge)."""
+def _no_slip(PI, SP):
+    """(k,) flags of the pairs that stick or separate only: a point (a body corner, a point
+    bob) on a wall vertex has no direction to slide in (:func:`.pairs.no_slip`; an edge on
+    a vertex slides along the edge, a disc bob rolls or slides round it)."""
     k = PI.shape[0]
     out = np.zeros(k, dtype=np.bool_)
     for i in range(k):
-        out[i] = PI[i, 0] < 4 and PI[i, 2] == VTX
+        out[i] = no_slip(SP, PI[i, 0], PI[i, 2])
     return out
 
 
@@ -115,11 +118,11 @@ def solve(P, E, q, qd, phidd, PI, PA, prev, forbid, impulse, mu, e, out_states, 
     acs = P[IVSCALE] if impulse else P[ASCALE]
     ftol, atol = _REL_TOL * fs, _REL_TOL * acs
     phi_rhs = 0.0 if impulse else phidd
-    no_slip = _no_slip(PI)
-    out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, mu, e, phi_rhs, ftol,
-                         atol, fs, out_states, z_out)
+    stick_only = _no_slip(PI, E[13])
+    out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, stick_only, impulse, mu, e, phi_rhs,
+                         ftol, atol, fs, out_states, z_out)
     if out == NONE and math.isinf(mu):
-        out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, no_slip, impulse, _MU_LIMIT, e,
+        out = cpl._enumerate(M, N, J, vel, bias, targets, prev, forbid, stick_only, impulse, _MU_LIMIT, e,
                              phi_rhs, ftol, atol, fs, out_states, z_out)
         return out, out == OK
     return out, False

@@ -7,8 +7,9 @@ pair, the pair's frame and kinematics, the feature-change margins), on the array
 :func:`.pack.pack_scene`.
 
 Guard keys are int triples (kind, i, j): (WALL, corner, wall), (VERTEX, wall, vertex),
-(PEG, peg, -1).  A contact pair is four ints (body, side, kind, index) and a float, the
-normal angle of a corner on a wall vertex (nan: none, the vertex's pseudo-normal).
+(PEG, peg, -1) (the pendulum's: :mod:`.pendulum`).  A contact pair is four ints (body,
+side, kind, index) and a float, the normal angle of a corner on a wall vertex (nan: none,
+the vertex's pseudo-normal).
 """
 
 from __future__ import annotations
@@ -22,7 +23,8 @@ from dynaclimb.simulation.compiled.kin import corner_ab
 from dynaclimb.simulation.compiled.scene.pack import A0, A1, CAP, HALF_W, RESCAN, RMAX, SIZE
 
 __all__ = ["wall_distance", "body_distance", "body_distance_sc", "guard_value", "resolve", "frame",
-           "kinematics", "near_features", "segment_margin", "edge_margin", "corner_margin", "booked_corner",
+           "kinematics", "near_features", "segment_margin", "segment_margin_at", "segment_end_pair",
+           "segment_end_pair_at", "edge_margin", "corner_margin", "booked_corner",
            "guard_of", "WALL", "VERTEX", "PEG", "SEG", "VTX", "PEG_KIND"]
 
 WALL, VERTEX, PEG = 0, 1, 2
@@ -365,8 +367,15 @@ def edge_margin(P, E, x, y, th, body, side, kind, idx, ang):
 @kernel
 def segment_margin(P, E, x, y, th, body, side, idx):
     """A corner on segment idx: its distance (m) from the segment's nearer finite end."""
-    V, T, LN, NV = E[0], E[1], E[3], E[6]
     px, py = corner_point(P, body, x, y, th)
+    return segment_margin_at(E, side, idx, px, py)
+
+
+@kernel
+def segment_margin_at(E, side, idx, px, py):
+    """The point (px, py) on segment idx of wall ``side`` (a corner, the bob's centre): its
+    distance (m) from the segment's nearer finite end (inf on a wall's two infinite ends)."""
+    V, T, LN, NV = E[0], E[1], E[3], E[6]
     along = T[side, idx, 0] * (px - V[side, idx, 0]) + T[side, idx, 1] * (py - V[side, idx, 1])
     lo = along if idx > 0 else math.inf
     hi = LN[side, idx] - along if idx < NV[side] - 2 else math.inf
@@ -377,8 +386,14 @@ def segment_margin(P, E, x, y, th, body, side, idx):
 def segment_end_pair(P, E, x, y, th, body, side, idx):
     """(pair kind, index, struck) a corner sliding off segment idx's end becomes
     (:meth:`dynaclimb.model.scene.Scene.segment_end_pair`)."""
-    V, T, LN, CV = E[0], E[1], E[3], E[5]
     px, py = corner_point(P, body, x, y, th)
+    return segment_end_pair_at(E, side, idx, px, py)
+
+
+@kernel
+def segment_end_pair_at(E, side, idx, px, py):
+    """(pair kind, index, struck) of the point (px, py) sliding off segment idx's end."""
+    V, T, LN, CV = E[0], E[1], E[3], E[5]
     along = T[side, idx, 0] * (px - V[side, idx, 0]) + T[side, idx, 1] * (py - V[side, idx, 1])
     at_top = along > 0.5 * LN[side, idx]
     v = idx + 1 if at_top else idx

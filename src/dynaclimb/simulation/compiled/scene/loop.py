@@ -9,8 +9,10 @@ slip stop the force problem preferring the state crossed into, forbidding the st
 where the guard's zero changed nothing, muting a self-locking wedge's lift-off, and the
 release of contacts whose force starts at zero and falls; at a feature change the pair's
 new feature (an edge's end corner, an edge turned flush, the vertex or next segment past
-a segment's end).  Runs end as the reference's do (leaps, t_end, fell, left_channel,
-jammed, chattering, max_events); heights are measured against gravity.
+a segment's end, a foot on the rod reaching the rod's end).  With the pendulum colliding,
+a closed point bob also holds the rod's guards of its feature at zero (Scene.watching) and
+the pendulum's impacts count no leaps.  Runs end as the reference's do (leaps, t_end,
+fell, left_channel, jammed, chattering, max_events); heights are measured against gravity.
 
 The bookkeeping between events (contact pairs as tuples, release offsets, mutes) is
 Python; every number the physics needs (distances, pair kinematics, contact problems,
@@ -34,8 +36,10 @@ from dynaclimb.model.modes import mode_label
 from dynaclimb.simulation.compiled.layout import pack
 from dynaclimb.simulation.compiled.scene import dynamics as dyn
 from dynaclimb.simulation.compiled.scene import geometry as geo
+from dynaclimb.simulation.compiled.scene import pairs
+from dynaclimb.simulation.compiled.scene import pendulum as pen
 from dynaclimb.simulation.compiled.scene import segment as seg
-from dynaclimb.simulation.compiled.scene.pack import LOCAL, RESCAN, pack_scene
+from dynaclimb.simulation.compiled.scene.pack import BOB_R, LOCAL, PENDULUM, RESCAN, pack_scene
 from dynaclimb.trajectory import Event, Status
 
 __all__ = ["run", "Unsupported"]
@@ -69,9 +73,23 @@ def _pair(r) -> tuple:
     return (int(body), int(side), int(kind), int(idx), float(ang))
 
 
+_TWO_INT_KEYS = (geo.PEG, pen.BOB_WALL, pen.BOB_PEG, pen.ROD_PEG)
+"""Guard kinds whose keys are (kind, index) in the reference (the rest: (kind, i, j))."""
+
+
+def _key(g0, g1, g2) -> tuple:
+    """The reference's guard key of a kernel's (kind, i, j) row."""
+    return (int(g0), int(g1)) if g0 in _TWO_INT_KEYS else (int(g0), int(g1), int(g2))
+
+
 def _guard_of(pair) -> tuple:
-    g = geo.guard_of(*pair[:4])
-    return (g[0], g[1]) if g[0] == geo.PEG else tuple(int(v) for v in g)
+    """The guard key that watches a pair (Scene.guard_of)."""
+    body, side, kind, idx = pair[:4]
+    if body == pen.BOB:
+        return (pen.BOB_PEG, idx) if kind == geo.PEG_KIND else (pen.BOB_WALL, side)
+    if body == pen.ROD:
+        return (pen.ROD_PEG, idx) if kind == geo.PEG_KIND else (pen.ROD_VERTEX, side, idx)
+    return _key(*geo.guard_of(body, side, kind, idx))
 
 
 def _g3(gk):
@@ -95,11 +113,15 @@ class _Sim:
         self.painleve = 0
         self.near: list[tuple] = []
         self.q_scan = np.zeros(4)
+        self.pendulum = bool(self.E[13][PENDULUM])
+        self.point_bob = self.E[13][BOB_R] == 0.0
 
     def rescan_at(self, q):
         self.q_scan = np.array(q, dtype=float)
         keys = geo.near_features(self.E, float(q[0]), float(q[1]))
-        self.near = [(int(a), int(b)) if a == geo.PEG else (int(a), int(b), int(c)) for a, b, c in keys]
+        if self.pendulum:
+            keys = np.concatenate([keys, pen.near_features(self.P, self.E, float(q[0]), float(q[1]))])
+        self.near = [_key(a, b, c) for a, b, c in keys]
         self.near_rows = np.array([_g3(gk) for gk in self.near], dtype=np.int64).reshape(-1, 3)
         self.near_index = {gk: i for i, gk in enumerate(self.near)}
         self.near_gap_rows = np.column_stack([np.full(len(self.near), seg.GAP, dtype=np.int64),
@@ -108,23 +130,24 @@ class _Sim:
     def near_values(self, q) -> np.ndarray:
         """Every near guard's value at q, in ``self.near``'s order (one kernel call)."""
         out = np.empty(len(self.near))
-        geo.guard_values(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), self.near_rows, out)
+        pairs.guard_values(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(q[3]), self.near_rows,
+                           out)
         return out
 
     def guard_value(self, q, gk) -> float:
-        return geo.guard_value(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), *_g3(gk))
+        return pairs.guard_value(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(q[3]), *_g3(gk))
 
     def resolve(self, q, gk, qd=None) -> tuple:
         has = qd is not None
-        v = qd if has else (0.0, 0.0, 0.0)
-        return _pair(geo.resolve(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(v[0]),
-                                 float(v[1]), float(v[2]), has, *_g3(gk)))
+        v = qd if has else (0.0, 0.0, 0.0, 0.0)
+        return _pair(pairs.resolve(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(q[3]),
+                                   float(v[0]), float(v[1]), float(v[2]), float(v[3]), has, *_g3(gk)))
 
     def kin(self, q, qd, pair):
         J, vel, bias = np.empty((2, 4)), np.empty(2), np.empty(2)
         ang = pair[4] if len(pair) > 4 else math.nan
-        geo.kinematics(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), np.asarray(qd, dtype=float),
-                       *pair[:4], ang, J, vel, bias)
+        pairs.kinematics(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(q[3]),
+                         np.asarray(qd, dtype=float), *pair[:4], ang, J, vel, bias)
         return J, vel, bias
 
     def pair_gap(self, q, pair) -> float:
@@ -132,9 +155,30 @@ class _Sim:
 
     def world_force(self, q, pair, lam):
         ang = pair[4] if len(pair) > 4 else math.nan
-        _, _, nx, ny, tx, ty = geo.frame(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), *pair[:4],
-                                         ang)
+        nx, ny, tx, ty = pairs.world_frame(self.P, self.E, float(q[0]), float(q[1]), float(q[2]), float(q[3]),
+                                           *pair[:4], ang)
         return np.array([lam[0] * nx + lam[1] * tx, lam[0] * ny + lam[1] * ty])
+
+    def watching(self, pair) -> set:
+        """The guards a closed pair holds at zero (Scene.watching): its own, and for a point
+        bob the rod's guard of the feature it touches too (the rod's end touches it)."""
+        out = {_guard_of(pair)}
+        body, side, kind, idx = pair[:4]
+        if body == pen.BOB and self.point_bob:
+            if kind == geo.VTX:
+                out.add((pen.ROD_VERTEX, side, idx))
+            elif kind == geo.SEG:
+                out |= {(pen.ROD_VERTEX, side, idx), (pen.ROD_VERTEX, side, idx + 1)}
+            else:
+                out.add((pen.ROD_PEG, idx))
+        return out
+
+    def watched(self, pair_keys) -> set:
+        """The guards the closed pairs hold at zero (none of them is listed)."""
+        return set().union(*(self.watching(k) for k in pair_keys))
+
+    def no_slip(self, pair) -> bool:
+        return bool(pairs.no_slip(self.E[13], pair[0], pair[2]))
 
     def names(self, pair):
         return model.BODY_FEATURES[pair[0]], model.WALLS[pair[1]]
@@ -157,7 +201,7 @@ class _Sim:
         out = [cp.key for cp in contacts]
         if struck not in out:
             out.append(struck)
-        watched = {_guard_of(k) for k in out}
+        watched = self.watched(out)
         values = self.near_values(q)
         for i in np.flatnonzero((np.abs(values) > _TOUCH_LO) & (np.abs(values) <= _TOUCH_HI)):
             if self.near[i] not in watched:
@@ -244,10 +288,11 @@ class _Sim:
 
     # -- the guards of a mode (SceneModes.guards' order) ------------------------------------
     def guards(self, contacts, release_gaps, muted, y_com0):
-        # the near features' gap guards, in their order, as arrays (a long wall has hundreds)
+        # the near features' gap guards, in their order, as arrays (a long wall has hundreds),
+        # less those the closed pairs hold at zero (Scene.watching)
         keep = np.ones(len(self.near), dtype=bool)
-        for cp in contacts:
-            i = self.near_index.get(_guard_of(cp.key))
+        for gk in self.watched([cp.key for cp in contacts]):
+            i = self.near_index.get(gk)
             if i is not None:
                 keep[i] = False
         gap_off = np.zeros(len(self.near))
@@ -263,22 +308,11 @@ class _Sim:
             kinds.append(("liftoff", i))
             GI.append((seg.LIFT, i, 0, 0))
             GF.append((0.0, 0.0, 0.0))
-            body, kind = cp.corner, cp.feature[0]
-            if body < 4 and kind == geo.SEG and cp.state != STICK:
-                kinds.append(("feature_change", i, "segment_end"))
-                GI.append((seg.SEGEND, i, 0, 0))
+            for how, row in _feature_guards(cp):
+                kinds.append(("feature_change", i, how))
+                GI.append((row[0], i, row[1], 0))
                 GF.append((0.0, 0.0, 0.0))
-            elif body >= 4:
-                kinds.append(("feature_change", i, "edge_end"))
-                GI.append((seg.EDGEEND, i, 0, 0))
-                GF.append((0.0, 0.0, 0.0))
-            elif kind == geo.PEG_KIND:
-                for edge in ((0 if body < 2 else 2), (1 if body % 2 else 3)):
-                    kinds.append(("feature_change", i, edge))
-                    GI.append((seg.FLUSH, i, edge, 0))
-                    GF.append((0.0, 0.0, 0.0))
-            slides = kind != geo.VTX or body >= 4
-            if cp.state == STICK and math.isfinite(self.mu) and slides:
+            if cp.state == STICK and math.isfinite(self.mu) and not self.no_slip(cp.key):
                 kinds.append(("slip_onset", i))
                 GI.append((seg.ONSET, i, 0, 0))
                 GF.append((0.0, 0.0, 0.0))
@@ -320,8 +354,31 @@ class _Kinds:
         return self.others[j - len(self.gaps)]
 
 
+def _feature_guards(cp) -> list[tuple]:
+    """(how, (guard type, edge)) of a contact's feature-change guards (SceneModes'
+    _feature_guards): a sliding corner or bob reaching its segment's end, a foot on the rod
+    reaching the rod's end, an edge's touching point reaching a corner, an edge turning
+    flush onto the peg a corner sits on."""
+    body, kind = cp.corner, cp.feature[0]
+    sliding_on_segment = kind == geo.SEG and cp.state != STICK
+    if body == pen.BOB:
+        return [("segment_end", (seg.SEGEND, 0))] if sliding_on_segment else []
+    if body == pen.ROD:
+        return [("rod_end", (seg.RODEND, 0))]
+    if body < 4 and sliding_on_segment:
+        return [("segment_end", (seg.SEGEND, 0))]
+    if body >= 4:
+        return [("edge_end", (seg.EDGEEND, 0))]
+    if kind == geo.PEG_KIND:
+        return [(edge, (seg.FLUSH, edge)) for edge in ((0 if body < 2 else 2), (1 if body % 2 else 3))]
+    return []
+
+
+_PEG_GUARDS = (geo.PEG, pen.BOB_PEG, pen.ROD_PEG)
+
+
 def _where(guard, wall):
-    return f"peg {guard[1]}" if guard[0] == geo.PEG else f"the {wall} wall"
+    return f"peg {guard[1]}" if guard[0] in _PEG_GUARDS else f"the {wall} wall"
 
 
 class _Run:
@@ -385,7 +442,7 @@ def _segment(run, t_end):
     label = mode_label(contacts)
     run.label = label
     mi = run.mode_index(label)
-    closed = {_guard_of(c.key) for c in contacts}
+    closed = sim.watched([c.key for c in contacts])
     if len({c.wall for c in contacts}) == 2:
         run.wedged_since = run.t if run.wedged_since is None else run.wedged_since
     else:
@@ -505,7 +562,8 @@ def _on_gap(run, kind, struck=None):
                             tuple(q_before), tuple(qd_before), tuple(q), tuple(qd),
                             tuple(total_impulse), float(i_tau + rest_tau), impact_loss + rest_loss,
                             mode_label(new_contacts)))
-    if true_impact:
+    if true_impact and struck[0] < pen.BOB:
+        # a leap is the body's, wall to wall: the pendulum's impacts are none
         if run.last_impact_wall is not None and w != run.last_impact_wall:
             run.n_leaps += 1
         run.last_impact_wall = w
@@ -585,8 +643,11 @@ def _on_contact(run, kind):
 def _changed_pair(run, cp, how):
     sim, q = run.sim, run.q
     key = cp.key
-    x, y, th = float(q[0]), float(q[1]), float(q[2])
+    x, y, th, phi = float(q[0]), float(q[1]), float(q[2]), float(q[3])
     ang = key[4] if len(key) > 4 else math.nan
+    if how == "rod_end":
+        new = _pair(pen.rod_end_pair(sim.P, sim.E, x, y, th + phi, *key[1:4], ang))
+        return (None if new[0] == pen.NO_PAIR else new), False
     if how == "edge_end":
         c = geo.booked_corner(sim.P, sim.E, x, y, th, *key[:4], ang)
         new = (int(c),) + key[1:]
@@ -594,7 +655,7 @@ def _changed_pair(run, cp, how):
             return None, False
         return new, False
     if how == "segment_end":
-        kind, idx, struck = geo.segment_end_pair(sim.P, sim.E, x, y, th, key[0], key[1], key[3])
+        kind, idx, struck = pairs.segment_end_pair(sim.P, sim.E, x, y, th, phi, key[0], key[1], key[3])
         return (key[0], key[1], int(kind), int(idx)), bool(struck)
     return (4 + how,) + key[1:], False
 

@@ -21,6 +21,13 @@ index  shape           meaning
 13 SP  (NSP,)          scalars, indices below
 =====  ==============  ==============================================================
 
+The scalars ``SP``: the body's extent (A0, A1 along its axis from the hinge, HALF_W), the
+wall distances' CAP, the body's SIZE about the hinge, the RESCAN distance, the largest peg
+radius RMAX, gravity's direction (GSIN, GCOS, GDIR), LOCAL (1 with pegs or convex
+vertices: the near features need rescans), and the pendulum's: PENDULUM (1 when
+``environment.pendulum_collides``: the bob and the rod have guards and pairs,
+:mod:`.pendulum`) and BOB_R, the bob's disc radius (m; 0 a point).
+
 The formulas are those of :func:`dynaclimb.model.geometry.wall_from_vertices`, written out
 here from the environment's vertices.  Gravity is g_eff (sin delta, -cos delta) with delta
 = ``gravity.direction`` (:func:`bias_forces`).
@@ -38,10 +45,10 @@ from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.layout import G, MC, MPL, MT
 
 __all__ = ["pack_scene", "bias_forces", "A0", "A1", "HALF_W", "CAP", "SIZE", "RESCAN", "RMAX",
-           "GSIN", "GCOS", "GDIR", "LOCAL", "NSP"]
+           "GSIN", "GCOS", "GDIR", "LOCAL", "PENDULUM", "BOB_R", "NSP"]
 
-A0, A1, HALF_W, CAP, SIZE, RESCAN, RMAX, GSIN, GCOS, GDIR, LOCAL = range(11)
-NSP = 11
+A0, A1, HALF_W, CAP, SIZE, RESCAN, RMAX, GSIN, GCOS, GDIR, LOCAL, PENDULUM, BOB_R = range(13)
+NSP = 13
 
 
 def _wall(vertices, side: int):
@@ -108,6 +115,8 @@ def pack_scene(params) -> tuple:
     SP[RMAX] = float(pegs[:, 2].max()) if len(pegs) else 0.0
     SP[GSIN], SP[GCOS], SP[GDIR] = math.sin(delta), math.cos(delta), delta
     SP[LOCAL] = 1.0 if (len(pegs) or NC.sum()) else 0.0
+    SP[PENDULUM] = 1.0 if env.pendulum_collides else 0.0
+    SP[BOB_R] = float(env.bob_radius)
     return (V, T, N, LN, PS, CV, NV, pegs.copy(), PO, PY, CI, CY, NC, SP)
 
 

@@ -10,6 +10,10 @@ scanned on the reference's grid (period / rules.DIP_GRID) of the segment's dense
 for a dip below zero inside one step, refined by Brent's method to 1e-14 s
 (reference._first_dip).
 
+The pendulum's guards (``pendulum_collides``: gap guards of kind BOB_WALL and above, a
+bob's SEGEND, RODEND) take phi from the drive at the time they are evaluated, as the
+reference's do.
+
 Guard rows ``GI`` (n, 4) int64 (type, a, b, c) and ``GF`` (n, 3) float64:
 
 =========  ==========================  =====================================
@@ -21,6 +25,7 @@ ONSET      contact index               -
 STOP       contact index               sigma (+1 slip up, -1 slip down)
 SEGEND     contact index               -
 EDGEEND    contact index               -
+RODEND     contact index               -
 FLUSH      contact index, edge         -
 FALL       -                           threshold height (m)
 TOP        -                           channel top (m)
@@ -39,17 +44,20 @@ from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import drive
 from dynaclimb.simulation.compiled.complementarity import mass_matrix
-from dynaclimb.simulation.compiled.layout import ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, RTOL, G
+from dynaclimb.simulation.compiled.layout import (AMP, ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, OMEGA,
+                                                   RTOL, G)
 from dynaclimb.simulation.compiled.scene.dynamics import mode_dynamics, rhs
 from dynaclimb.simulation.compiled.scene.geometry import (PEG, VERTEX, body_distance_sc, booked_corner,
-                                                          corner_margin, edge_margin, frame, guard_value,
-                                                          kinematics, segment_margin)
-from dynaclimb.simulation.compiled.scene.pack import A0, A1, GCOS, GDIR, GSIN, HALF_W, SIZE
+                                                          corner_margin, edge_margin, frame, guard_value)
+from dynaclimb.simulation.compiled.scene.pack import A0, A1, BOB_R, GCOS, GDIR, GSIN, HALF_W, PENDULUM, SIZE
+from dynaclimb.simulation.compiled.scene.pairs import kinematics, segment_margin
+from dynaclimb.simulation.compiled.scene.pendulum import BOB, BOB_WALL, rod_margin
+from dynaclimb.simulation.compiled.scene.pendulum import value as pendulum_value
 
 __all__ = ["run_segment", "samples", "height", "GAP", "LIFT", "ONSET", "STOP", "SEGEND", "EDGEEND",
-           "FLUSH", "FALL", "TOP", "RESCAN", "FIRED", "STOPPED", "FAILED"]
+           "FLUSH", "FALL", "TOP", "RESCAN", "RODEND", "FIRED", "STOPPED", "FAILED"]
 
-GAP, LIFT, ONSET, STOP, SEGEND, EDGEEND, FLUSH, FALL, TOP, RESCAN = range(10)
+GAP, LIFT, ONSET, STOP, SEGEND, EDGEEND, FLUSH, FALL, TOP, RESCAN, RODEND = range(11)
 FIRED, STOPPED, FAILED = 1, 0, -1
 _SLIP_MARGIN = rules.SLIP_MARGIN
 _EPS = np.finfo(np.float64).eps
@@ -79,6 +87,9 @@ def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
     solved here for the force guards)."""
     typ = GI[j, 0]
     if typ == GAP:
+        if GI[j, 1] >= BOB_WALL:
+            psi = s[2] + drive(P, t)[0]
+            return pendulum_value(P, E, s[0], s[1], psi, GI[j, 1], GI[j, 2], GI[j, 3]) + GF[j, 0]
         return guard_value(P, E, s[0], s[1], s[2], GI[j, 1], GI[j, 2], GI[j, 3]) + GF[j, 0]
     if typ == LIFT or typ == ONSET or typ == STOP:
         phi, phid, phidd = drive(P, t)
@@ -91,8 +102,8 @@ def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
             J = np.empty((2, 4))
             vel = np.empty(2)
             bias = np.empty(2)
-            kinematics(P, E, s[0], s[1], s[2], qd, PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i], J, vel,
-                       bias)
+            kinematics(P, E, s[0], s[1], s[2], phi, qd, PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i], J,
+                       vel, bias)
             return GF[j, 0] * vel[1] + _SLIP_MARGIN
         if not have_z:
             mode_dynamics(P, E, q, qd, phidd, PI, PA, states, mu, z)
@@ -102,7 +113,11 @@ def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
         return (mu * ln - abs(lt)) / P[FSCALE]
     if typ == SEGEND:
         i = GI[j, 1]
-        return segment_margin(P, E, s[0], s[1], s[2], PI[i, 0], PI[i, 1], PI[i, 3])
+        phi = drive(P, t)[0] if PI[i, 0] == BOB else 0.0  # a corner's margin needs no phi
+        return segment_margin(P, E, s[0], s[1], s[2], phi, PI[i, 0], PI[i, 1], PI[i, 3])
+    if typ == RODEND:
+        i = GI[j, 1]
+        return rod_margin(P, E, s[0], s[1], s[2] + drive(P, t)[0], PI[i, 1], PI[i, 2], PI[i, 3])
     if typ == EDGEEND:
         i = GI[j, 1]
         return edge_margin(P, E, s[0], s[1], s[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])
@@ -147,14 +162,29 @@ def _point_gap(GP, GF, SP, j, s, sn, cs):
     return (d - GP[j, 2]) + GF[j, 0]
 
 
+@inlined_kernel
+def _point_speed(P, SP, xd, yd, thd):
+    """A bound (m/s) on the speed of every point that can touch, at the hinge's velocity
+    (xd, yd) and theta_dot: the body's points |v_H| + |theta_dot| size, and where the
+    pendulum collides (SP[PENDULUM]) the rod's and the bob's rim, within l_p + bob_radius
+    of the hinge, |v_H| + (|theta_dot| + |A omega|) (l_p + bob_radius) (|phi_dot| <= |A
+    omega|)."""
+    v_h = math.hypot(xd, yd)
+    v = v_h + abs(thd) * SP[SIZE]
+    if SP[PENDULUM] != 0.0:
+        v = max(v, v_h + (abs(thd) + abs(P[AMP] * P[OMEGA])) * (P[LP] + SP[BOB_R]))
+    return v
+
+
 @kernel
-def _step_travel(K, h, size):
-    """A bound (m) on how far any point of the body moves over a step of size h: twice h
-    times the largest body-point speed |v_H| + |theta_dot| size over the step's stages
-    (which span it; the factor 2 covers the speed between them)."""
+def _step_travel(P, E, K, h):
+    """A bound (m) on how far any point that can touch moves over a step of size h: twice
+    h times the largest :func:`_point_speed` over the step's stages (which span it; the
+    factor 2 covers the speed between them)."""
+    SP = E[13]
     vmax = 0.0
     for s in range(rk.N_STAGES + 1):
-        vmax = max(vmax, math.hypot(K[s, 0], K[s, 1]) + abs(K[s, 2]) * size)
+        vmax = max(vmax, _point_speed(P, SP, K[s, 0], K[s, 1], K[s, 2]))
     return 2.0 * abs(h) * vmax
 
 
@@ -162,7 +192,8 @@ def _step_travel(K, h, size):
 def _step_guards(P, E, PI, PA, states, mu, GI, GF, GP, t, s, z, travel, g_old, g_new):
     """Every guard's value at the step's end (t, s) into g_new, except a gap guard whose
     value g_old at the step's start exceeds ``travel``: a gap guard is 1-Lipschitz in the
-    body's points, so it stays above g_old - travel > 0 over the step and cannot change
+    points that can touch (the body's; the rod's and the bob's where the pendulum
+    collides), so it stays above g_old - travel > 0 over the step and cannot change
     sign; that bound stands in for its value (only its sign is tested).  Far features (most
     vertices of a long wall, most pegs) then cost nothing per step."""
     phi, phid, phidd = drive(P, t)
@@ -352,7 +383,7 @@ def run_segment(P, E, t0, s0, t_stop, PI, PA, states, mu, GI, GF, spacing):
         rk.dense_prepare(K, h, y, y_new, FD[nst])
         nst += 1
         _step_guards(P, E, PI, PA, states, mu, GI, GF, GP, t_new, y_new, z,
-                     _step_travel(K, h, E[13][SIZE]), g_old, g_new)
+                     _step_travel(P, E, K, h), g_old, g_new)
         best = math.inf
         for j in range(ng):
             if g_old[j] >= 0.0 and g_new[j] <= 0.0:
@@ -411,12 +442,12 @@ def _dip_scan(P, E, PI, PA, states, mu, GI, GF, GP, z, TO, TE, YO, HS, FD, nst, 
         _dense(TO, TE, YO, HS, FD, nst, ts[k], False, S[k])
         SN[k], CS[k] = math.sin(S[k, 2]), math.cos(S[k, 2])
     SP = E[13]
-    # a gap guard is 1-Lipschitz in the touching point's position, and no point of the
-    # body moves faster than |v_H| + |theta_dot| size: after a value v > 0 the grid
-    # points within v / (speed step) cannot be below zero and are not evaluated
+    # a gap guard is 1-Lipschitz in the touching point's position, and no point that can
+    # touch moves faster than _point_speed: after a value v > 0 the grid points within
+    # v / (speed step) cannot be below zero and are not evaluated
     vmax = 0.0
     for k in range(nn):
-        vmax = max(vmax, math.hypot(S[k, 3], S[k, 4]) + abs(S[k, 5]) * SP[SIZE])
+        vmax = max(vmax, _point_speed(P, SP, S[k, 3], S[k, 4], S[k, 5]))
     reach = 1.0 / (2.0 * vmax * step + 1e-300)
     dip_t, dip_j = math.inf, -1
     for j in range(GI.shape[0]):
@@ -517,6 +548,8 @@ def samples(P, E, TO, TE, YO, HS, FD, times, t_ev, s_ev, PI, PA, states, mu, wf_
         row[1:5] = q
         row[5:9] = qd
         for i in range(k):
+            if PI[i, 0] >= BOB:
+                continue  # the pendulum's force is no corner's (its events keep its impulses)
             _, _, nx, ny, tx, ty = frame(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3],
                                          PA[i])
             c = booked_corner(P, E, q[0], q[1], q[2], PI[i, 0], PI[i, 1], PI[i, 2], PI[i, 3], PA[i])

@@ -324,18 +324,16 @@ def _body_depth(tr) -> float:
     return -worst
 
 
-def test_the_compiled_engine_leaves_the_pendulums_contacts_to_the_reference():
+def test_the_compiled_engine_models_the_pendulums_contacts():
+    """simulate takes a colliding pendulum's run to the compiled scene engine, "auto" and
+    "compiled" alike (tests/test_compiled_pendulum.py compares it with the reference)."""
     from dynaclimb import simulation
-    from dynaclimb.params import ParameterError
 
     p = _narrow(True)
-    with pytest.raises(ParameterError, match="pendulum_collides") as err:
-        simulation.simulate(p, leaps=2, engine="compiled")
-    assert "\n" not in str(err.value)
-    tr = simulation.simulate(p, leaps=2)
-    assert tr.stats["engine"] == "reference" and "pendulum" in tr.stats["fallback_reason"]
-    # without the pendulum's contacts an environment still runs compiled
-    assert simulation.reference_only(_narrow(False)) == ""
+    for engine in ("auto", "compiled"):
+        tr = simulation.simulate(p, leaps=2, record=False, engine=engine)
+        assert tr.stats["engine"] == "compiled" and tr.stats.get("fallback_reason") is None
+    assert simulation.simulate(p, leaps=2, record=False, engine="reference").stats["engine"] == "reference"
 
 
 def test_a_contact_at_the_end_of_its_feature_hands_over():

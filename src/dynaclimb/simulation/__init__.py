@@ -28,7 +28,7 @@ from dynaclimb.simulation.compiled import api as compiled_api
 from dynaclimb.simulation.compiled.layout import applicable
 from dynaclimb.trajectory import Trajectory
 
-__all__ = ["simulate", "ENGINES", "check_engine", "check_record", "reference_only", "tally", "Tally"]
+__all__ = ["simulate", "ENGINES", "check_engine", "check_record", "tally", "Tally"]
 
 ENGINES = ("auto", "compiled", "reference")
 """The engines :func:`simulate` (and every analysis) accepts."""
@@ -77,13 +77,13 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         whose leaps with a state it does not model run on the reference (each such
         hand-over is counted in ``stats["handovers"]``); in an environment or under
         gravity not along -y (:func:`dynaclimb.model.scene.uses_scene`) the compiled scene
-        engine (:mod:`dynaclimb.simulation.compiled.scene`), and where that meets a state
-        too close to call the whole run is done on the reference
-        (``stats["fallback_reason"]`` says why).  "reference": the scipy reference alone.
-        "auto": the same as "compiled", except for a run that only the reference models
-        (:func:`reference_only`: the pendulum's contacts, ``environment.pendulum_collides``),
-        which "auto" runs on the reference (``stats["fallback_reason"]`` says why) and
-        "compiled" refuses in one line.
+        engine (:mod:`dynaclimb.simulation.compiled.scene`, the pendulum's contacts of
+        ``environment.pendulum_collides`` included), and where that meets a state too
+        close to call the whole run is done on the reference (``stats["fallback_reason"]``
+        says why).  "reference": the scipy reference alone.  "auto": the same as
+        "compiled" (a run that neither compiled engine took would go to the reference
+        under "auto", ``stats["fallback_reason"]`` saying why, and be refused in one line
+        under "compiled"; every run is one of theirs today).
 
     Returns
     -------
@@ -121,11 +121,6 @@ def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, 
     if engine == "reference":
         return _reference(params, leaps, t_end, record)
     if uses_scene(params):
-        why = reference_only(params)
-        if why:
-            if engine == "compiled":
-                raise ParameterError(why)
-            return _reference(params, leaps, t_end, record, fallback_reason=why)
         return _scene(params, leaps, t_end, record)
     ok, why = applicable(params)
     if not ok:
@@ -139,18 +134,6 @@ def _simulate(params: ClimberParams, *, leaps: int | None, t_end: float | None, 
                                  first_t=exc.t, first_partial=exc.partial)
     traj.stats["handovers"] = 0
     return traj
-
-
-def reference_only(params: ClimberParams) -> str:
-    """Why only the reference engine models ``params`` (one line), or "" when the compiled
-    engine does: the pendulum's contacts (``environment.pendulum_collides``) are the
-    reference's alone."""
-    env = params.environment
-    if env is not None and env.pendulum_collides:
-        return ("environment.pendulum_collides = true: the compiled engine does not model the "
-                "pendulum's contacts; allowed: engine \"auto\" or \"reference\" (both run it on "
-                "the reference engine), or pendulum_collides = false")
-    return ""
 
 
 def _scene(params, leaps, t_end, record) -> Trajectory:

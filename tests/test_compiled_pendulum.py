@@ -140,6 +140,82 @@ def test_the_hand_over_states_are_the_models():
             _hand_overs_agree(P, E, sc_, np.array([H[0], H[1], 0.0, psi]), (sc.ROD, 1, sc.PEG_KIND, 0))
 
 
+# -- the laws the guard culling and the dip scan rest on -------------------------------------
+
+def _pendulum_points(p, q):
+    """The hinge and the bob's centre: every point of the rod moves by no more than the
+    farther of them (its displacement is affine along the rod), and the bob's guards
+    follow its centre."""
+    psi, l_p = q[2] + q[3], p.robot.l_p
+    return [(q[0], q[1]), (q[0] + l_p * math.sin(psi), q[1] + l_p * math.cos(psi))]
+
+
+@pytest.mark.parametrize("r_b", [0.0, 0.004])
+@settings(max_examples=40, deadline=None)
+@given(x=st.floats(-0.015, 0.015), y=st.floats(-0.03, 0.1), th=st.floats(-0.6, 0.6),
+       phi=st.floats(-1.5, 1.5), dx=st.floats(-2e-3, 2e-3), dy=st.floats(-2e-3, 2e-3),
+       dth=st.floats(-0.05, 0.05), dphi=st.floats(-0.05, 0.05))
+def test_pendulum_guards_fall_no_faster_than_its_points_move(r_b, x, y, th, phi, dx, dy, dth, dphi):
+    """A pendulum gap guard clear of its feature drops by no more than the farthest the rod
+    or the bob's centre moved: a step or grid point whose bound it exceeds cannot cross
+    zero (segment._point_speed covers the pendulum's points)."""
+    env = Environment(**WALLS, pendulum_collides=True, bob_radius=r_b)
+    p = ClimberParams(environment=env)
+    P, E = pack(p), pack_scene(p)
+    q1, q2 = (x, y, th, phi), (x + dx, y + dy, th + dth, phi + dphi)
+    moved = max(math.hypot(a[0] - b[0], a[1] - b[1])
+                for a, b in zip(_pendulum_points(p, q1), _pendulum_points(p, q2)))
+    for g in cpen.near_features(P, E, x, y):
+        g1, g2 = cpairs.guard_value(P, E, *q1, *g), cpairs.guard_value(P, E, *q2, *g)
+        if g1 >= 0.0:
+            assert g2 >= g1 - moved * (1 + 1e-9) - 1e-15, (g, g1, g2, moved)
+
+
+@settings(max_examples=30, deadline=None)
+@given(t=st.floats(0.0, 0.2), thd=st.floats(-40.0, 40.0), vx=st.floats(-1.5, 1.5), vy=st.floats(-1.5, 1.5),
+       th=st.floats(-0.4, 0.4), h=st.floats(1e-4, 8e-3), r_b=st.sampled_from([0.0, 0.004]))
+def test_a_steps_travel_bounds_the_pendulums_motion(t, thd, vx, vy, th, h, r_b):
+    """The step's travel bound with the pendulum colliding is at least how far the rod's
+    ends and the bob's rim move over the step (a fine integration of the same flight)."""
+    from scipy.integrate import solve_ivp
+
+    from dynaclimb.simulation.compiled import rk
+    from dynaclimb.simulation.compiled.scene import dynamics as cdyn
+    from dynaclimb.simulation.compiled.scene import segment as cseg
+
+    p = _narrow(r_b, d=0.3)
+    P, E = pack(p), pack_scene(p)
+    PI, PA, states = np.zeros((0, 4), dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64)
+    z = np.zeros(5)
+    y0 = np.array([0.0, 0.1, th, vx, vy, thd, 0.0, 0.0])
+
+    def f(tt, s):
+        out = np.empty(8)
+        cdyn.rhs(P, E, tt, np.ascontiguousarray(s), PI, PA, states, math.inf, out, z)
+        return out
+
+    K = np.zeros((16, 8))
+    K[0] = f(t, y0)
+    cseg._stages(P, E, PI, PA, states, math.inf, t, h, y0, K, np.empty(8), 1, rk.N_STAGES, z)
+    y1 = np.empty(8)
+    rk.solution(y0, K, h, y1)
+    K[rk.N_STAGES] = f(t + h, y1)
+    bound = cseg._step_travel(P, E, K, h)
+    fine = solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)
+
+    def points(tt, s):
+        q = (s[0], s[1], s[2], p.drive.phi(tt)[0])
+        return np.array(_pendulum_points(p, q)), q[2] + q[3]
+
+    start, psi0 = points(t, y0)
+    moved = 0.0
+    for tt in np.linspace(t, t + h, 201):
+        now, psi = points(tt, fine.sol(tt))
+        # a point of the bob's rim moves with its centre and turns with psi about it
+        moved = max(moved, float(np.max(np.hypot(*(now - start).T))) + r_b * abs(psi - psi0))
+    assert moved <= bound, (moved, bound)
+
+
 # -- runs against the reference --------------------------------------------------------------
 
 def _assert_same(p, leaps=10, t_end=None, pendulum_events=1):

@@ -303,3 +303,18 @@ def test_a_steps_travel_bounds_every_body_points_motion(t, thd, vx, vy, th, h):
         moved = max(moved, max(math.hypot(a[0] - b[0], a[1] - b[1])
                                for a, b in zip(start, _corners(p, s[:3]))))
     assert moved <= bound, (moved, bound)
+
+
+def test_a_contact_handed_back_and_forth_at_one_instant_ends_the_run():
+    """A corner sliding down onto a collinear wall vertex both leaves one segment and
+    strikes the next at the same instant, over and over (a seeded peg course at mu = 0.3):
+    both engines end the run, the same way, instead of looping for ever."""
+    p = dataclasses.replace(_with(course("pegs", "hard", 3404)),
+                            contact=dataclasses.replace(preset("paper-sim").contact, mu=0.3))
+    a = cscene.simulate(p, leaps=40, record=False)
+    b = reference.simulate(p, leaps=40, record=False)
+    for tr in (a, b):
+        assert tr.status is Status.INCONSISTENT
+        assert "feature changes in a row with time standing still" in tr.message
+    assert a.message == b.message
+    assert abs(a.events[-1].t - b.events[-1].t) < 1e-10

@@ -243,6 +243,32 @@ def message_chattering(n_window: int, span: float, t: float, label: str) -> str:
     return f"{n_window} events within {span:.3g} s ending at t={t:.6g} s in {label}"
 
 
+STILL_CHANGES = 64
+"""Feature changes in a row within STILL_SPAN of one instant after which a run ends
+(Status.INCONSISTENT): a contact handed back and forth between two features (a corner
+sliding onto a collinear vertex that it both leaves and strikes) with time standing still,
+which would otherwise never end."""
+
+STILL_SPAN = 1e-12
+"""s: the span within which a row of feature changes counts as one instant."""
+
+
+def still_changes(run) -> bool:
+    """Count the feature change just made on ``run`` (attributes ``t``, ``still_t``,
+    ``still_n``): True when STILL_CHANGES of them came in a row within STILL_SPAN."""
+    if run.still_n and run.t - run.still_t <= STILL_SPAN:
+        run.still_n += 1
+    else:
+        run.still_t, run.still_n = run.t, 1
+    return run.still_n >= STILL_CHANGES
+
+
+def message_still(n: int, t: float, label: str) -> str:
+    """Status INCONSISTENT: n feature changes in a row at one instant t (s)."""
+    return (f"at t={t:.6g} s in {label}: {n} feature changes in a row with time standing still "
+            f"(a contact handed back and forth between two wall features)")
+
+
 def message_max_events(n_events: int, t: float) -> str:
     """Status MAX_EVENTS: the event cap was reached at t (s)."""
     return f"{n_events} events by t={t:.6g} s"

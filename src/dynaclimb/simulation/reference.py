@@ -95,6 +95,10 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
             continue  # the near features were listed again; the mode goes on
         if kind[0] == "feature_change":
             _on_feature_change(run, kind)
+            if run.status is Status.COMPLETED and rules.still_changes(run):
+                run.fail(Status.INCONSISTENT, rules.message_still(run.still_n, run.t,
+                                                                 mode_label(run.contacts)))
+                break
             continue
         reset = RESETS[_GUARD_KINDS[kind[0]]]
         reset(run, kind)
@@ -139,6 +143,7 @@ class _Run:
         self.modes: list[str] = []
         self.events: list[Event] = []
         self.event_times: list[float] = []   # guard zeros: a storm of them is chattering
+        self.still_t, self.still_n = 0.0, 0  # feature changes in a row at one instant
         self.painleve_marks: list[int] = []  # large-mu resolutions so far, after each event
         self.release_gaps: dict[tuple[int, int], float] = {}
         self.muted: set[tuple[int, int]] = set()  # lift-off guards off in the current mode

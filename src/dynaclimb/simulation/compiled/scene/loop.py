@@ -399,6 +399,7 @@ class _Run:
         self.modes: list[str] = []
         self.events: list[Event] = []
         self.event_times: list[float] = []
+        self.still_t, self.still_n = 0.0, 0  # feature changes in a row at one instant
         self.painleve_marks: list[int] = []
         self.release_gaps: dict = {}
         self.muted: set = set()
@@ -731,6 +732,10 @@ def run(params, leaps, t_end, record):
             continue
         if kind[0] == "feature_change":
             _on_feature_change(r, kind)
+            if r.status is Status.COMPLETED and rules.still_changes(r):
+                r.fail(Status.INCONSISTENT, rules.message_still(r.still_n, r.t,
+                                                                 mode_label(r.contacts)))
+                break
             continue
         if kind[0] == "gap":
             _on_gap(r, kind)

@@ -432,23 +432,29 @@ def booked_corner(P, E, x, y, th, body, side, kind, idx, ang):
 
 
 @kernel
-def near_features(E, x, y):
-    """Guard keys (n, 3) of every feature the body can reach before it moves a rescan
-    distance (:meth:`dynaclimb.model.scene.Scene.near_features`)."""
-    SP, CI, CY, NC, PO, PY = E[13], E[10], E[11], E[12], E[8], E[9]
-    reach = SP[SIZE] + SP[RESCAN] + SP[CAP]
+def feature_ranges(E, y, reach):
+    """(los, his, plo, phi): each wall's convex vertices los[w]..his[w]-1 (in height order)
+    within ``reach`` (m) of height y, and the pegs plo..phi-1 (in height order) whose discs
+    may be."""
+    CY, NC, PY, SP = E[11], E[12], E[9], E[13]
     los = np.zeros(2, dtype=np.int64)
     his = np.zeros(2, dtype=np.int64)
-    n = 8
     for w in range(2):
         los[w] = _bisect_left(CY[w], NC[w], y - reach)
         his[w] = _bisect_right(CY[w], NC[w], y + reach)
-        n += his[w] - los[w]
     npeg = PY.shape[0]
     plo = _bisect_left(PY, npeg, y - reach - SP[RMAX])
     phi = _bisect_right(PY, npeg, y + reach + SP[RMAX])
-    n += max(0, phi - plo)
-    out = np.empty((n, 3), dtype=np.int64)
+    return los, his, plo, phi
+
+
+@kernel
+def near_features(E, x, y):
+    """Guard keys (n, 3) of every feature the body can reach before it moves a rescan
+    distance (:meth:`dynaclimb.model.scene.Scene.near_features`)."""
+    SP, CI, PO = E[13], E[10], E[8]
+    los, his, plo, phi = feature_ranges(E, y, SP[SIZE] + SP[RESCAN] + SP[CAP])
+    out = np.empty((8 + (his[0] - los[0]) + (his[1] - los[1]) + max(0, phi - plo), 3), dtype=np.int64)
     k = 0
     for c in range(4):
         for w in range(2):

@@ -26,9 +26,9 @@ import numpy as np
 from dynaclimb.model.scene import BOB, BOB_PEG, BOB_WALL, ROD, ROD_END_MARGIN, ROD_PEG, ROD_VERTEX
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.layout import LP
-from dynaclimb.simulation.compiled.scene.geometry import (PEG_KIND, SEG, VTX, _bisect_left, _bisect_right,
-                                                          _centre, _into_cone, _tangent, wall_distance)
-from dynaclimb.simulation.compiled.scene.pack import BOB_R, CAP, RESCAN, RMAX
+from dynaclimb.simulation.compiled.scene.geometry import (PEG_KIND, SEG, VTX, _centre, _into_cone, _tangent,
+                                                          feature_ranges, wall_distance)
+from dynaclimb.simulation.compiled.scene.pack import BOB_R, CAP, RESCAN
 
 __all__ = ["BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "BOB", "ROD", "bob_centre", "value",
            "resolve", "frame", "kinematics", "rod_margin", "rod_end_pair", "near_features"]
@@ -293,18 +293,9 @@ def near_features(P, E, x, y):
     """Guard keys (n, 3) of the features the pendulum can reach before the hinge moves a
     rescan distance: both walls for the bob, the convex vertices for the rod, the pegs for
     both (Scene._pendulum_features' order)."""
-    SP, CI, CY, NC, PO, PY = E[13], E[10], E[11], E[12], E[8], E[9]
-    reach = P[LP] + SP[BOB_R] + SP[RESCAN] + SP[CAP]
-    los = np.zeros(2, dtype=np.int64)
-    his = np.zeros(2, dtype=np.int64)
-    n = 2
-    for w in range(2):
-        los[w] = _bisect_left(CY[w], NC[w], y - reach)
-        his[w] = _bisect_right(CY[w], NC[w], y + reach)
-        n += his[w] - los[w]
-    npeg = PY.shape[0]
-    plo = _bisect_left(PY, npeg, y - reach - SP[RMAX])
-    phi = _bisect_right(PY, npeg, y + reach + SP[RMAX])
+    SP, CI, PO = E[13], E[10], E[8]
+    los, his, plo, phi = feature_ranges(E, y, P[LP] + SP[BOB_R] + SP[RESCAN] + SP[CAP])
+    n = 2 + (his[0] - los[0]) + (his[1] - los[1])
     n_peg = max(0, phi - plo)
     out = np.empty((n + 2 * n_peg, 3), dtype=np.int64)
     for w in range(2):

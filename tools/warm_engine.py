@@ -28,6 +28,22 @@ def warm() -> None:
 
     for kind in ("taper", "steps", "pegs", "mixed"):
         dc.simulate(sim.replace(environment=courses.course(kind, "moderate", 1)), leaps=6)
+    # the pendulum's contacts (their guards, pairs and hand-overs): a narrow channel the bob strikes
+    import dataclasses
+
+    from dynaclimb.environment import Environment
+
+    narrow = dataclasses.replace(Environment.parallel(0.075), pendulum_collides=True, bob_radius=0.003)
+    dc.simulate(sim.replace(environment=narrow), leaps=6)
+    # kernels the event loop calls from Python only when a corner slides past a segment's end
+    # (with those argument types), which the short runs above never reach
+    from dynaclimb.simulation.compiled.layout import pack
+    from dynaclimb.simulation.compiled.scene import geometry
+    from dynaclimb.simulation.compiled.scene.pack import pack_scene
+
+    p = sim.replace(environment=courses.course("steps", "moderate", 1))
+    geometry.segment_end_pair(pack(p), pack_scene(p), 0.0, 0.0, 0.0, 0, 0, 0)
+    geometry.segment_margin(pack(p), pack_scene(p), 0.0, 0.0, 0.0, 0, 0, 0)
     dc.simulate(sim.replace(direction=0.05), leaps=6, record=False)
     compiled.stream(sim, 20)
     limitcycle.limit_cycle(sim, engine="compiled")

@@ -175,3 +175,35 @@ def assert_same_store(a, b) -> None:
             assert np.array_equal(x, y, equal_nan=True), k
         else:
             assert (x == y).all(), k
+
+
+def flight_step(p: ClimberParams, t: float, y0, h: float, mu: float):
+    """One compiled scene-engine DOP853 step of the flight from (t, y0) (x, y, theta, rates,
+    works): (its travel bound, segment._step_travel, in m; a fine solve_ivp solution of the
+    same flight over the step, for the motion the bound must cover)."""
+    from scipy.integrate import solve_ivp
+
+    from dynaclimb.simulation.compiled import rk
+    from dynaclimb.simulation.compiled.layout import pack
+    from dynaclimb.simulation.compiled.scene import dynamics as cdyn
+    from dynaclimb.simulation.compiled.scene import segment as cseg
+    from dynaclimb.simulation.compiled.scene.pack import pack_scene
+
+    P, E = pack(p), pack_scene(p)
+    PI, PA, states = np.zeros((0, 4), dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64)
+    z = np.zeros(5)
+    y0 = np.asarray(y0, dtype=float)
+
+    def f(tt, s):
+        out = np.empty(8)
+        cdyn.rhs(P, E, tt, np.ascontiguousarray(s), PI, PA, states, mu, out, z)
+        return out
+
+    K = np.zeros((16, 8))
+    K[0] = f(t, y0)
+    cseg._stages(P, E, PI, PA, states, mu, t, h, y0, K, np.empty(8), 1, rk.N_STAGES, z)
+    y1 = np.empty(8)
+    rk.solution(y0, K, h, y1)
+    K[rk.N_STAGES] = f(t + h, y1)
+    bound = cseg._step_travel(P, E, K, h)
+    return bound, solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)

@@ -32,7 +32,7 @@ from dynaclimb.simulation.compiled.scene import pairs as cpairs
 from dynaclimb.simulation.compiled.scene import pendulum as cpen
 from dynaclimb.simulation.compiled.scene.pack import pack_scene
 from dynaclimb.trajectory import Status
-from lawhelpers import check_energy_law
+from lawhelpers import check_energy_law, flight_step
 from test_pendulum_collides import WALLS, _rod_course
 
 PENDULUM_BODIES = ("bob", "rod")
@@ -177,31 +177,9 @@ def test_pendulum_guards_fall_no_faster_than_its_points_move(r_b, x, y, th, phi,
 def test_a_steps_travel_bounds_the_pendulums_motion(t, thd, vx, vy, th, h, r_b):
     """The step's travel bound with the pendulum colliding is at least how far the rod's
     ends and the bob's rim move over the step (a fine integration of the same flight)."""
-    from scipy.integrate import solve_ivp
-
-    from dynaclimb.simulation.compiled import rk
-    from dynaclimb.simulation.compiled.scene import dynamics as cdyn
-    from dynaclimb.simulation.compiled.scene import segment as cseg
-
     p = _narrow(r_b, d=0.3)
-    P, E = pack(p), pack_scene(p)
-    PI, PA, states = np.zeros((0, 4), dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64)
-    z = np.zeros(5)
     y0 = np.array([0.0, 0.1, th, vx, vy, thd, 0.0, 0.0])
-
-    def f(tt, s):
-        out = np.empty(8)
-        cdyn.rhs(P, E, tt, np.ascontiguousarray(s), PI, PA, states, math.inf, out, z)
-        return out
-
-    K = np.zeros((16, 8))
-    K[0] = f(t, y0)
-    cseg._stages(P, E, PI, PA, states, math.inf, t, h, y0, K, np.empty(8), 1, rk.N_STAGES, z)
-    y1 = np.empty(8)
-    rk.solution(y0, K, h, y1)
-    K[rk.N_STAGES] = f(t + h, y1)
-    bound = cseg._step_travel(P, E, K, h)
-    fine = solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)
+    bound, fine = flight_step(p, t, y0, h, math.inf)
 
     def points(tt, s):
         q = (s[0], s[1], s[2], p.drive.phi(tt)[0])

@@ -29,7 +29,7 @@ from dynaclimb.simulation.compiled.layout import pack
 from dynaclimb.simulation.compiled.scene import geometry as cgeo
 from dynaclimb.simulation.compiled.scene.pack import pack_scene
 from dynaclimb.trajectory import Status
-from lawhelpers import check_energy_law
+from lawhelpers import check_energy_law, flight_step
 
 
 def _with(env=None, direction=0.0, name="paper-sim"):
@@ -276,31 +276,9 @@ def test_a_steps_travel_bounds_every_body_points_motion(t, thd, vx, vy, th, h):
     """The other half of the culling: the bound a step's stages give (twice h times their
     largest body-point speed) is at least how far any body point moves over the step, here
     against a fine integration of the same flight (the drive swinging the pendulum)."""
-    from scipy.integrate import solve_ivp
-
-    from dynaclimb.simulation.compiled import rk
-    from dynaclimb.simulation.compiled.scene import dynamics as cdyn
-    from dynaclimb.simulation.compiled.scene import segment as cseg
-
     p = _with()
-    P, E = pack(p), pack_scene(p)
-    PI, PA, states = np.zeros((0, 4), dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64)
-    z = np.zeros(5)
     y0 = np.array([0.0, 0.1, th, vx, vy, thd, 0.0, 0.0])
-
-    def f(tt, s):
-        out = np.empty(8)
-        cdyn.rhs(P, E, tt, np.ascontiguousarray(s), PI, PA, states, 0.5, out, z)
-        return out
-
-    K = np.zeros((16, 8))
-    K[0] = f(t, y0)
-    cseg._stages(P, E, PI, PA, states, 0.5, t, h, y0, K, np.empty(8), 1, rk.N_STAGES, z)
-    y1 = np.empty(8)
-    rk.solution(y0, K, h, y1)
-    K[rk.N_STAGES] = f(t + h, y1)
-    bound = cseg._step_travel(P, E, K, h)
-    fine = solve_ivp(f, (t, t + h), y0, rtol=1e-11, atol=1e-13, dense_output=True)
+    bound, fine = flight_step(p, t, y0, h, 0.5)
     start = _corners(p, y0[:3])
     moved = 0.0
     for tt in np.linspace(t, t + h, 201):

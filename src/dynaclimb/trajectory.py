@@ -87,7 +87,9 @@ class Status(enum.Enum):
             "chattering": "more than tolerances.chatter_impacts events within "
                           "tolerances.chatter_window",
             "left_channel": "the robot left the channel (over its top, or through a wall)",
-            "inconsistent": "no consistent contact state exists (Painleve-type); try a finite mu",
+            "inconsistent": ("no consistent contact state exists (Painleve-type; try a finite mu), "
+                             "or a contact is handed back and forth between two wall features with "
+                             "time standing still"),
             "max_events": "the run reached tolerances.max_events events",
             "solver_error": "the integrator failed",
         }[self.value]

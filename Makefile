@@ -31,12 +31,12 @@ $(CHROMIUM):
 ## only load it
 test: $(STAMP) | $(CHROMIUM)
 	$(VENV)/bin/python tools/warm_engine.py
-	$(VENV)/bin/pytest -n auto
+	$(VENV)/bin/pytest -n auto -m "slow or not slow"
 
-## test-fast: the suite without the tests marked slow
+## test-fast: the suite without the tests marked slow (what a bare pytest runs)
 test-fast: $(STAMP)
 	$(VENV)/bin/python tools/warm_engine.py
-	$(VENV)/bin/pytest -n auto -m "not slow"
+	$(VENV)/bin/pytest -n auto
 
 ## figures: regenerate the README's images in docs/img (and every figure in out/figures)
 figures: $(STAMP)

@@ -288,16 +288,36 @@ def test_a_steps_travel_bounds_every_body_points_motion(t, thd, vx, vy, th, h):
     assert moved <= bound, (moved, bound)
 
 
-def test_a_contact_handed_back_and_forth_at_one_instant_ends_the_run():
-    """A corner sliding down onto a collinear wall vertex both leaves one segment and
-    strikes the next at the same instant, over and over (a seeded peg course at mu = 0.3):
-    both engines end the run, the same way, instead of looping for ever."""
-    p = dataclasses.replace(_with(course("pegs", "hard", 3404)),
-                            contact=dataclasses.replace(preset("paper-sim").contact, mu=0.3))
-    a = cscene.simulate(p, leaps=40, record=False)
-    b = reference.simulate(p, leaps=40, record=False)
-    for tr in (a, b):
-        assert tr.status is Status.INCONSISTENT
-        assert "feature changes in a row with time standing still" in tr.message
-    assert a.message == b.message
-    assert abs(a.events[-1].t - b.events[-1].t) < 1e-10
+@pytest.mark.parametrize("kind, seed, mu, leaps", [("mixed", 9136, None, 20), ("pegs", 3404, 0.3, 40)])
+def test_sliding_over_a_vertex_is_the_same_in_both_engines(kind, seed, mu, leaps):
+    """Two hard courses on which a corner slides down over a wall vertex where the wall
+    runs straight on (a vertex the course generator left): it is no feature
+    (geometry.straight_merged), so neither engine strikes the segment beyond it over and
+    over at one instant.  The two runs agree event for event to their end, to 1e-10 s over
+    the first 12 impacts (round-off grows after, as on every hard course)."""
+    p = _with(course(kind, "hard", seed))
+    if mu is not None:
+        p = dataclasses.replace(p, contact=dataclasses.replace(p.contact, mu=mu))
+    a, b = cscene.simulate(p, leaps=leaps, record=False), reference.simulate(p, leaps=leaps, record=False)
+    assert "standing still" not in a.message and "standing still" not in b.message
+    ka = [(e.kind, e.corner, e.wall, e.mode_after) for e in a.events]
+    assert ka == [(e.kind, e.corner, e.wall, e.mode_after) for e in b.events]
+    assert a.status == b.status and a.stats["leaps"] == b.stats["leaps"] >= 7
+    impacts = np.cumsum([e.kind == "impact" for e in a.events])
+    early = [abs(x.t - y.t) for x, y, n in zip(a.events, b.events, impacts) if n <= 12]
+    assert max(early) <= 1e-10, max(early)
+
+
+def test_a_row_of_feature_changes_at_one_instant_is_counted():
+    """rules.still_changes: STILL_CHANGES feature changes within STILL_SPAN of one instant
+    end a run (the engines' stop for a contact handed back and forth for ever); one later
+    by more than the span starts the count again."""
+    from types import SimpleNamespace
+
+    from dynaclimb.model import rules
+    run = SimpleNamespace(t=0.3, still_t=0.0, still_n=0)
+    assert not any(rules.still_changes(run) for _ in range(rules.STILL_CHANGES - 1))
+    run.t += 0.5 * rules.STILL_SPAN
+    assert rules.still_changes(run)
+    run.t += 2 * rules.STILL_SPAN
+    assert not rules.still_changes(run) and run.still_n == 1

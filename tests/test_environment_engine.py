@@ -16,10 +16,13 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from dynaclimb.environment import Environment
+from dynaclimb.model import geometry as geo
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import Contact, Drive, Start, Tolerances, preset
+from dynaclimb import simulation
 from dynaclimb.simulation import reference
 from dynaclimb.trajectory import Status
 from lawhelpers import check_energy_law
@@ -209,3 +212,40 @@ def test_corner_sliding_into_a_notch_strikes_the_ledge():
     assert np.max(np.abs(residual)) < 1e-8 * np.max(np.abs(E - E[0]))
     assert np.all(tr.friction_work <= 1e-12)
     assert _deepest(tr) <= p.tolerances.penetration
+
+
+
+@pytest.mark.parametrize("engine", ["reference", "compiled"])
+@settings(max_examples=8, deadline=None)
+@given(y_cut=st.floats(-0.3, -0.02), mu=st.sampled_from([0.05, 0.1, 0.2]),
+       lean=st.floats(-1e-9, 1e-9) | st.just(0.0))
+def test_a_straight_vertex_changes_nothing(engine, y_cut, mu, lean):
+    """A wall cut by a vertex below which it turns by ``lean`` (rad) away from the free
+    space (convex), or into it: a body pressed flat on the left wall by tipped gravity slides down over
+    it as over the uncut wall.  Running straight on (a turn below STRAIGHT_TURN) it is no
+    feature at all: the same events at the same times.  Otherwise the body passes it with
+    no impact: bent away (convex), its edge slides on over the vertex, the top corner lifts
+    off as it passes, and the body tips onto the segment below (a touchdown); bent in
+    (concave), the bottom corner touches the segment below.  It falls off the bottom at
+    the same instant (to 1e-9 s) either way."""
+    p = preset("paper-sim")
+    x = -0.035
+    plain = Environment(left_wall=((x, -1.0), (x, 1.0)), right_wall=((0.05, -1.0), (0.05, 1.0)),
+                        name="plain")
+    # the segment the body starts on stays where it was; the one below turns by ``lean``
+    cut = dataclasses.replace(plain, left_wall=((x - lean * (y_cut + 1.0), -1.0), (x, y_cut), (x, 1.0)),
+                              name="cut")
+    runs = []
+    for env in (plain, cut):
+        q = dataclasses.replace(p, environment=env, contact=Contact(mu=mu), drive=Drive(A=0.0, omega=70.0),
+                                gravity=dataclasses.replace(p.gravity, direction=-0.5),
+                                start=Start(x=-0.015, theta=0.0, theta_dot=0.0))
+        runs.append(simulation.simulate(q, leaps=None, t_end=0.25, record=False, engine=engine))
+    a, b = runs
+    assert b.stats["engine"] == engine and b.stats.get("handovers", 0) == 0
+    assert a.status == b.status, (a.message, b.message)
+    assert all(e.kind in ("liftoff", "touchdown", "end") for e in b.events), \
+        [(e.kind, e.t) for e in b.events]
+    assert abs(a.events[-1].t - b.events[-1].t) <= 1e-9
+    if abs(lean) < geo.STRAIGHT_TURN:
+        _assert_same_events(a, b, dt=1e-12)

@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["Wall", "Pegs", "SEGMENT", "VERTEX", "EDGES", "CORNER", "EDGE",
-           "wall_from_vertices", "pegs_from", "body_distance"]
+           "wall_from_vertices", "straight_merged", "STRAIGHT_TURN", "pegs_from",
+           "body_distance"]
 
 WINDOW = 3
 """Segments on each side of a point's height that :meth:`Wall.distances` tries."""
@@ -169,10 +170,31 @@ class Wall:
         return vx + tx * (y - vy) / ty
 
 
+STRAIGHT_TURN = 1e-12
+"""rad: a vertex where the wall turns by less than this (running straight on) is dropped,
+its two segments made one (:func:`straight_merged`)."""
+
+
+def straight_merged(V: np.ndarray) -> np.ndarray:
+    """The vertices (n, 2) less every interior one where the wall runs straight on (a turn
+    below STRAIGHT_TURN): such a vertex is no feature, and kept it would make a corner
+    sliding over it strike the segment beyond (a concave vertex of zero angle)."""
+    keep = [0]
+    for i in range(1, len(V) - 1):
+        a, b = V[i] - V[keep[-1]], V[i + 1] - V[i]
+        na, nb = math.hypot(*a), math.hypot(*b)
+        turn = (a[0] * b[1] - a[1] * b[0]) / (na * nb)
+        if abs(turn) >= STRAIGHT_TURN or a @ b <= 0.0:
+            keep.append(i)
+    keep.append(len(V) - 1)
+    return V[keep]
+
+
 def wall_from_vertices(vertices, side: int) -> Wall:
-    """The :class:`Wall` of validated vertices; ``side`` 0 (left: free space to its
-    right, +x) or 1 (right: free space to its left)."""
-    V = np.asarray(vertices, dtype=float).reshape(-1, 2)
+    """The :class:`Wall` of validated vertices, straight vertices merged
+    (:func:`straight_merged`); ``side`` 0 (left: free space to its right, +x) or 1 (right:
+    free space to its left)."""
+    V = straight_merged(np.asarray(vertices, dtype=float).reshape(-1, 2))
     D = np.diff(V, axis=0)
     Ln = np.hypot(D[:, 0], D[:, 1])
     T = D / Ln[:, None]

@@ -194,7 +194,7 @@ class ModeSystem:
                 return dyn(t, s)[4][i, 0] / self.force_scale
 
             out.append(Guard(("liftoff", i), g_lift))
-            out += self._feature_guards(i, cp)
+            out += self._feature_guards(i, cp, contacts)
             if cp.state == ct.STICK and math.isfinite(self.mu) and self._slides(cp):
                 def g_cone(t, s, i=i):
                     lam = dyn(t, s)[4][i]
@@ -211,8 +211,9 @@ class ModeSystem:
                 out.append(Guard(("slip_stop", i), g_slip))
         return out
 
-    def _feature_guards(self, i: int, cp) -> list[Guard]:
-        """Guards of a contact's touching feature changing (none between the planes)."""
+    def _feature_guards(self, i: int, cp, contacts) -> list[Guard]:
+        """Guards of a contact's touching feature changing, the mode's ``contacts`` beside
+        it (none between the planes)."""
         return []
 
     def _slides(self, cp) -> bool:

@@ -245,9 +245,9 @@ def message_chattering(n_window: int, span: float, t: float, label: str) -> str:
 
 STILL_CHANGES = 64
 """Feature changes in a row within STILL_SPAN of one instant after which a run ends
-(Status.INCONSISTENT): a contact handed back and forth between two features (a corner
-sliding onto a collinear vertex that it both leaves and strikes) with time standing still,
-which would otherwise never end."""
+(Status.INCONSISTENT): a contact handed back and forth between two features with time
+standing still, which would otherwise never end.  A stop for a case no known geometry
+reaches (the straight vertices that once did are merged, geometry.straight_merged)."""
 
 STILL_SPAN = 1e-12
 """s: the span within which a row of feature changes counts as one instant."""

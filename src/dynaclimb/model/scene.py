@@ -78,8 +78,9 @@ from dynaclimb.model import geometry as geo
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
-__all__ = ["Scene", "WALL", "VERTEX", "PEG", "BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "SEG",
-           "VTX", "PEG_KIND", "BOB", "ROD", "scene_of", "uses_scene", "require_planes"]
+__all__ = ["Scene", "in_notch", "past_convex_end", "FLUSH_TURN", "END_LEAD", "WALL", "VERTEX", "PEG",
+           "BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "SEG", "VTX", "PEG_KIND", "BOB", "ROD",
+           "scene_of", "uses_scene", "require_planes"]
 
 WALL, VERTEX, PEG = 0, 1, 2
 """Guard kinds: a corner against a wall, a convex wall vertex against the body, a peg."""
@@ -105,6 +106,53 @@ a guard needs only its zero, and the cap keeps the lookup short on a finely cut 
 RESCAN_FACTOR = 1.0
 """The features near the body are listed again when the hinge has moved this many body
 lengths from where they were listed (a pure bookkeeping event)."""
+
+
+def in_notch(key: tuple, keys) -> bool:
+    """Whether a body touching a wall segment (``key`` = (body, side, SEG, j, ...)) touches
+    a neighbouring segment j - 1 or j + 1 of that wall too (a pair among ``keys``): it sits
+    in the concave vertex between them.  It cannot pass the first segment's end there
+    without leaving the second, which that contact's own guards see, so the segment-end
+    guard is moot; listed, it would fire at once and strike the second segment again."""
+    body, side, kind, j = key[:4]
+    if kind != SEG:
+        return False
+    return any(k[:4] in ((body, side, SEG, j - 1), (body, side, SEG, j + 1)) for k in keys)
+
+
+END_LEAD = 1e-12
+"""m: a sliding corner's (or the bob's) segment-end guard fires this far before the
+segment's end, so that the change of feature there comes before the end vertex's own gap
+guard, which reaches zero at the same point (the vertex touching the body), and the two
+never race."""
+
+FLUSH_TURN = 1e-9
+"""rad: a body edge within this angle of a wall segment lies flush on it
+(:func:`past_convex_end`)."""
+
+
+def past_convex_end(pair: tuple, j: int, theta: float, tangent) -> tuple | None:
+    """The pair a corner sliding on segment j becomes as it passes the segment's end at a
+    convex vertex, ``pair`` = (corner, side, VTX, v) (any other pair is returned as it is;
+    the disc bob rolls over the vertex and keeps it).  The corner moves on along the
+    segment's line: if one of its two body edges lies flush on segment j behind it (within
+    FLUSH_TURN, as a body lying flat on a wall does), the vertex slides on along that edge,
+    the pair (4 + edge, side, VTX, v); otherwise the corner's distance from the vertex
+    grows at once, and the contact opens (None: a point cannot slide on a point).  theta
+    is the body angle (rad), ``tangent`` segment j's unit tangent (bottom to top)."""
+    body, side, kind, v = pair[:4]
+    if kind != VTX or body >= 4:
+        return pair
+    tx, ty = tangent
+    wx, wy = (-tx, -ty) if v == j + 1 else (tx, ty)  # from the vertex into segment j
+    s, c = math.sin(theta), math.cos(theta)
+    sn = 1.0 if body % 2 == 0 else -1.0  # along the bottom or top edge: +n from a left corner
+    se = 1.0 if body < 2 else -1.0  # along the side edge: +e from a bottom corner
+    edges = ((0 if body < 2 else 2, sn * c, -sn * s), (1 if body % 2 else 3, se * s, se * c))
+    for edge, dx, dy in edges:
+        if dx * wx + dy * wy > 0.0 and abs(dx * wy - dy * wx) < FLUSH_TURN:
+            return (4 + edge, side, VTX, v)
+    return None
 
 
 def uses_scene(params: ClimberParams) -> bool:

@@ -21,7 +21,7 @@ from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
 from dynaclimb.model.modes import GAP_MARGIN, TOUCH_GAP, Guard, ModeSystem
-from dynaclimb.model.scene import BOB, BOB_WALL, Scene, scene_of
+from dynaclimb.model.scene import BOB, BOB_WALL, END_LEAD, Scene, in_notch, past_convex_end, scene_of
 from dynaclimb.params import ClimberParams
 
 __all__ = ["SceneModes", "height"]
@@ -196,17 +196,20 @@ class SceneModes(ModeSystem):
     def _slides(self, cp) -> bool:
         return not self.scene.no_slip(cp.key)  # a point on a vertex cannot slide
 
-    def _feature_guards(self, i: int, cp: ct.ContactPoint) -> list[Guard]:
-        """A sliding corner reaching its segment's end; an edge's touching point reaching a
-        corner; an edge turning flush onto the peg a corner sits on (``feature_change``
-        guards, each naming how the pair changes)."""
+    def _feature_guards(self, i: int, cp: ct.ContactPoint, contacts) -> list[Guard]:
+        """A sliding corner reaching its segment's end (unless it sits in a notch,
+        :func:`scene.in_notch`); an edge's touching point reaching a corner; an edge turning
+        flush onto the peg a corner sits on (``feature_change`` guards, each naming how the
+        pair changes)."""
         scene = self.scene
+        if cp.feature[0] == 0 and in_notch(cp.key, [c.key for c in contacts]):
+            return []
         if cp.corner >= BOB:
             return self._pendulum_feature_guards(i, cp)
         if cp.corner < 4 and cp.feature[0] == 0 and cp.state != ct.STICK:
             def g_seg(t, s, key=cp.key):
                 q = np.array([s[0], s[1], s[2], 0.0])
-                return scene.segment_margin(q, key)
+                return scene.segment_margin(q, key) - END_LEAD
 
             return [Guard(("feature_change", i, "segment_end"), g_seg)]
         if cp.corner >= 4:
@@ -235,7 +238,7 @@ class SceneModes(ModeSystem):
                 return []
 
             def g_seg(t, s, key=cp.key):
-                return scene.segment_margin(np.array([s[0], s[1], s[2], drive.phi(t)[0]]), key)
+                return scene.segment_margin(np.array([s[0], s[1], s[2], drive.phi(t)[0]]), key) - END_LEAD
 
             return [Guard(("feature_change", i, "segment_end"), g_seg)]
 
@@ -248,8 +251,9 @@ class SceneModes(ModeSystem):
         """(the pair a ``feature_change`` guard leads to, whether it is struck): the edge's
         end corner, the edge turned flush, or the vertex or next segment past a segment's
         end.  An edge sliding over a wall vertex off its end leaves the vertex (None): the
-        vertex passes the corner, and a point cannot slide on a point; if the motion then
-        brings the body back onto the vertex or a wall, that is a new impact."""
+        vertex passes the corner, and a point cannot slide on a point; so may a sliding
+        corner past a segment's convex end (:func:`scene.past_convex_end`).  If the motion
+        then brings the body back onto the vertex or a wall, that is a new impact."""
         key = cp.key
         if how == "rod_end":
             return self.scene.rod_end_pair(q, key), False
@@ -259,7 +263,8 @@ class SceneModes(ModeSystem):
                 return None, False
             return new, False
         if how == "segment_end":
-            return self.scene.segment_end_pair(q, key)
+            new, struck = self.scene.segment_end_pair(q, key)
+            return past_convex_end(new, key[3], q[2], self.scene.walls[key[1]].Tl[key[3]]), struck
         return (4 + how,) + key[1:], False
 
     def _end_guards(self, y_com0: float, q_scan: np.ndarray) -> list[Guard]:

@@ -293,10 +293,12 @@ def _on_top(run: _Run, kind) -> None:
     run.fail(Status.LEFT_CHANNEL, rules.message_left_top(run.sim.p.channel.height, run.t))
 
 
-def _on_gap(run: _Run, kind, struck: tuple | None = None) -> None:
+def _on_gap(run: _Run, kind, struck: tuple | None = None, leaving: tuple | None = None) -> None:
     """The GAP guard's reset: the impact problem of every corner that touches, who stays
     closed, the force problem and the projection onto the new mode, and the event.
-    ``struck`` names the struck pair where no guard does (a corner sliding into a notch)."""
+    ``struck`` names the struck pair where no guard does (a corner sliding into a notch),
+    and ``leaving`` the pair of the segment it slid off, which the force problem then
+    prefers open."""
     sim, tol, q, qd = run.sim, run.sim.tol, run.q, run.qd
     if struck is None:
         struck = sim.struck_pair(q, tuple(kind[1:]), qd)
@@ -331,6 +333,10 @@ def _on_gap(run: _Run, kind, struck: tuple | None = None) -> None:
         else:
             run.release_gaps[sim.guard_key(pair)] = sim.pair_gap(q, pair)
     states = {cp.key: cp.state for cp in imp.contacts}
+    if leaving is not None:
+        # a corner that slid off a segment's end into a concave vertex leaves that segment
+        # when it can (the two segments nearly in line); in a true notch it stays on both
+        states[leaving] = ct.SEPARATE
     qd = qd_after
     sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], keep, states)
     if not sol_f.ok:
@@ -426,7 +432,7 @@ def _on_feature_change(run: _Run, kind) -> None:
     old = contacts[i]
     new_key, struck = sim.changed_pair(q, old, kind[2])
     if struck:
-        return _on_gap(run, None, struck=new_key)
+        return _on_gap(run, None, struck=new_key, leaving=old.key)
     pairs = [cp.key for cp in contacts]
     previous = {cp.key: cp.state for cp in contacts}
     if new_key is None:

@@ -33,6 +33,7 @@ from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
 from dynaclimb.model.contact import SEPARATE, SLIP_DOWN, SLIP_UP, STICK, ContactPoint
 from dynaclimb.model.modes import mode_label
+from dynaclimb.model.scene import in_notch, past_convex_end
 from dynaclimb.simulation.compiled.layout import pack
 from dynaclimb.simulation.compiled.scene import dynamics as dyn
 from dynaclimb.simulation.compiled.scene import geometry as geo
@@ -302,13 +303,14 @@ class _Sim:
                 gap_off[i] = max(0.0, -gap) + rules.GAP_MARGIN
         gaps = np.flatnonzero(keep)
         kinds, GI, GF = _Kinds(self.near, gaps), [], []
+        keys = [cp.key for cp in contacts]
         for i, cp in enumerate(contacts):
             if cp.key in muted:
                 continue
             kinds.append(("liftoff", i))
             GI.append((seg.LIFT, i, 0, 0))
             GF.append((0.0, 0.0, 0.0))
-            for how, row in _feature_guards(cp):
+            for how, row in _feature_guards(cp, keys):
                 kinds.append(("feature_change", i, how))
                 GI.append((row[0], i, row[1], 0))
                 GF.append((0.0, 0.0, 0.0))
@@ -354,12 +356,15 @@ class _Kinds:
         return self.others[j - len(self.gaps)]
 
 
-def _feature_guards(cp) -> list[tuple]:
+def _feature_guards(cp, keys) -> list[tuple]:
     """(how, (guard type, edge)) of a contact's feature-change guards (SceneModes'
-    _feature_guards): a sliding corner or bob reaching its segment's end, a foot on the rod
+    _feature_guards), the mode's pairs ``keys`` beside it: a sliding corner or bob reaching
+    its segment's end (unless it sits in a notch, :func:`scene.in_notch`), a foot on the rod
     reaching the rod's end, an edge's touching point reaching a corner, an edge turning
     flush onto the peg a corner sits on."""
     body, kind = cp.corner, cp.feature[0]
+    if kind == geo.SEG and in_notch(cp.key, keys):
+        return []
     sliding_on_segment = kind == geo.SEG and cp.state != STICK
     if body == pen.BOB:
         return [("segment_end", (seg.SEGEND, 0))] if sliding_on_segment else []
@@ -509,7 +514,7 @@ def _enter(run, new_contacts, qd):
     run.mark_painleve()
 
 
-def _on_gap(run, kind, struck=None):
+def _on_gap(run, kind, struck=None, leaving=None):
     sim, tol, q, qd = run.sim, run.sim.tol, run.q, run.qd
     if struck is None:
         struck = sim.resolve(q, tuple(kind[1:]), qd)
@@ -546,6 +551,10 @@ def _on_gap(run, kind, struck=None):
         else:
             run.release_gaps[_guard_of(pair)] = sim.pair_gap(q, pair)
     states = {cp.key: cp.state for cp in i_contacts}
+    if leaving is not None:
+        # a corner that slid off a segment's end into a concave vertex leaves that segment
+        # when it can (the two segments nearly in line); in a true notch it stays on both
+        states[leaving] = SEPARATE
     qd = qd_after
     sol_f = sim.solve_force(q, qd, sim.drive.phi(run.t)[2], keep, states)
     if sol_f is None:
@@ -657,7 +666,8 @@ def _changed_pair(run, cp, how):
         return new, False
     if how == "segment_end":
         kind, idx, struck = pairs.segment_end_pair(sim.P, sim.E, x, y, th, phi, key[0], key[1], key[3])
-        return (key[0], key[1], int(kind), int(idx)), bool(struck)
+        new = (key[0], key[1], int(kind), int(idx))
+        return past_convex_end(new, key[3], th, sim.E[1][key[1], key[3]]), bool(struck)
     return (4 + how,) + key[1:], False
 
 
@@ -667,7 +677,7 @@ def _on_feature_change(run, kind):
     old = contacts[i]
     new_key, struck = _changed_pair(run, old, kind[2])
     if struck:
-        return _on_gap(run, None, struck=new_key)
+        return _on_gap(run, None, struck=new_key, leaving=old.key)
     pairs = [cp.key for cp in contacts]
     previous = {cp.key: cp.state for cp in contacts}
     if new_key is None:

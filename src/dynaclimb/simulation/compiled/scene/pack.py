@@ -28,8 +28,8 @@ vertices: the near features need rescans), and the pendulum's: PENDULUM (1 when
 ``environment.pendulum_collides``: the bob and the rod have guards and pairs,
 :mod:`.pendulum`) and BOB_R, the bob's disc radius (m; 0 a point).
 
-The formulas are those of :func:`dynaclimb.model.geometry.wall_from_vertices`, written out
-here from the environment's vertices.  Gravity is g_eff (sin delta, -cos delta) with delta
+The walls' arrays are those of :func:`dynaclimb.model.geometry.wall_from_vertices` (straight
+vertices merged), packed side by side.  Gravity is g_eff (sin delta, -cos delta) with delta
 = ``gravity.direction`` (:func:`bias_forces`).
 """
 
@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from dynaclimb.environment.spec import Environment
+from dynaclimb.model.geometry import wall_from_vertices
 from dynaclimb.model.scene import CAP_FACTOR, RESCAN_FACTOR
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.layout import G, MC, MPL, MT
@@ -52,28 +53,8 @@ NSP = 13
 
 
 def _wall(vertices, side: int):
-    V = np.asarray(vertices, dtype=float).reshape(-1, 2)
-    D = np.diff(V, axis=0)
-    Ln = np.hypot(D[:, 0], D[:, 1])
-    T = D / Ln[:, None]
-    if side == 0:
-        N = np.stack([T[:, 1], -T[:, 0]], axis=1)
-    else:
-        N = np.stack([-T[:, 1], T[:, 0]], axis=1)
-    n = len(V)
-    convex = np.zeros(n, dtype=np.int64)
-    pseudo = np.zeros((n, 2))
-    pseudo[0], pseudo[-1] = N[0], N[-1]
-    if n > 2:
-        cross = T[:-1, 0] * T[1:, 1] - T[:-1, 1] * T[1:, 0]
-        convex[1:-1] = (cross > 0) if side == 0 else (cross < 0)
-        s = N[:-1] + N[1:]
-        norm = np.hypot(s[:, 0], s[:, 1])
-        spike = norm < 1e-12
-        s[spike] = -T[:-1][spike]
-        norm[spike] = 1.0
-        pseudo[1:-1] = s / norm[:, None]
-    return V, T, N, Ln, pseudo, convex
+    w = wall_from_vertices(vertices, side)
+    return w.V, w.T, w.N, w.length, w.pseudo, w.convex.astype(np.int64)
 
 
 def pack_scene(params) -> tuple:

@@ -40,6 +40,7 @@ import math
 import numpy as np
 
 from dynaclimb.model import rules
+from dynaclimb.model.scene import END_LEAD
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import drive
@@ -114,7 +115,7 @@ def _guard(P, E, PI, PA, states, mu, GI, GF, j, t, s, z, have_z):
     if typ == SEGEND:
         i = GI[j, 1]
         phi = drive(P, t)[0] if PI[i, 0] == BOB else 0.0  # a corner's margin needs no phi
-        return segment_margin(P, E, s[0], s[1], s[2], phi, PI[i, 0], PI[i, 1], PI[i, 3])
+        return segment_margin(P, E, s[0], s[1], s[2], phi, PI[i, 0], PI[i, 1], PI[i, 3]) - END_LEAD
     if typ == RODEND:
         i = GI[j, 1]
         return rod_margin(P, E, s[0], s[1], s[2] + drive(P, t)[0], PI[i, 1], PI[i, 2], PI[i, 3])

@@ -1,13 +1,15 @@
 """``dynaclimb course``: a parameter file with a seeded course, and its refusals.
 
 * end to end, the command writes a TOML that ``load_toml`` (and so ``simulate --config``)
-  reads: the preset's sections, the course as ``[environment]``, a name saying so;
+  reads: the preset's sections, the course as ``[environment]``, a name saying so; and
+  ``simulate --config`` on it reports the environment and the pendulum's crossing;
 * a bad ``--kind`` or ``--tier`` is one line on stderr, exit code 2;
 * an ``--out`` that cannot be written is refused before the course is drawn.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -48,6 +50,20 @@ def test_the_command_writes_a_parameter_file_that_loads(tmp_path):
     assert P.load_toml(out, base=P.preset("paper-experiment")) == p
     shown = cli("params", "--config", str(out))
     assert shown.returncode == 0 and "[environment]" in shown.stdout
+
+
+def test_course_then_simulate_end_to_end(tmp_path):
+    """The command line a user types: a course, then a run on it, as JSON that names the
+    environment and measures how far the pendulum passes beyond the walls."""
+    out = tmp_path / "c.toml"
+    assert cli("course", "--kind", "taper", "--tier", "moderate", "--seed", "1", "--out",
+               str(out)).returncode == 0
+    proc = cli("simulate", "--config", str(out), "--leaps", "6", "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["environment"] == "taper-moderate-s1"
+    crossing = data["pendulum_crossing"]
+    assert set(crossing) >= {"bob_crossings", "bob_wall_depth"} and crossing["bob_wall_depth"] >= 0.0
 
 
 def test_the_course_follows_the_presets_channel(tmp_path):

@@ -47,6 +47,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 
 from dynaclimb.environment.spec import Environment
@@ -219,6 +220,10 @@ class Drive:
         s = math.sin(self.omega * t + self.phase)
         c = math.cos(self.omega * t + self.phase)
         return self.A * s, self.A * self.omega * c, -self.A * self.omega**2 * s
+
+    def angle(self, t):
+        """phi at many times at once (rad): A sin(omega t + phase) of a numpy array."""
+        return self.A * np.sin(self.omega * t + self.phase)
 
     @property
     def half_period(self) -> float:

@@ -188,7 +188,7 @@ class SceneModes(ModeSystem):
             return scene.guard_value(s[0], s[1], s[2], gk, drive.phi(t)[0]) + offset
 
         def g_gap_vec(t, S):
-            phi = drive.A * np.sin(drive.omega * t + drive.phase)
+            phi = drive.angle(t)
             return scene.guard_values(S[0], S[1], S[2], gk, phi) + offset
 
         return Guard(("gap",) + gk, g_gap, g_gap_vec)

@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 from dynaclimb.model import contact as ct
 from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
+from dynaclimb.model.drive import kink_after
 from dynaclimb.model.modes import ModeSystem, mode_label
 from dynaclimb.model.scene import uses_scene
 from dynaclimb.model.scene_modes import SceneModes
@@ -56,7 +57,7 @@ class _Recorder:
 
 
 def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
-             record: bool = True) -> Trajectory:
+             record: bool = True, drive=None) -> Trajectory:
     """Simulate the climber from ``params.start`` with scipy's DOP853 (the reference engine).
 
     Parameters
@@ -70,6 +71,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     record : bool
         Keep dense samples (every ``tolerances.sample_dt`` and at every event).  Without
         them the trajectory holds the event log and the status only.
+    drive : dynaclimb.model.drive.DriveSegment or None
+        A drive segment in place of ``params.drive`` (a controller's, with its offset and
+        blend); the start's phi is the segment's at ``start.t0``.
     Returns
     -------
     Trajectory
@@ -78,6 +82,9 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     """
     sim = mode_system(params)
     t, q, qd = initial_state(params)
+    if drive is not None:
+        sim.drive = drive
+        q[3] = drive.phi(t)[0]
     refusal = sim.start_refusal(q)
     if refusal:
         raise ParameterError(refusal)
@@ -91,8 +98,8 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         kind = _segment(run, t_end)
         if kind is None:
             break
-        if kind[0] == "rescan":
-            continue  # the near features were listed again; the mode goes on
+        if kind[0] in ("rescan", "drive_kink"):
+            continue  # the near features were listed again, or the drive's blend ended
         if kind[0] == "feature_change":
             _on_feature_change(run, kind)
             if run.status is Status.COMPLETED and rules.still_changes(run):
@@ -209,6 +216,8 @@ def _segment(run: _Run, t_end: float):
     if run.wedged_since is not None:
         jam_deadline = run.wedged_since + tol.jam_time * sim.period
         t_stop = min(t_stop, jam_deadline)
+    t_kink = kink_after(sim.drive, run.t)
+    t_stop = min(t_stop, t_kink)
     dyn, rhs = sim.vector_field(contacts)
     guards = sim.guards(contacts, dyn, run.release_gaps, run.muted, run.y_com0)
     s0 = np.array([*run.q[:3], *run.qd[:3], run.w_motor, run.w_fric])
@@ -248,6 +257,10 @@ def _segment(run: _Run, t_end: float):
     run.q, run.qd, _ = sim.full_state(run.t, s_ev)
     run.w_motor, run.w_fric = float(s_ev[6]), float(s_ev[7])
     run.s_ev = s_ev
+    if j is None and run.t >= t_kink:
+        # the drive's blend ended: the same mode goes on, its release offsets kept
+        _check_missed_contact(run, closed)
+        return ("drive_kink",) if run.status is Status.COMPLETED else None
     run.release_gaps = {}
     if j is not None and guards[j].kind[0] == "rescan":
         sim.rescan_at(run.q)

@@ -13,7 +13,8 @@ function of time, and theta is its quadrature:
 
     theta(t) = theta0 + L [I(t) - I(t0)] - [G(phi(t)) - G(phi(t0))]
     I(t) = integral dt / K22(phi(t)) = h_0 t + S(u) / omega,   u = omega t + phase,
-    S(u) = sum_k h_k sin(2 k u) / (2 k)    (the Fourier series of 1 / K22, layout._fourier)
+    S(u) = sum_k h_k sin(2 k u) / (2 k)    (the Fourier series of 1 / K22, layout._fourier;
+           a drive offset adds - sum_j b_j cos((2 j + 1) u) / (2 j + 1))
     G(phi) = integral K23 / K22 dphi = phi / 2 + (KG - KA / 2) 2 / sqrt(KA^2 - KB^2)
              atan2(sqrt(KA + KB) sin(phi / 2), sqrt(KA - KB) cos(phi / 2)).
 
@@ -45,8 +46,8 @@ import numpy as np
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import (com_offset, corner_ab, drive, drive_jerk, energies, inertia3,
                                                 wall_sign)
-from dynaclimb.simulation.compiled.layout import (FOURIER, IPH, KA, KB, KG, MC, MPL, MT, NF, OMEGA,
-                                                   PHASE, D, G)
+from dynaclimb.simulation.compiled.layout import (FOURIER, FOURIER_S, IPH, KA, KB, KG, MC, MPL, MT, NF, NFS,
+                                                   OMEGA, PHASE, D, G)
 from dynaclimb.simulation.compiled.roots import MAX_NEWTON, newton_step
 
 __all__ = ["flight_init", "flight_eval", "flight_accel", "flight_energy", "flight_tau", "next_gap_event",
@@ -70,17 +71,25 @@ def _k(P, phi):
 
 @kernel
 def _series(P, t):
-    """S(u) = sum_{k >= 1} h_k sin(2 k u) / (2 k) at u = omega t + phase."""
+    """S(u) = sum_{k >= 1} h_k sin(2 k u) / (2 k) - sum_j b_j cos((2 j + 1) u) / (2 j + 1)
+    at u = omega t + phase (the sine terms an offset brings, layout._fourier)."""
     n = int(P[NF])
-    if n <= 1:
-        return 0.0
-    u2 = 2.0 * (P[OMEGA] * t + P[PHASE])
-    s1, c1 = math.sin(u2), math.cos(u2)
-    s_prev, s_k = 0.0, s1     # sin(2 (k - 1) u), sin(2 k u), by the Chebyshev recurrence
     acc = 0.0
-    for k in range(1, n):
-        acc += P[FOURIER + k] * s_k / (2.0 * k)
-        s_prev, s_k = s_k, 2.0 * c1 * s_k - s_prev
+    u = P[OMEGA] * t + P[PHASE]
+    if n > 1:
+        u2 = 2.0 * u
+        s1, c1 = math.sin(u2), math.cos(u2)
+        s_prev, s_k = 0.0, s1     # sin(2 (k - 1) u), sin(2 k u), by the Chebyshev recurrence
+        for k in range(1, n):
+            acc += P[FOURIER + k] * s_k / (2.0 * k)
+            s_prev, s_k = s_k, 2.0 * c1 * s_k - s_prev
+    m = int(P[NFS])
+    if m > 0:
+        cu, c2 = math.cos(u), math.cos(2.0 * u)
+        c_prev, c_k = math.cos(-u), cu  # cos((2 j - 1) u), cos((2 j + 1) u): step 2u
+        for j in range(m):
+            acc -= P[FOURIER_S + j] * c_k / (2.0 * j + 1.0)
+            c_prev, c_k = c_k, 2.0 * c2 * c_k - c_prev
     return acc
 
 

@@ -22,8 +22,8 @@ from __future__ import annotations
 import math
 
 from dynaclimb.simulation.compiled.jit import kernel
-from dynaclimb.simulation.compiled.layout import (AMP, HH, IBH, IPH, MC, MPL, MT, OMEGA, PHASE,
-                                                   L, W, G)
+from dynaclimb.simulation.compiled.layout import (AMP, BB1, BB2, BB3, BD0, BD1, BD2, BT, BT0, HH, IBH, IPH,
+                                                   MC, MPL, MT, OFFSET, OMEGA, PHASE, L, W, G)
 
 __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y", "energies",
            "inertia3", "inertia3_t", "bias4", "bias4_t"]
@@ -31,19 +31,40 @@ __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y
 
 @kernel
 def drive(P, t):
-    """(phi, phi_dot, phi_ddot) of phi(t) = A sin(omega t + phase) (rad, rad/s, rad/s^2)."""
+    """(phi, phi_dot, phi_ddot) of the drive segment in ``P`` (rad, rad/s, rad/s^2): the
+    sine OFFSET + A sin(omega t + phase) and, over [BT0, BT0 + BT], the quintic blend that
+    makes the join C2 (:mod:`dynaclimb.model.drive`)."""
     arg = P[OMEGA] * t + P[PHASE]
     s = math.sin(arg)
     c = math.cos(arg)
     A, w = P[AMP], P[OMEGA]
-    return A * s, A * w * c, -A * w * w * s
+    phi, phid, phidd = P[OFFSET] + A * s, A * w * c, -A * w * w * s
+    T = P[BT]
+    if T > 0.0:
+        tau = t - P[BT0]
+        if tau >= 0.0 and tau < T:
+            u = tau / T
+            d0, d1, d2 = P[BD0], P[BD1] * T, P[BD2] * T * T
+            u2 = u * u
+            u3 = u2 * u
+            phi += (d0 * (1.0 - 10.0 * u3 + 15.0 * u3 * u - 6.0 * u3 * u2)
+                    + d1 * (u - 6.0 * u3 + 8.0 * u3 * u - 3.0 * u3 * u2)
+                    + d2 * (0.5 * u2 - 1.5 * u3 + 1.5 * u3 * u - 0.5 * u3 * u2))
+            phid += (d0 * (-30.0 * u2 + 60.0 * u3 - 30.0 * u2 * u2)
+                     + d1 * (1.0 - 18.0 * u2 + 32.0 * u3 - 15.0 * u2 * u2)
+                     + d2 * (u - 4.5 * u2 + 6.0 * u3 - 2.5 * u2 * u2)) / T
+            phidd += (d0 * (-60.0 * u + 180.0 * u2 - 120.0 * u3)
+                      + d1 * (-36.0 * u + 96.0 * u2 - 60.0 * u3)
+                      + d2 * (1.0 - 9.0 * u + 18.0 * u2 - 10.0 * u3)) / (T * T)
+    return phi, phid, phidd
 
 
 @kernel
 def drive_jerk(P):
-    """Bounds (A omega, A omega^2, A omega^3) of |phi_dot|, |phi_ddot|, |phi_dddot|."""
+    """Bounds (A omega, A omega^2, A omega^3, each plus the blend's) of |phi_dot|,
+    |phi_ddot|, |phi_dddot| over all time."""
     A, w = P[AMP], P[OMEGA]
-    return A * w, A * w * w, A * w * w * w
+    return A * w + P[BB1], A * w * w + P[BB2], A * w * w * w + P[BB3]
 
 
 @kernel

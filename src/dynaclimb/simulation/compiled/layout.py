@@ -31,6 +31,13 @@ FSCALE         N        force scale of the contact sign tests (as modes.ModeSyst
 ASCALE         m/s^2    acceleration scale of the contact sign tests
 IFSCALE        N s      impulse scale of the impact sign tests
 IVSCALE        m/s      velocity scale of the impact sign tests
+OFFSET         rad      a drive segment's offset: phi = OFFSET + A sin(omega t + phase) + blend
+BT0, BT        s        the blend's start and length (BT = 0: none)
+BD0, BD1, BD2  rad, ..  the blend's start values (phi, phi_dot, phi_ddot mismatch at BT0)
+BB1..BB3       rad/s..  bounds on the blend's abs(h'), abs(h''), abs(h''')
+INTEGRATE      --       1: flight and two sticking corners are integrated, not in closed
+                        form (as they are while a blend lasts: the closed forms need a sine)
+NFS            --       the number of sine coefficients at FOURIER_S (an offset's)
 =============  =======  =========================================================
 """
 
@@ -43,15 +50,19 @@ import numpy as np
 from dynaclimb.model import rules
 from dynaclimb.params import ClimberParams
 
-__all__ = ["pack", "applicable", "NPARAM"]
+__all__ = ["pack", "applicable", "set_drive", "NPARAM", "FOURIER_S"]
 
 (W, L, LP, MB, MP, HH, D, HEIGHT, G, AMP, OMEGA, PHASE, RTOL, ATOL, MAX_STEP, SAMPLE_DT, ZENO,
  CHATTER_N, CHATTER_WIN, MAX_EVENTS, FALL, PENETRATION, FSCALE, ASCALE, IFSCALE, IVSCALE,
- MBODY, BCOM, IBODY, IP, MT, MC, MPL, IPH, IBH, KA, KB, KG, NF, MU, EREST, JAMT) = range(42)
-FOURIER = 42
+ MBODY, BCOM, IBODY, IP, MT, MC, MPL, IPH, IBH, KA, KB, KG, NF, MU, EREST, JAMT,
+ OFFSET, BT0, BT, BD0, BD1, BD2, BB1, BB2, BB3, INTEGRATE, NFS) = range(53)
+FOURIER = 53
 """First of the NF_MAX slots holding the Fourier coefficients h_k of 1 / K22 (:func:`_fourier`)."""
 NF_MAX = 64
-NPARAM = FOURIER + NF_MAX
+FOURIER_S = FOURIER + NF_MAX
+"""First of the NF_MAX slots holding the sine coefficients b_1, b_3, ... of 1 / K22 that a
+drive offset brings (:func:`_fourier`; NFS of them, none without an offset)."""
+NPARAM = FOURIER_S + NF_MAX
 
 
 
@@ -83,31 +94,60 @@ def pack(params: ClimberParams) -> np.ndarray:
     v[KA] = ibh + iph - (mc * mc + mpl * mpl) / m
     v[KB] = 2.0 * mc * mpl / m
     v[KG] = iph - mpl * mpl / m
-    coeffs = _fourier(v[KA], v[KB], dr.A)
-    v[NF] = len(coeffs)
-    v[FOURIER:FOURIER + NF_MAX] = 0.0
-    v[FOURIER:FOURIER + len(coeffs)] = coeffs
+    v[OFFSET:NFS + 1] = 0.0
+    _set_fourier(v, dr.A, 0.0)
     return v
 
 
-def _fourier(alpha: float, beta: float, A: float) -> np.ndarray:
-    """Cosine coefficients h_0, h_1, ... of h(u) = 1 / (alpha - beta cos(A sin u)) in cos(2 k u).
+def set_drive(P: np.ndarray, seg) -> None:
+    """Write a drive segment (:class:`dynaclimb.model.drive.DriveSegment`) into ``P``, with
+    the Fourier series of 1 / K22 along its sine that the closed-form flight needs."""
+    P[AMP], P[OMEGA], P[PHASE], P[OFFSET] = seg.A, seg.omega, seg.phase, seg.offset
+    P[BT0], P[BT], P[BD0], P[BD1], P[BD2] = seg.t0, seg.blend, seg.d0, seg.d1, seg.d2
+    P[BB1], P[BB2], P[BB3] = seg.blend_bounds
+    _set_fourier(P, seg.A, seg.offset)
 
-    h is even and pi-periodic in u = omega t + phase, and analytic, so its coefficients
-    decay geometrically; they are computed from 4 NF_MAX samples and cut at the first that
-    falls below 1e-17 h_0 (machine precision of the sum; beyond it the FFT's round-off).
-    Without body mass off the hinge (beta = 0) the constant 1 / alpha is all there is.
+
+def _set_fourier(v: np.ndarray, A: float, offset: float) -> None:
+    cos_k, sin_k = _fourier(v[KA], v[KB], A, offset)
+    v[NF], v[NFS] = len(cos_k), len(sin_k)
+    v[FOURIER:FOURIER_S + NF_MAX] = 0.0
+    v[FOURIER:FOURIER + len(cos_k)] = cos_k
+    v[FOURIER_S:FOURIER_S + len(sin_k)] = sin_k
+
+
+def _cut(c: np.ndarray, ref: float) -> np.ndarray:
+    """c up to its first entry below 1e-17 ref (machine precision of the sum)."""
+    small = np.flatnonzero(np.abs(c) < 1e-17 * abs(ref))
+    return c[: small[0]] if small.size else c
+
+
+def _fourier(alpha: float, beta: float, A: float, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The Fourier series of h(u) = 1 / (alpha - beta cos(offset + A sin u)): (h_0, h_1,
+    ...) of cos(2 k u), and (b_1, b_3, ...) of sin((2 j + 1) u).
+
+    h(pi - u) = h(u), so its cosine terms are even harmonics and its sine terms odd ones;
+    without an offset h is even too, and pi-periodic, and the sine terms vanish.  h is
+    analytic, so the coefficients decay geometrically; they are computed from 4 NF_MAX
+    samples per period and cut at the first below 1e-17 h_0 (beyond it the FFT's
+    round-off).  Without body mass off the hinge (beta = 0) the constant 1 / alpha is all
+    there is.
     """
     if beta == 0.0:
-        return np.array([1.0 / alpha])
+        return np.array([1.0 / alpha]), np.zeros(0)
     n = 4 * NF_MAX
-    u = np.arange(n) * (math.pi / n)
-    h = 1.0 / (alpha - beta * np.cos(A * np.sin(u)))
-    c = np.fft.rfft(h).real / n
-    c[1:] *= 2.0
-    c = c[:NF_MAX]
-    small = np.flatnonzero(np.abs(c) < 1e-17 * abs(c[0]))
-    return c[: small[0]] if small.size else c
+    if offset == 0.0:
+        u = np.arange(n) * (math.pi / n)
+        h = 1.0 / (alpha - beta * np.cos(A * np.sin(u)))
+        c = np.fft.rfft(h).real / n
+        c[1:] *= 2.0
+        return _cut(c[:NF_MAX], c[0]), np.zeros(0)
+    u = np.arange(2 * n) * (math.pi / n)
+    h = 1.0 / (alpha - beta * np.cos(offset + A * np.sin(u)))
+    f = np.fft.rfft(h) / (2 * n)
+    cos_all, sin_all = 2.0 * f.real, -2.0 * f.imag
+    cos_all[0] = f[0].real
+    return _cut(cos_all[0:2 * NF_MAX:2], cos_all[0]), _cut(sin_all[1:2 * NF_MAX:2], cos_all[0])
 
 
 def applicable(params: ClimberParams) -> tuple[bool, str]:

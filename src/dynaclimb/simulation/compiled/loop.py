@@ -37,16 +37,16 @@ from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, f
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, STEP_UNDERFLOW, run_mode
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
-from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D, G,
-                                                  FSCALE, HEIGHT, IBODY, JAMT, MBODY, MU, OMEGA, PENETRATION,
-                                                  SAMPLE_DT, ZENO)
+from dynaclimb.simulation.compiled.layout import (BT, BT0, CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D,
+                                                  G, FSCALE, HEIGHT, IBODY, INTEGRATE, JAMT, MBODY, MU,
+                                                  OMEGA, PENETRATION, SAMPLE_DT, ZENO)
 from dynaclimb.simulation.compiled.modeset import (FIXED, FLIGHT, GENERIC, SLIDE, STICK,
                                                    add_contact, chart_of, contacts_of, copy_mode, find_pair,
                                                    mode_code, new_mode, n_contacts, pair_of, same_mode,
                                                    state_of, walls_touched)
 from dynaclimb.simulation.compiled.reasons import Reason
 
-__all__ = ["run", "STATUS", "SUMMARY_SIZE"]
+__all__ = ["run", "STATUS", "SUMMARY_SIZE", "corner_gaps"]
 
 OK, FELL, LEFT_CHANNEL, CHATTERING, MAX_EVENTS, UNSUPPORTED, BAD_START, JAMMED = range(8)
 STATUS = ("completed", "fell", "left_channel", "chattering", "max_events", "unsupported", "bad_start",
@@ -91,6 +91,7 @@ _DY, _LEAP_TIME, _THETA_TRANS, _FLIGHT_RISE = np.int64(1), np.int64(7), np.int64
 
 @kernel
 def _gaps(P, x, th, out):
+    """The eight gaps (m) of corner j to the left (2 j) and right (2 j + 1) plane."""
     s, c = math.sin(th), math.cos(th)
     half = 0.5 * P[D]
     for j in range(4):
@@ -98,6 +99,9 @@ def _gaps(P, x, th, out):
         xc = x + a * s + b * c
         out[2 * j] = xc + half
         out[2 * j + 1] = half - xc
+
+
+corner_gaps = _gaps
 
 
 @kernel
@@ -465,11 +469,12 @@ def _fly(P, X, I, t_stop, off, record, SM, n_sm):
 
 
 @kernel
-def _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code):
-    """A STICK, SLIDE or GENERIC mode by the DOP853 driver: (guard, nfev, SM, n_sm)."""
-    chart = chart_of(md)
+def _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code, chart):
+    """A mode on an integrated chart (STICK, SLIDE or GENERIC) by the DOP853 driver:
+    (guard, nfev, SM, n_sm)."""
     cf = np.zeros(2)
-    cx, cy, _, cvt = _corner(P, pair_of(md, 0), X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])
+    if chart == STICK or chart == SLIDE:
+        cx, cy, _, cvt = _corner(P, pair_of(md, 0), X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])
     if chart == STICK:
         cf[0], cf[1] = cx, cy
         y0 = np.array([X[TH], X[THD], 0.0])
@@ -518,11 +523,14 @@ def _segment(P, X, I, md, t_stop, off, muted, record, SM, n_sm):
     """Integrate the mode on its chart to its first guard zero or t_stop (guard -1)."""
     chart = chart_of(md)
     code = mode_code(md)
-    if chart == FLIGHT:
-        return _fly(P, X, I, t_stop, off, record, SM, n_sm)
-    if chart == FIXED:
+    if chart == FLIGHT or chart == FIXED:
+        if P[INTEGRATE] != 0.0 or (P[BT] > 0.0 and X[T] < P[BT0] + P[BT]):
+            # the closed forms need phi to be a sine: while a blend lasts it is not
+            return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code, GENERIC)
+        if chart == FLIGHT:
+            return _fly(P, X, I, t_stop, off, record, SM, n_sm)
         return _fixed(P, X, I, md, t_stop, muted, record, SM, n_sm, code)
-    return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code)
+    return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code, chart)
 
 
 @kernel
@@ -738,10 +746,21 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
             t_stop = min(t_stop, jam)
         else:
             X[WEDGED] = math.nan
+        # a blend's end is a kink in phi_dddot: the integration stops there and goes on
+        # after it, so that no step spans it
+        t_brk = P[BT0] + P[BT]
+        at_break = P[BT] > 0.0 and X[T] < t_brk < t_stop
+        if at_break:
+            t_stop = t_brk
         guard, nf, SM, n_sm = _segment(P, X, I, md, t_stop, off, muted, want_samples, SM, n_sm)
         nfev += nf
         if I[STATUS_I] != OK:
             break
+        if guard == -1 and at_break and X[T] >= t_brk:
+            if _missed(P, X, md, aux):
+                I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+                break
+            continue  # the same mode on, its release offsets kept
         off[:] = 0.0
         if _missed(P, X, md, aux):
             I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1

@@ -10,11 +10,12 @@ from dynaclimb.trajectory import Trajectory
 __all__ = ["simulate", "Unsupported"]
 
 
-def simulate(params, *, leaps=40, t_end=None, record=True) -> Trajectory:
+def simulate(params, *, leaps=40, t_end=None, record=True, drive=None) -> Trajectory:
     """One run of the compiled scene engine: the samples, events, modes and stats of
-    :func:`dynaclimb.simulation.reference.simulate`, ``stats["engine"] == "compiled"``.
+    :func:`dynaclimb.simulation.reference.simulate`, ``stats["engine"] == "compiled"``
+    (``drive``: a drive segment in place of ``params.drive``, as there).
     Raises :class:`Unsupported` (one-line reason) where a decision is too close to call."""
-    r = run(params, leaps, t_end, bool(record))
+    r = run(params, leaps, t_end, bool(record), drive)
     stats = {"nfev": int(r.nfev), "leaps": r.n_leaps, "events": len(r.events),
              "painleve_fallbacks": r.sim.painleve, "painleve_after_event": r.painleve_marks,
              "wall_time": r.wall_time, "engine": "compiled"}

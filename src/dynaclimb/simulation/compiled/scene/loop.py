@@ -34,7 +34,8 @@ from dynaclimb.model import rules
 from dynaclimb.model.contact import SEPARATE, SLIP_DOWN, SLIP_UP, STICK, ContactPoint
 from dynaclimb.model.modes import mode_label
 from dynaclimb.model.scene import in_notch, past_convex_end
-from dynaclimb.simulation.compiled.layout import pack
+from dynaclimb.model.drive import kink_after
+from dynaclimb.simulation.compiled.layout import pack, set_drive
 from dynaclimb.simulation.compiled.scene import dynamics as dyn
 from dynaclimb.simulation.compiled.scene import geometry as geo
 from dynaclimb.simulation.compiled.scene import pairs
@@ -457,6 +458,8 @@ def _segment(run, t_end):
     if run.wedged_since is not None:
         jam_deadline = run.wedged_since + tol.jam_time * sim.period
         t_stop = min(t_stop, jam_deadline)
+    t_kink = kink_after(sim.drive, run.t)
+    t_stop = min(t_stop, t_kink)
     kinds, GI, GF = sim.guards(contacts, run.release_gaps, run.muted, run.y_com0)
     s0 = np.array([*run.q[:3], *run.qd[:3], run.w_motor, run.w_fric])
     PI, PA = _arrays([c.key for c in contacts])
@@ -483,6 +486,13 @@ def _segment(run, t_end):
     run.q, run.qd, _ = sim.full_state(run.t, s_ev)
     run.w_motor, run.w_fric = float(s_ev[6]), float(s_ev[7])
     run.s_ev = s_ev
+    if j < 0 and run.t >= t_kink:
+        # the drive's blend ended: the same mode goes on, its release offsets kept
+        message = sim.missed_message(run.q, closed, run.t)
+        if message:
+            run.fail(Status.LEFT_CHANNEL, message)
+            return None
+        return ("drive_kink",)
     run.release_gaps = {}
     if j >= 0 and kinds[j][0] == "rescan":
         sim.rescan_at(run.q)
@@ -718,13 +728,18 @@ def _ends_after_event(run, leaps):
     return leaps is not None and run.n_leaps >= leaps
 
 
-def run(params, leaps, t_end, record):
-    """One run in the environment: the _Run with its events, samples and status.
+def run(params, leaps, t_end, record, drive=None):
+    """One run in the environment: the _Run with its events, samples and status; ``drive``
+    a drive segment in place of ``params.drive`` (:mod:`dynaclimb.model.drive`).
     Raises :class:`Unsupported` for a state too close to call, ParameterError for a bad start."""
     from dynaclimb.params import ParameterError
 
     sim = _Sim(params)
     t, q, qd = rules.start_state(params)
+    if drive is not None:
+        sim.drive = drive
+        set_drive(sim.P, drive)
+        q[3] = drive.phi(t)[0]
     refusal = sim.start_refusal(q)
     if refusal:
         raise ParameterError(refusal)
@@ -738,7 +753,7 @@ def run(params, leaps, t_end, record):
         kind = _segment(r, t_end)
         if kind is None:
             break
-        if kind[0] == "rescan":
+        if kind[0] in ("rescan", "drive_kink"):
             continue
         if kind[0] == "feature_change":
             _on_feature_change(r, kind)

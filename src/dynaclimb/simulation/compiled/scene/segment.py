@@ -43,10 +43,9 @@ from dynaclimb.model import rules
 from dynaclimb.model.scene import END_LEAD
 from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
-from dynaclimb.simulation.compiled.kin import drive
+from dynaclimb.simulation.compiled.kin import drive, drive_jerk
 from dynaclimb.simulation.compiled.complementarity import mass_matrix
-from dynaclimb.simulation.compiled.layout import (AMP, ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, OMEGA,
-                                                   RTOL, G)
+from dynaclimb.simulation.compiled.layout import (ATOL, BCOM, FSCALE, LP, MAX_STEP, MB, MBODY, MP, RTOL, G)
 from dynaclimb.simulation.compiled.scene.dynamics import mode_dynamics, rhs
 from dynaclimb.simulation.compiled.scene.geometry import (PEG, VERTEX, body_distance_sc, booked_corner,
                                                           corner_margin, edge_margin, frame, guard_value)
@@ -169,11 +168,11 @@ def _point_speed(P, SP, xd, yd, thd):
     (xd, yd) and theta_dot: the body's points |v_H| + |theta_dot| size, and where the
     pendulum collides (SP[PENDULUM]) the rod's and the bob's rim, within l_p + bob_radius
     of the hinge, |v_H| + (|theta_dot| + |A omega|) (l_p + bob_radius) (|phi_dot| <= |A
-    omega|)."""
+    omega| plus the blend's, kin.drive_jerk)."""
     v_h = math.hypot(xd, yd)
     v = v_h + abs(thd) * SP[SIZE]
     if SP[PENDULUM] != 0.0:
-        v = max(v, v_h + (abs(thd) + abs(P[AMP] * P[OMEGA])) * (P[LP] + SP[BOB_R]))
+        v = max(v, v_h + (abs(thd) + drive_jerk(P)[0]) * (P[LP] + SP[BOB_R]))
     return v
 
 

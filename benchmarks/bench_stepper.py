@@ -8,7 +8,10 @@ threaded:
   step given the paper's own drive (no join: the closed-form flight throughout);
 * ``stepper, new drive each leap``: each step a new amplitude, frequency and offset drawn
   at random within (A 0.45-0.55 rad, omega 65-75 rad/s, offset -0.05-0.05 rad), joined C2
-  at the landing (a blend of an eighth of a period, then the closed-form flight);
+  at the landing (a blend of three sixteenths of a period, then the closed-form flight);
+* ``Climb-v0 env.step``: the same two kinds of action through the Gymnasium environment's
+  ``step`` (:class:`dynaclimb.control.gym_env.ClimbEnv`, unwrapped: the observation with the
+  sensor's scan, the reward, the episode's end);
 * ``reference, new drive each leap``: the same steps on the reference engine
   (``reference.simulate(..., leaps=1, drive=segment)`` from each landing);
 * ``MuJoCo, open loop``: the exported model stepped through the same number of leaps
@@ -17,9 +20,12 @@ threaded:
 Columns: steps, wall and CPU seconds, steps per second of each, and the stepper's rate over
 MuJoCo's (CPU).  The machine is shared: read the ratios, not the rates.
 
+``--blend`` prints instead the stepper's rate with a new drive each leap against the blend's
+length (``dynaclimb.model.drive.BLEND_QUARTERS``, the default, chosen from it).
+
 Usage::
 
-    .venv/bin/python benchmarks/bench_stepper.py [--steps 2000] [--reference-steps 30]
+    .venv/bin/python benchmarks/bench_stepper.py [--steps 2000] [--reference-steps 30] [--blend]
 """
 
 from __future__ import annotations
@@ -60,6 +66,25 @@ def _stepper(p, actions) -> tuple[int, float, float, int]:
     return len(actions), time.perf_counter() - t0, time.process_time() - c0, fails
 
 
+def _gym(actions) -> tuple[int, float, float, int]:
+    """The Gymnasium environment's own step (observation with the sensor's scan, reward,
+    termination), on the unwrapped dynaclimb/Climb-v0; a terminated episode resets."""
+    from dynaclimb.control.gym_env import ClimbEnv
+
+    env = ClimbEnv(max_leaps=10**5)
+    env.reset(seed=0)
+    env.step(actions[0])
+    env.reset(seed=0)
+    fails = 0
+    t0, c0 = time.perf_counter(), time.process_time()
+    for a in actions:
+        terminated = env.step(a)[2]
+        if terminated:
+            fails += 1
+            env.reset()
+    return len(actions), time.perf_counter() - t0, time.process_time() - c0, fails
+
+
 def _reference(p, actions) -> tuple[int, float, float, int]:
     s = LeapStepper(p)
     first = s.reset()  # the same first landing as the stepper's
@@ -86,18 +111,48 @@ def _mujoco(p, leaps: int):
     return run.leaps, run.wall, run.cpu, 0 if run.status == "completed" else 1
 
 
+def _blend_table(p, steps: int) -> None:
+    """Steps per CPU second of the stepper with a new drive each leap, for blends of a
+    number of quarter periods of the new sine (the default: BLEND_QUARTERS)."""
+    from dynaclimb.model.drive import BLEND_QUARTERS
+
+    acts = _actions(steps)
+    print(f"paper-sim, a new random drive each leap; blend in quarter periods (default {BLEND_QUARTERS:g})")
+    print(f"{'quarters':>8s} {'blend ms':>9s} {'steps/s cpu':>12s} {'not landed':>10s}")
+    for quarters in (0.25, 0.5, 0.75, 1.0, 1.5, 2.0):
+        s = LeapStepper(p)
+        s.reset()
+        s.step(*acts[0], blend=quarters * 0.5 * np.pi / acts[0][1])
+        s.reset()
+        fails = 0
+        c0 = time.process_time()
+        for A, w, c in acts:
+            if s.step(A, w, c, blend=quarters * 0.5 * np.pi / w).status != "completed":
+                fails += 1
+                s.reset()
+        cpu = time.process_time() - c0
+        print(f"{quarters:8g} {1e3 * quarters * 0.5 * np.pi / 70.0:9.1f} {steps / cpu:12.0f} {fails:10d}")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description="steps per second of a once-per-leap control loop")
     ap.add_argument("--steps", type=int, default=2000, help="stepper steps per row")
     ap.add_argument("--reference-steps", type=int, default=30, help="reference steps")
     ap.add_argument("--mujoco-leaps", type=int, default=100, help="MuJoCo leaps")
+    ap.add_argument("--blend", action="store_true",
+                    help="instead: the stepper's rate with a new drive each leap against the blend's length")
     a = ap.parse_args(argv)
     if a.steps < 1 or a.reference_steps < 1 or a.mujoco_leaps < 1:
         ap.error("--steps, --reference-steps and --mujoco-leaps: allowed whole numbers >= 1")
     p = preset("paper-sim")
     d = p.drive
+    if a.blend:
+        _blend_table(p, a.steps)
+        return
     rows = [("stepper, open loop", _stepper(p, np.tile([d.A, d.omega, 0.0], (a.steps, 1)))),
             ("stepper, new drive each leap", _stepper(p, _actions(a.steps))),
+            ("Climb-v0 env.step, open loop", _gym(np.tile([d.A, d.omega, 0.0], (a.steps, 1)))),
+            ("Climb-v0 env.step, new drive", _gym(_actions(a.steps))),
             ("reference, new drive each leap", _reference(p, _actions(a.reference_steps)))]
     try:
         rows.append(("MuJoCo, open loop", _mujoco(p, a.mujoco_leaps)))

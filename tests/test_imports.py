@@ -167,9 +167,14 @@ def _is(dotted: str, package: str) -> bool:
     return dotted == package or dotted.startswith(package + ".")
 
 
+def _front_end(name: str) -> bool:
+    return _is(name, "dynaclimb.cli") or name == "dynaclimb.control.gym_env"
+
+
 def test_only_the_plot_package_imports_matplotlib():
-    """Outside dynaclimb.plot nothing imports matplotlib; only the CLI imports dynaclimb.plot,
-    and only inside a command's function (so the commands that draw nothing never load it)."""
+    """Outside dynaclimb.plot nothing imports matplotlib; only the front ends -- the CLI and
+    the Gymnasium environment -- import dynaclimb.plot, and only inside a function (so the
+    commands that draw nothing, and an environment that renders nothing, never load it)."""
     wrong = []
     checked = 0
     for name, (path, is_package) in _modules().items():
@@ -180,7 +185,7 @@ def test_only_the_plot_package_imports_matplotlib():
         for dotted, in_function in _imports_with_depth(path, package):
             if _is(dotted, "matplotlib"):
                 wrong.append(f"{name} imports {dotted}")
-            elif _is(dotted, "dynaclimb.plot") and not (_is(name, "dynaclimb.cli") and in_function):
+            elif _is(dotted, "dynaclimb.plot") and not (_front_end(name) and in_function):
                 wrong.append(f"{name} imports {dotted}" + (" at module level" if not in_function else ""))
     assert checked >= 50
     assert not wrong, "matplotlib outside dynaclimb.plot:\n  " + "\n  ".join(wrong)

@@ -12,7 +12,8 @@ The names a study needs are here, each loaded from its module on first use, so t
     print(s.gait, s.dy_leap, dc.closed_form(p).dy, dc.paper_figures(p))
 
 ``dynaclimb.simulate`` is :func:`dynaclimb.simulation.simulate`, the one entry point of both
-engines.
+engines.  Importing dynaclimb registers its Gymnasium environments (``dynaclimb/Climb-v0``
+and one per course kind, :mod:`dynaclimb.control.gym_env`).
 """
 
 from __future__ import annotations
@@ -20,9 +21,12 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from dynaclimb.control.registration import register_envs as _register_envs
 from dynaclimb.params import ClimberParams, ParameterError, preset
 
 __version__ = "0.1.0"
+
+_register_envs()  # gymnasium.make("dynaclimb/Climb-v0") after import dynaclimb (docs/control.md)
 
 _LAZY: dict[str, str] = {
     # parameters

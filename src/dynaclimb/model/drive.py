@@ -10,10 +10,10 @@ join time t_j (s):
   the controller's choice;
 * phase (rad): chosen at the join so that the oscillation's angle omega t + phase goes on
   where the previous segment's was (a change of frequency does not restart the swing);
-* h: the *blend*, a quintic over tau in [0, T_b] (T_b = ``blend``, s; default an eighth of
-  a period of the new sine, BLEND_QUARTERS) that starts at the mismatch (d0, d1, d2)
-  between the previous segment's (phi, phi_dot, phi_ddot) and the new sine's at t_j, and
-  ends at zero with zero first and second derivatives.
+* h: the *blend*, a quintic over tau in [0, T_b] (T_b = ``blend``, s; default three
+  sixteenths of a period of the new sine, BLEND_QUARTERS) that starts at the mismatch
+  (d0, d1, d2) between the previous segment's (phi, phi_dot, phi_ddot) and the new sine's
+  at t_j, and ends at zero with zero first and second derivatives.
 
 So phi, phi_dot and phi_ddot are continuous across every join (the drive is C2 there), and
 the drive adds no impulsive torque: the motor torque, which follows phi_ddot, does not even
@@ -21,8 +21,8 @@ jump.  phi_dddot jumps at t_j and at t_j + T_b.  A segment whose A, omega and of
 running one's is no join: the open-loop drive stays the paper's sine exactly.
 
 ``speed_bounds`` gives bounds on |phi_dot|, |phi_ddot| and |phi_dddot| over all time (the
-blend's from the sums of its polynomials' |coefficients|), which the compiled engine's step
-and travel bounds use.
+blend's from the sums of its basis polynomials' |coefficients|), which the compiled engine's
+step and travel bounds use.
 """
 
 from __future__ import annotations
@@ -36,11 +36,14 @@ from dynaclimb.errors import ParameterError
 
 __all__ = ["DriveSegment", "from_drive", "join", "kink_after", "BLEND_QUARTERS", "MAX_ABS_PHI"]
 
-BLEND_QUARTERS = 0.5
-"""The default blend lasts this many quarter periods of the new segment's sine (an eighth of
-a period: 11 ms at omega = 70 rad/s).  It then ends within the stance of the paper's gait,
-which lasts 18 ms of each 45 ms leap, so that the flight keeps its closed form (the
-compiled engine integrates a flight that begins inside a blend)."""
+BLEND_QUARTERS = 0.75
+"""The default blend lasts this many quarter periods of the new segment's sine (three
+sixteenths of a period: 16.8 ms at omega = 70 rad/s).  It then ends within the stance of the
+paper's gait, which lasts 18 ms of each 45 ms leap, so that the flight keeps its closed form
+(the compiled engine integrates the part of a flight that falls inside a blend); and it is
+smooth enough that the stance takes few integration steps.  A shorter blend costs more
+steps in the stance, a longer one an integrated flight (``benchmarks/bench_stepper.py
+--blend``)."""
 
 MAX_ABS_PHI = math.pi
 """rad: |offset| + A must stay below this (the pendulum never swings over the hinge)."""
@@ -67,15 +70,16 @@ def _blend(d0: float, d1: float, d2: float, T: float, u: float, k: int) -> float
     return (d0 * b0 + d1 * T * b1 + d2 * T * T * b2) / T ** k
 
 
-_COLUMNS = [list(zip(*[c + [0.0] * (6 - len(c)) for c in _DERIVS[k]])) for k in range(4)]
-"""_COLUMNS[k]: per power of s, the three basis polynomials' k-th-derivative coefficients."""
+_SUMS = [[sum(abs(c) for c in _DERIVS[k][i]) for i in range(3)] for k in range(4)]
+"""_SUMS[k][i]: the sum of |coefficients| of the k-th derivative of basis polynomial i, a
+bound on its |value| over s in [0, 1]."""
 
 
 def _bound(d0: float, d1: float, d2: float, T: float, k: int) -> float:
-    """A bound on |the blend's k-th time derivative| over its window: the sum of its
-    polynomial's |coefficients| (|sum c_i s^i| <= sum |c_i| for s in [0, 1])."""
-    e1, e2 = d1 * T, d2 * T * T
-    return sum(abs(d0 * a + e1 * b + e2 * c) for a, b, c in _COLUMNS[k]) / T ** k
+    """A bound on |the blend's k-th time derivative| over its window, by the triangle
+    inequality over its three terms (each bounded by :data:`_SUMS`)."""
+    b0, b1, b2 = _SUMS[k]
+    return (abs(d0) * b0 + abs(d1) * T * b1 + abs(d2) * T * T * b2) / T ** k
 
 
 @dataclass(frozen=True, slots=True)

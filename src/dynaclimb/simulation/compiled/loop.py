@@ -700,7 +700,8 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     tolerances.max_events; inf for streaming).  ``stop_at_left_landing`` ends the run right
     after the first impact on the left wall that sticks (the return map's landing).  Returns
     (status, reason, aux, t, q, qd, leaps, events, nfev, EV, n_events_kept, SM, n_samples,
-    modes (first-appearance order of the mode codes, padded with -9), S).
+    modes (first-appearance order of the mode codes, padded with -9), S); aux[5] and aux[6]
+    hold the run's motor and friction work (J) from its start-up projection on.
     """
     EV = np.empty((16 if want_events else 1, EVENT_COLS))
     SM = np.empty((_sample_capacity(P, start[6], t_end) if want_samples else 1, SAMPLE_COLS))
@@ -709,7 +710,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     S = np.zeros(SUMMARY_SIZE)
     LT = np.zeros(8)
     LT[LT_WALL] = -1.0
-    aux = np.zeros(5)
+    aux = np.zeros(7)
     modes = np.full(64, -9, dtype=np.int64)
     X = np.zeros(14)
     I = np.zeros(8, dtype=np.int64)
@@ -805,5 +806,6 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
     q, qd = _qvec(X, phi, phid)
     aux[3] = n_window
     aux[4] = I[N_PAINLEVE]
+    aux[5], aux[6] = X[WM], X[WF]  # the run's motor and friction work (J)
     return (I[STATUS_I], I[REASON_I], aux, X[T], q, qd, I[N_LEAPS], I[N_EVENTS], nfev, EV, n_ev, SM, n_sm,
             modes, S)

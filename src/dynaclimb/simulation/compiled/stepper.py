@@ -1,4 +1,4 @@
-"""One leap at a time on the compiled planes engine, the drive set anew before each leap.
+"""One leap at a time on the compiled engine, the drive set anew before each leap.
 
 A controller that decides at each landing (the paper's Poincare section: a corner has just
 struck the wall it will stand on) needs the run cut there: :class:`LeapStepper` runs the
@@ -13,7 +13,10 @@ reference engine from the same landing with the same drive segment
 
 A leap ends at the first impact on the wall opposite the one the robot started the leap
 on, right after its reset (the start of the next stance).  ``dy`` is the centre of mass's
-rise between the two landings (m).
+rise between the two landings along "up" (against gravity, m); ``motor_work`` the drive's
+work over the leap (J, the integral of tau phi_dot).  A fall is measured from the episode's
+start, as a whole run's is: a leap ends "fell" once the CoM is ``tolerances.fall_distance``
+below its height at the reset's start.
 """
 
 from __future__ import annotations
@@ -25,14 +28,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from dynaclimb.model.drive import DriveSegment, from_drive, join
+from dynaclimb.model.scene import uses_scene
+from dynaclimb.model.scene_modes import height
 from dynaclimb.params import ClimberParams, ParameterError, Start
 from dynaclimb.simulation.compiled import loop as _engine
 from dynaclimb.simulation.compiled.loop import corner_gaps as gaps
 from dynaclimb.simulation.compiled.api import start_vector
-from dynaclimb.simulation.compiled.kin import com_y
-from dynaclimb.simulation.compiled.layout import applicable, pack, set_drive
+from dynaclimb.simulation.compiled.kin import com_y, drive
+from dynaclimb.simulation.compiled.layout import FALL, applicable, pack, set_drive
 
 __all__ = ["LeapStepper", "Leap"]
+
+WALL_CODES = {"left": 0, "right": 1}
 
 @dataclass(frozen=True)
 class Leap:
@@ -52,12 +59,15 @@ class Leap:
     """m: the CoM's height at this landing."""
     wall: int
     """The wall landed on (0 left, 1 right; -1 when the leap did not land)."""
+    motor_work: float = math.nan
+    """J: the drive's work over the leap."""
     handed_over: bool = False
     """The leap was run by the reference engine (a state the compiled loop does not model)."""
 
 
 class LeapStepper:
-    """Leaps of ``params``' robot on the compiled planes engine, one per :meth:`step`.
+    """Leaps of ``params``' robot on the compiled engine, one per :meth:`step`: the planes
+    loop between the parallel planes, the scene engine in an environment.
 
     ``reset`` starts from ``params.start`` with ``params.drive`` and runs to the end of the
     first leap; ``step(A, omega, offset)`` joins the drive to that setting at the current
@@ -65,9 +75,11 @@ class LeapStepper:
     """
 
     def __init__(self, params: ClimberParams) -> None:
-        ok, why = applicable(params)
-        if not ok:
-            raise ParameterError(why)
+        self.scene = uses_scene(params)
+        if not self.scene:
+            ok, why = applicable(params)
+            if not ok:
+                raise ParameterError(why)
         self.params = params
         self._P0 = pack(params)
         self.P = self._P0.copy()
@@ -81,17 +93,26 @@ class LeapStepper:
         self._max_events = float(params.tolerances.max_events)
         self._horizon = 6.0 * math.pi / params.drive.omega
         self._gaps = np.empty(8)
+        self._g_dir = params.gravity.direction
+        self._last_wall = -1
+        self._fresh = True
+        self._episode = params
+        self._y_fall = None
 
     def reset(self, start: Start | None = None) -> Leap:
         """Back to the start (``params.start``, or ``start``) and the paper's drive, then to
         the end of the first leap."""
         self.P = self._P0.copy()
         self.segment = from_drive(self.params.drive)
-        p = self.params if start is None else dataclasses.replace(self.params, start=start)
-        self._state = start_vector(p)
+        self._episode = self.params if start is None else dataclasses.replace(self.params, start=start)
+        self._state = start_vector(self._episode)
         self.t = float(self._state[6])
         self.y_com, self.wall, self.leaps, self.handovers = math.nan, -1, 0, 0
-        return self._leap()
+        self._y_fall = None
+        self._fresh = True  # the first leap starts from params.start itself (theta_dot unset allowed)
+        leap = self._leap()
+        self._fresh = False
+        return leap
 
     def step(self, A: float, omega: float, offset: float = 0.0, blend: float | None = None) -> Leap:
         """Join the drive to amplitude A (rad), frequency omega (rad/s) and offset (rad) at
@@ -103,21 +124,52 @@ class LeapStepper:
             self._horizon = 6.0 * math.pi / new.omega
         return self._leap()
 
+    def _fall_margin(self) -> float:
+        """m: how far the CoM may drop from the current state before the run counts a fall,
+        so that a fall is measured from the episode's start, as a whole run's is."""
+        if self._y_fall is not None and math.isfinite(self.y_com):
+            # the state is the last landing, whose CoM height is known (phi is continuous at
+            # a join, so the new segment does not move it)
+            return self.y_com - self._y_fall
+        s = self._state
+        if self.scene:
+            y = height(np.array([s[0], s[1], s[2], self.segment.phi(s[6])[0]]), self.params.robot,
+                       self._g_dir)
+        else:
+            y = com_y(self.P, s[1], s[2], drive(self.P, s[6])[0])
+        if self._y_fall is None:
+            self._y_fall = y - self.params.tolerances.fall_distance
+        return y - self._y_fall
+
     def _leap(self) -> Leap:
-        out = _engine.run(self.P, self._state, 1, self.t + self._horizon, False, False, 0,
-                          self._max_events, False)
-        code, _reason, _aux, t, q, qd, n_leaps = out[:7]
-        status = _engine.STATUS[code]
         handed = False
+        margin = self._fall_margin()
+        if margin <= 0.0:  # already below the fall level: no leap to run
+            st = self._state
+            phi, phid, _ = self.segment.phi(st[6])
+            return Leap(t=self.t, q=np.array([st[0], st[1], st[2], phi]),
+                        qd=np.array([st[3], st[4], st[5], phid]), status="fell", dy=0.0,
+                        y_com=self.y_com, wall=-1, motor_work=0.0)
+        if self.scene:
+            t, q, qd, status, n_leaps, work = self._scene_leap(margin)
+        else:
+            self.P[FALL] = margin
+            out = _engine.run(self.P, self._state, 1, self.t + self._horizon, False, False, 0,
+                              self._max_events, False)
+            code, _reason, aux, t, q, qd, n_leaps = out[:7]
+            status, work = _engine.STATUS[code], float(aux[5])
         if status == "unsupported":
-            t, q, qd, status, n_leaps = self._reference_leap()
+            t, q, qd, status, n_leaps, work = self._reference_leap(margin)
             handed = True
             self.handovers += 1
         if status == "bad_start":
             raise ParameterError(f"start: a corner begins beyond a wall at t={self.t:.6g} s; allowed: "
                                  "the whole body between the walls; move start.x or start.theta")
         landed = status == "completed" and n_leaps >= 1
-        y = com_y(self.P, q[1], q[2], q[3])
+        if self.scene:
+            y = height(np.asarray(q), self.params.robot, self._g_dir)
+        else:
+            y = com_y(self.P, q[1], q[2], q[3])
         dy = y - self.y_com
         self.t, self.y_com = float(t), y
         self._state = np.array([q[0], q[1], q[2], qd[0], qd[1], qd[2], t])
@@ -126,20 +178,42 @@ class LeapStepper:
         self.leaps += int(landed)
         return Leap(t=float(t), q=np.asarray(q, dtype=float), qd=np.asarray(qd, dtype=float),
                     status=status if (landed or status != "completed") else "no_landing",
-                    dy=float(dy), y_com=y, wall=wall, handed_over=handed)
+                    dy=float(dy), y_com=y, wall=wall, motor_work=float(work), handed_over=handed)
 
     def _wall_of(self, q) -> int:
-        """The wall of the corner nearest a wall after the landing (the one that struck)."""
+        """The wall of the last impact (the one that struck): on the planes, the wall of the
+        corner nearest one."""
+        if self.scene:
+            return self._last_wall
         gaps(self.P, q[0], q[2], self._gaps)
         return int(np.argmin(np.abs(self._gaps))) % 2
 
-    def _reference_leap(self):
-        from dynaclimb.simulation import reference  # the hand-over path only
-
+    def _start_here(self, margin: float) -> ClimberParams:
         s = self._state
         start = Start(x=float(s[0]), y=float(s[1]), theta=float(s[2]), x_dot=float(s[3]),
                       y_dot=float(s[4]), theta_dot=float(s[5]), t0=float(s[6]))
-        tr = reference.simulate(dataclasses.replace(self.params, start=start), leaps=1,
-                                t_end=self.t + self._horizon, record=False, drive=self.segment)
+        tol = dataclasses.replace(self.params.tolerances, fall_distance=margin)
+        return dataclasses.replace(self.params, start=start, tolerances=tol)
+
+    def _scene_leap(self, margin: float):
+        from dynaclimb.simulation.compiled.scene import loop as scene_loop
+
+        p = self._episode if self._fresh else self._start_here(margin)
+        try:
+            r = scene_loop.run(p, 1, self.t + self._horizon, False, self.segment)
+        except scene_loop.Unsupported:
+            return 0.0, None, None, "unsupported", 0, 0.0
+        impacts = [e for e in r.events if e.kind == "impact" and e.corner is not None]
+        self._last_wall = WALL_CODES.get(impacts[-1].wall, -1) if impacts else -1
+        return r.t, r.q, r.qd, r.status.value, r.n_leaps, r.w_motor
+
+    def _reference_leap(self, margin: float):
+        from dynaclimb.simulation import reference  # the hand-over path only
+
+        p = self._episode if self._fresh else self._start_here(margin)
+        tr = reference.simulate(p, leaps=1, t_end=self.t + self._horizon, record=True, drive=self.segment)
         end = tr.events[-1]
-        return end.t, np.array(end.q_after), np.array(end.qd_after), tr.status.value, tr.stats["leaps"]
+        impacts = [e for e in tr.events if e.kind == "impact" and e.corner is not None]
+        self._last_wall = WALL_CODES.get(impacts[-1].wall, -1) if impacts else -1
+        work = float(tr.motor_work[-1] - tr.motor_work[0]) if len(tr.motor_work) else math.nan
+        return end.t, np.array(end.q_after), np.array(end.qd_after), tr.status.value, tr.stats["leaps"], work

@@ -34,7 +34,7 @@ from dynaclimb.params import ClimberParams, ParameterError, Start
 from dynaclimb.simulation.compiled import loop as _engine
 from dynaclimb.simulation.compiled.loop import corner_gaps as gaps
 from dynaclimb.simulation.compiled.api import start_vector
-from dynaclimb.simulation.compiled.kin import com_y, drive
+from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import FALL, applicable, pack, set_drive
 
 __all__ = ["LeapStepper", "Leap"]
@@ -123,6 +123,21 @@ class LeapStepper:
             set_drive(self.P, new)
             self._horizon = 6.0 * math.pi / new.omega
         return self._leap()
+
+    def kick(self, theta_dot: float) -> None:
+        """Add ``theta_dot`` (rad/s) to the body's rate at the current landing, the struck
+        corner kept at rest (the hinge's velocity follows, as on the section), so that the
+        next leap starts from the kicked landing with no start-up impulse to undo it.  Between
+        the parallel planes only."""
+        if self.scene:
+            raise ParameterError("kick: allowed between the parallel planes only (no [environment]); "
+                                 "kick the robot of a run without an environment")
+        st = self._state
+        gaps(self.P, st[0], st[2], self._gaps)
+        a, b = corner_ab(self.P, int(np.argmin(np.abs(self._gaps))) // 2)
+        s, c = math.sin(st[2]), math.cos(st[2])
+        thd = st[5] + theta_dot
+        st[3], st[4], st[5] = -(a * c - b * s) * thd, (a * s + b * c) * thd, thd
 
     def _fall_margin(self) -> float:
         """m: how far the CoM may drop from the current state before the run counts a fall,

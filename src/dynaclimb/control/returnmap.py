@@ -1,0 +1,135 @@
+"""A return-map controller: linear feedback on the landing-to-landing map that holds a gait.
+
+The section is the limit-cycle analysis's (:mod:`dynaclimb.analysis.limitcycle`): the instant
+after a sticking landing, mirror-normalised to the right wall, z = (theta, theta_dot,
+varphi), varphi = omega t + phase.  The drive's next segment u = (A, omega, offset) is set
+at the landing (:func:`dynaclimb.model.drive.join`), and its blend starts from the segment
+in force there, so the leap depends on that one too: the map's state is x = (z, v), with v
+the segment in force (its A, omega, offset), and
+
+    x' = (F(z, v, u), u),   F(z*, u*, u*) = z*   (the open-loop gait: u* the paper's drive).
+
+Near the gait, dx' = A dx + B du, with dF/dz (whose eigenvalues are the gait's Floquet
+multipliers), dF/dv and dF/du by central differences of F on the compiled return map
+(:func:`dynaclimb.simulation.compiled.returnmap.return_map_c`).  The controller sets, at each
+landing, du = -K dx (varphi's difference wrapped to (-pi, pi]), with K either
+
+K is the discrete LQR gain of (A, B), with state weights 1 / scale^2 (scale = (1 rad,
+omega rad/s, 1 rad) for z, u_scale for v) and input weights ``r`` / u_scale^2 (u_scale =
+(A*, omega*, 1 rad)), from scipy's discrete Riccati solver.
+
+The action is clipped into the Gymnasium environment's box (:data:`ACTION_LOW`,
+:data:`ACTION_HIGH`).  The linearisation holds near the gait: ``docs/control.md`` gives the
+kicks it brings back, and how fast, against open loop.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from dynaclimb.errors import ParameterError
+from dynaclimb.model.drive import DriveSegment, join
+from dynaclimb.params import ClimberParams
+
+__all__ = ["ReturnMapController", "section_of", "ACTION_LOW", "ACTION_HIGH"]
+
+ACTION_LOW = np.array([0.2, 40.0, -0.3])
+"""Lowest (A rad, omega rad/s, offset rad) the controller sets (the environment's box)."""
+ACTION_HIGH = np.array([0.8, 110.0, 0.3])
+"""Highest (A rad, omega rad/s, offset rad) the controller sets (the environment's box)."""
+
+_REL_STEP = 1e-6
+"""Central-difference steps: this times (1 rad, omega rad/s, 1 rad) in z and in u."""
+
+
+def section_of(leap, segment) -> np.ndarray:
+    """The mirror-normalised section point z of a landing (a stepper's
+    :class:`~dynaclimb.simulation.compiled.stepper.Leap`) under the drive ``segment``."""
+    varphi = segment.omega * leap.t + segment.phase
+    if leap.wall == 1:
+        return np.array([leap.q[2], leap.qd[2], varphi])
+    return np.array([-leap.q[2], -leap.qd[2], varphi - math.pi])
+
+
+class ReturnMapController:
+    """LQR feedback on the landing-to-landing map that holds ``params``' open-loop gait
+    (module docstring); ``r`` weighs the inputs.
+
+    Attributes: ``z_star`` and ``corner`` (the gait's section point and landing corner),
+    ``u_star`` (the open-loop drive), ``A`` and ``B`` (the linearised map of x = (z, v)),
+    ``K`` (the gain), ``multipliers`` (the gait's Floquet multipliers, eigenvalues of dF/dz)
+    and ``closed_loop`` (the eigenvalues of A - B K).
+    """
+
+    def __init__(self, params: ClimberParams, *, r: float = 1.0) -> None:
+        if not (isinstance(r, (int, float)) and math.isfinite(r) and r > 0):
+            raise ParameterError(f"ReturnMapController r = {r!r}: allowed a finite number > 0; give one")
+        from dynaclimb.analysis.limitcycle import limit_cycle
+
+        lc = limit_cycle(params)
+        if not lc.fixed_point.converged:
+            raise ParameterError(f"ReturnMapController: {params.name} has no period-1 gait to hold "
+                                 f"({lc.fixed_point.message}); allowed: a design whose open-loop run settles")
+        self.params = params
+        d = params.drive
+        self.z_star, self.corner = np.asarray(lc.fixed_point.z, dtype=float), int(lc.fixed_point.corner)
+        self.u_star = np.array([d.A, d.omega, 0.0])
+        self.A, self.B = self._jacobians()
+        self.multipliers = np.linalg.eigvals(self.A[:3, :3])
+        zs = np.array([1.0, d.omega, 1.0])
+        us = np.array([d.A, d.omega, 1.0])
+        Q = np.diag(np.concatenate([1.0 / zs ** 2, 1.0 / us ** 2]))
+        R = r * np.diag(1.0 / us ** 2)
+        X = scipy.linalg.solve_discrete_are(self.A, self.B, Q, R)
+        self.K = np.linalg.solve(R + self.B.T @ X @ self.B, self.B.T @ X @ self.A)
+        self.closed_loop = np.linalg.eigvals(self.A - self.B @ self.K)
+
+    def _map(self, z: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """F(z, v, u): one leap from section point z, the segment v in force there (a sine
+        of A, omega, offset through z's angle), the drive joined to u at the landing."""
+        from dynaclimb.simulation.compiled.layout import pack, set_drive
+        from dynaclimb.simulation.compiled.returnmap import MAP_CODES, MAP_OK, return_map_c
+
+        d = self.params.drive
+        t = (z[2] - d.phase) / d.omega
+        running = DriveSegment(A=float(v[0]), omega=float(v[1]), phase=float(z[2] - v[1] * t),
+                               offset=float(v[2]))
+        seg = join(running, t, A=u[0], omega=u[1], offset=u[2])
+        P = pack(self.params)
+        set_drive(P, seg)
+        out = np.empty(3)
+        code = return_map_c(P, np.asarray(z, dtype=float), self.corner, out)[0]
+        if code != MAP_OK:
+            raise ParameterError(f"ReturnMapController: the leap from the gait's landing with drive {u} "
+                                 f"failed ({MAP_CODES[code]}); allowed: a gait whose neighbourhood lands")
+        return out
+
+    def _jacobians(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) of dx' = A dx + B du, x = (z, v), by central differences."""
+        w = self.params.drive.omega
+        h3 = _REL_STEP * np.array([1.0, w, 1.0])
+        zs, us = self.z_star, self.u_star
+        A, B = np.zeros((6, 6)), np.zeros((6, 3))
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = h3[j]
+            A[:3, j] = (self._map(zs + e, us, us) - self._map(zs - e, us, us)) / (2 * h3[j])
+            A[:3, 3 + j] = (self._map(zs, us + e, us) - self._map(zs, us - e, us)) / (2 * h3[j])
+            B[:3, j] = (self._map(zs, us, us + e) - self._map(zs, us, us - e)) / (2 * h3[j])
+        B[3:, :] = np.eye(3)  # the segment set now is the one in force at the next landing
+        return A, B
+
+    def deviation(self, leap, segment) -> np.ndarray:
+        """dz = z - z* of a landing, varphi's part wrapped to (-pi, pi]."""
+        dz = section_of(leap, segment) - self.z_star
+        dz[2] = math.remainder(dz[2], 2.0 * math.pi)
+        return dz
+
+    def action(self, leap, segment) -> np.ndarray:
+        """The drive (A, omega, offset) to set at this landing, ``segment`` the one in force."""
+        v = np.array([segment.A, segment.omega, segment.offset]) - self.u_star
+        dx = np.concatenate([self.deviation(leap, segment), v])
+        return np.clip(self.u_star - self.K @ dx, ACTION_LOW, ACTION_HIGH)

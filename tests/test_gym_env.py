@@ -123,3 +123,15 @@ def test_bad_arguments_are_one_line(kw, field):
 def test_step_before_reset_is_one_line():
     with pytest.raises(ParameterError, match="reset"):
         ClimbEnv().step([0.5, 70.0, 0.0])
+
+
+def test_the_torque_limit_ends_a_leap_that_asks_more():
+    """A limit below the drive's peak torque ends the first leap; one far above it does not.
+    The peak comes from the leap run again recorded (the reference's tau samples)."""
+    low, high = ClimbEnv(torque_limit=1e-6), ClimbEnv(torque_limit=1e3)
+    for env in (low, high):
+        env.reset(seed=0)
+    _, _, terminated, _, info = low.step([0.5, 70.0, 0.0])
+    assert terminated and info["status"] == "torque_limit"
+    _, _, terminated, _, info = high.step([0.5, 70.0, 0.0])
+    assert not terminated and info["status"] == "completed"

@@ -42,6 +42,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from dynaclimb.control.actions import ACTION_HIGH, ACTION_LOW
 from dynaclimb.control.sensing import Sensor
 from dynaclimb.environment.courses import FLAT_BELOW, KINDS, TIERS, course
 from dynaclimb.errors import ParameterError
@@ -51,10 +52,6 @@ from dynaclimb.simulation.compiled.stepper import LeapStepper
 __all__ = ["ClimbEnv", "ACTION_LOW", "ACTION_HIGH", "STATE_NAMES", "STATE_LOW", "STATE_HIGH",
            "ENERGY_WEIGHT"]
 
-ACTION_LOW = np.array([0.2, 40.0, -0.3])
-"""Lowest (A rad, omega rad/s, offset rad) of an action."""
-ACTION_HIGH = np.array([0.8, 110.0, 0.3])
-"""Highest (A rad, omega rad/s, offset rad) of an action (paper-sim: 0.5 rad, 70 rad/s, 0)."""
 
 STATE_NAMES = ("wall", "theta", "x_dot", "y_dot", "theta_dot", "sin_angle", "cos_angle", "phi", "phi_dot")
 STATE_LOW = np.array([-1.0, -math.pi, -10.0, -10.0, -300.0, -1.0, -1.0, -math.pi, -300.0])

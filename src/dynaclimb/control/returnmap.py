@@ -30,16 +30,13 @@ import math
 import numpy as np
 import scipy.linalg
 
+from dynaclimb.control.actions import ACTION_HIGH, ACTION_LOW
 from dynaclimb.errors import ParameterError
 from dynaclimb.model.drive import DriveSegment, join
 from dynaclimb.params import ClimberParams
 
 __all__ = ["ReturnMapController", "section_of", "ACTION_LOW", "ACTION_HIGH"]
 
-ACTION_LOW = np.array([0.2, 40.0, -0.3])
-"""Lowest (A rad, omega rad/s, offset rad) the controller sets (the environment's box)."""
-ACTION_HIGH = np.array([0.8, 110.0, 0.3])
-"""Highest (A rad, omega rad/s, offset rad) the controller sets (the environment's box)."""
 
 _REL_STEP = 1e-6
 """Central-difference steps: this times (1 rad, omega rad/s, 1 rad) in z and in u."""

@@ -4,8 +4,10 @@ A controller that decides at each landing (the paper's Poincare section: a corne
 struck the wall it will stand on) needs the run cut there: :class:`LeapStepper` runs the
 compiled loop from one landing to the next, and between two calls the drive may take a new
 segment (:func:`dynaclimb.model.drive.join`: new amplitude, frequency and offset, joined C2 at
-the landing).  Each call costs one call of the compiled loop and no :class:`Trajectory`, so
-that a control loop or a Gymnasium environment can take thousands of leaps per second.
+the landing).  Between the parallel planes each call costs one call of the compiled planes
+loop and no :class:`Trajectory`, so that a control loop or a Gymnasium environment can take
+thousands of leaps per second; in an environment (polyline walls, pegs, tilted gravity)
+each leap is one run of the compiled scene engine.
 
 A leap the compiled loop does not model (a sign test too close to call) is run by the
 reference engine from the same landing with the same drive segment
@@ -40,6 +42,8 @@ from dynaclimb.simulation.compiled.layout import FALL, applicable, pack, set_dri
 __all__ = ["LeapStepper", "Leap"]
 
 WALL_CODES = {"left": 0, "right": 1}
+"""The event log's wall names as the Leap's codes."""
+
 
 @dataclass(frozen=True)
 class Leap:

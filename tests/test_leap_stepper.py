@@ -123,3 +123,18 @@ def test_a_drive_segment_on_a_course_is_the_same_in_both_engines(kind):
     assert a.status == b.status and a.stats["leaps"] == b.stats["leaps"] >= 4
     assert [(e.kind, e.corner, e.wall) for e in a.events] == [(e.kind, e.corner, e.wall) for e in b.events]
     assert max(abs(x.t - y.t) for x, y in zip(a.events, b.events)) < 1e-10
+
+
+def test_a_body_turned_over_once_is_the_same_pose_on_a_course():
+    """theta and theta + 2 pi are one pose: a course leap from a landing whose angle is
+    stored a turn further gives the same landing."""
+    from dynaclimb.environment.courses import course
+
+    p = dataclasses.replace(preset("paper-sim"), environment=course("pegs", "moderate", 2))
+    a, b = LeapStepper(p), LeapStepper(p)
+    a.reset()
+    b.reset()
+    b._state[2] += 2 * np.pi
+    la, lb = a.step(0.5, 70.0, 0.0), b.step(0.5, 70.0, 0.0)
+    assert la.status == lb.status == "completed"
+    assert la.t == pytest.approx(lb.t, abs=1e-12) and np.allclose(la.q, lb.q, rtol=0, atol=1e-12)

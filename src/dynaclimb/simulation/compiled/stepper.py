@@ -209,8 +209,9 @@ class LeapStepper:
 
     def _start_here(self, margin: float) -> ClimberParams:
         s = self._state
-        start = Start(x=float(s[0]), y=float(s[1]), theta=float(s[2]), x_dot=float(s[3]),
-                      y_dot=float(s[4]), theta_dot=float(s[5]), t0=float(s[6]))
+        # a body that turned over on the way has theta beyond pi: the same pose, wrapped
+        start = Start(x=float(s[0]), y=float(s[1]), theta=math.remainder(float(s[2]), 2 * math.pi),
+                      x_dot=float(s[3]), y_dot=float(s[4]), theta_dot=float(s[5]), t0=float(s[6]))
         tol = dataclasses.replace(self.params.tolerances, fall_distance=margin)
         return dataclasses.replace(self.params, start=start, tolerances=tol)
 

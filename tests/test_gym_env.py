@@ -125,6 +125,15 @@ def test_step_before_reset_is_one_line():
         ClimbEnv().step([0.5, 70.0, 0.0])
 
 
+@pytest.mark.parametrize("action", [[0.5, 70.0], "fast", [0.5, float("nan"), 0.0]])
+def test_a_malformed_action_is_one_line(action):
+    env = ClimbEnv()
+    env.reset(seed=0)
+    with pytest.raises(ParameterError) as e:
+        env.step(action)
+    assert "\n" not in str(e.value) and "action" in str(e.value)
+
+
 def test_the_torque_limit_ends_a_leap_that_asks_more():
     """A limit below the drive's peak torque ends the first leap; one far above it does not.
     The peak comes from the leap run again recorded (the reference's tau samples)."""

@@ -157,7 +157,14 @@ class ClimbEnv(gym.Env):
     def step(self, action):
         if self._leap is None:
             raise ParameterError("ClimbEnv step before reset: allowed after reset(); call reset first")
-        a = np.clip(np.asarray(action, dtype=float).reshape(3), ACTION_LOW, ACTION_HIGH)
+        try:
+            a = np.asarray(action, dtype=float).reshape(3)
+        except (TypeError, ValueError):
+            raise ParameterError(f"ClimbEnv action = {action!r:.60}: allowed three numbers (A rad, omega "
+                                 "rad/s, offset rad); give them") from None
+        if not np.all(np.isfinite(a)):
+            raise ParameterError(f"ClimbEnv action = {a.tolist()}: allowed finite numbers; give them")
+        a = np.clip(a, ACTION_LOW, ACTION_HIGH)
         leap = self._stepper.step(float(a[0]), float(a[1]), float(a[2]))
         status = leap.status
         if status == "completed" and self.torque_limit is not None and self._over_torque():

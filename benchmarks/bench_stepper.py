@@ -9,6 +9,9 @@ threaded:
 * ``stepper, new drive each leap``: each step a new amplitude, frequency and offset drawn
   at random within (A 0.45-0.55 rad, omega 65-75 rad/s, offset -0.05-0.05 rad), joined C2
   at the landing (a blend of three sixteenths of a period, then the closed-form flight);
+* ``stepper, return-map control``: :class:`dynaclimb.control.returnmap.ReturnMapController`
+  deciding at every landing after a kick of 2 rad/s (the row's note: the controller's share
+  of the wall time);
 * ``Climb-v0 env.step``: the same two kinds of action through the Gymnasium environment's
   ``step`` (:class:`dynaclimb.control.gym_env.ClimbEnv`, unwrapped: the observation with the
   sensor's scan, the reward, the episode's end);
@@ -85,6 +88,33 @@ def _gym(actions) -> tuple[int, float, float, int]:
     return len(actions), time.perf_counter() - t0, time.process_time() - c0, fails
 
 
+def _lqr(p, n: int) -> tuple[int, float, float, int, float]:
+    """The stepper under the return-map controller, after a kick of 2 rad/s: (steps, wall,
+    CPU, not landed, the controller's share of the wall time).  The share is of wall time:
+    the BLAS threads that built the controller's gain may still spin for a while and add to
+    the process's CPU time without doing any of the loop's work."""
+    from dynaclimb.control.returnmap import ReturnMapController
+
+    c = ReturnMapController(p)
+    s = LeapStepper(p)
+    leap = s.reset()
+    for _ in range(40):
+        leap = s.step(*c.u_star)
+    s.kick(2.0)
+    fails, t_ctrl = 0, 0.0
+    t0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(n):
+        a0 = time.perf_counter()
+        u = c.action(leap, s.segment)
+        t_ctrl += time.perf_counter() - a0
+        leap = s.step(*u)
+        if leap.status != "completed":
+            fails += 1
+            leap = s.reset()
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    return n, wall, cpu, fails, t_ctrl / wall
+
+
 def _reference(p, actions) -> tuple[int, float, float, int]:
     s = LeapStepper(p)
     first = s.reset()  # the same first landing as the stepper's
@@ -151,6 +181,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     rows = [("stepper, open loop", _stepper(p, np.tile([d.A, d.omega, 0.0], (a.steps, 1)))),
             ("stepper, new drive each leap", _stepper(p, _actions(a.steps))),
+            ("stepper, return-map control", _lqr(p, a.steps)),
             ("Climb-v0 env.step, open loop", _gym(np.tile([d.A, d.omega, 0.0], (a.steps, 1)))),
             ("Climb-v0 env.step, new drive", _gym(_actions(a.steps))),
             ("reference, new drive each leap", _reference(p, _actions(a.reference_steps)))]
@@ -162,9 +193,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"paper-sim, parallel channel; {time.strftime('%Y-%m-%d')}")
     print(f"{'row':32s} {'steps':>6s} {'wall s':>8s} {'cpu s':>8s} {'steps/s wall':>13s} "
           f"{'steps/s cpu':>12s} {'x MuJoCo':>9s} {'not landed':>10s}")
-    for name, (n, wall, cpu, fails) in rows:
+    for name, (n, wall, cpu, fails, *share) in rows:
+        note = f"  (the controller: {100 * share[0]:.1f} % of the wall time)" if share else ""
         print(f"{name:32s} {n:6d} {wall:8.3f} {cpu:8.3f} {n / wall:13.0f} {n / cpu:12.0f} "
-              f"{(n / cpu) / mj_cpu:9.1f} {fails:10d}")
+              f"{(n / cpu) / mj_cpu:9.1f} {fails:10d}{note}")
 
 
 if __name__ == "__main__":

@@ -42,13 +42,18 @@ _REL_STEP = 1e-6
 """Central-difference steps: this times (1 rad, omega rad/s, 1 rad) in z and in u."""
 
 
-def section_of(leap, segment) -> np.ndarray:
+def section_of_floats(leap, segment) -> tuple[float, float, float]:
     """The mirror-normalised section point z of a landing (a stepper's
     :class:`~dynaclimb.simulation.compiled.stepper.Leap`) under the drive ``segment``."""
     varphi = segment.omega * leap.t + segment.phase
     if leap.wall == 1:
-        return np.array([leap.q[2], leap.qd[2], varphi])
-    return np.array([-leap.q[2], -leap.qd[2], varphi - math.pi])
+        return float(leap.q[2]), float(leap.qd[2]), varphi
+    return -float(leap.q[2]), -float(leap.qd[2]), varphi - math.pi
+
+
+def section_of(leap, segment) -> np.ndarray:
+    """:func:`section_of_floats` as an array."""
+    return np.array(section_of_floats(leap, segment))
 
 
 class ReturnMapController:
@@ -83,6 +88,8 @@ class ReturnMapController:
         X = scipy.linalg.solve_discrete_are(self.A, self.B, Q, R)
         self.K = np.linalg.solve(R + self.B.T @ X @ self.B, self.B.T @ X @ self.A)
         self.closed_loop = np.linalg.eigvals(self.A - self.B @ self.K)
+        self._K, self._zs, self._us = self.K.tolist(), self.z_star.tolist(), self.u_star.tolist()
+        self._lo, self._hi = ACTION_LOW.tolist(), ACTION_HIGH.tolist()
 
     def _map(self, z: np.ndarray, v: np.ndarray, u: np.ndarray) -> np.ndarray:
         """F(z, v, u): one leap from section point z, the segment v in force there (a sine
@@ -125,8 +132,16 @@ class ReturnMapController:
         dz[2] = math.remainder(dz[2], 2.0 * math.pi)
         return dz
 
-    def action(self, leap, segment) -> np.ndarray:
-        """The drive (A, omega, offset) to set at this landing, ``segment`` the one in force."""
-        v = np.array([segment.A, segment.omega, segment.offset]) - self.u_star
-        dx = np.concatenate([self.deviation(leap, segment), v])
-        return np.clip(self.u_star - self.K @ dx, ACTION_LOW, ACTION_HIGH)
+    def action(self, leap, segment) -> tuple[float, float, float]:
+        """The drive (A, omega, offset) to set at this landing, ``segment`` the one in force.
+        Plain floats throughout: a decision costs a few microseconds, against the leap's
+        tens (numpy's per-call cost on arrays of three would be most of it)."""
+        z0, z1, z2 = section_of_floats(leap, segment)
+        zs, us = self._zs, self._us
+        dx = (z0 - zs[0], z1 - zs[1], math.remainder(z2 - zs[2], 2.0 * math.pi),
+              segment.A - us[0], segment.omega - us[1], segment.offset - us[2])
+        out = []
+        for i in range(3):
+            u = us[i] - sum(k * d for k, d in zip(self._K[i], dx))
+            out.append(min(max(u, self._lo[i]), self._hi[i]))
+        return out[0], out[1], out[2]

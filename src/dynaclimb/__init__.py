@@ -2,7 +2,8 @@
 
 See ``docs/conventions.md`` for the model's coordinates, signs and names, and the README for the commands.
 The names a study needs are here, each loaded from its module on first use, so that
-``import dynaclimb`` stays light (numpy only: no numba, scipy or matplotlib)::
+``import dynaclimb`` stays light (numpy and Gymnasium's registry only: no numba, scipy or
+matplotlib)::
 
     import dynaclimb as dc
 

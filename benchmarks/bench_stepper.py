@@ -44,9 +44,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 
 from dynaclimb.model.drive import join  # noqa: E402
-from dynaclimb.params import Start, preset  # noqa: E402
+from dynaclimb.params import preset  # noqa: E402
 from dynaclimb.simulation import reference  # noqa: E402
-from dynaclimb.simulation.compiled.stepper import LeapStepper  # noqa: E402
+from dynaclimb.simulation.compiled.stepper import LeapStepper, state_start  # noqa: E402
 
 
 def _actions(n: int, seed: int = 0) -> np.ndarray:
@@ -124,7 +124,7 @@ def _reference(p, actions) -> tuple[int, float, float, int]:
     for A, w, c in actions:
         q, qd, t = state
         seg = join(seg, t, A=A, omega=w, offset=c)
-        start = Start(x=q[0], y=q[1], theta=q[2], x_dot=qd[0], y_dot=qd[1], theta_dot=qd[2], t0=t)
+        start = state_start([q[0], q[1], q[2], qd[0], qd[1], qd[2], t])
         tr = reference.simulate(dataclasses.replace(p, start=start), leaps=1, record=False, drive=seg,
                                 t_end=t + 6 * np.pi / w)
         fails += tr.status.value != "completed"

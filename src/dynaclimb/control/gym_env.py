@@ -46,7 +46,7 @@ from dynaclimb.control.actions import ACTION_HIGH, ACTION_LOW
 from dynaclimb.control.sensing import Sensor
 from dynaclimb.environment.courses import FLAT_BELOW, KINDS, TIERS, course
 from dynaclimb.errors import ParameterError
-from dynaclimb.params import ClimberParams, Start, preset
+from dynaclimb.params import ClimberParams, preset
 from dynaclimb.simulation.compiled.stepper import LeapStepper
 
 __all__ = ["ClimbEnv", "ACTION_LOW", "ACTION_HIGH", "STATE_NAMES", "STATE_LOW", "STATE_HIGH",
@@ -218,14 +218,7 @@ class ClimbEnv(gym.Env):
                 "handed_over": leap.handed_over}
 
     def _over_torque(self) -> bool:
-        """The leap just taken, run again recorded on the reference of the same landing
-        segment: its peak |tau| against the limit."""
-        from dynaclimb.simulation import reference
-
-        st = self._stepper
-        q0, qd0, t0 = self._leap.q, self._leap.qd, self._leap.t
-        start = Start(x=float(q0[0]), y=float(q0[1]), theta=float(q0[2]), x_dot=float(qd0[0]),
-                      y_dot=float(qd0[1]), theta_dot=float(qd0[2]), t0=float(t0))
-        tr = reference.simulate(dataclasses.replace(self._params, start=start), leaps=1, record=True,
-                                drive=st.segment, t_end=t0 + 6.0 * math.pi / st.segment.omega)
-        return bool(len(tr.tau) and np.max(np.abs(tr.tau)) > self.torque_limit)
+        """The leap just taken, run again recorded on the reference (LeapStepper.replay):
+        its peak |tau| against the limit."""
+        tau = self._stepper.replay().tau
+        return bool(len(tau) and np.max(np.abs(tau)) > self.torque_limit)

@@ -102,16 +102,6 @@ class DriveSegment:
     blend_bounds: tuple = field(default=(0.0, 0.0, 0.0), compare=False)
     """Bounds on the blend's |h'|, |h''|, |h'''| (rad/s, rad/s^2, rad/s^3)."""
 
-    @property
-    def period(self) -> float:
-        """2 pi / omega (s)."""
-        return 2.0 * math.pi / self.omega
-
-    @property
-    def half_period(self) -> float:
-        """pi / omega (s)."""
-        return math.pi / self.omega
-
     def phi(self, t: float) -> tuple[float, float, float]:
         """(phi, phi_dot, phi_ddot) at time t (rad, rad/s, rad/s^2)."""
         arg = self.omega * t + self.phase
@@ -120,7 +110,7 @@ class DriveSegment:
         p, pd, pdd = self.offset + A * s, A * w * c, -A * w * w * s
         tau = t - self.t0
         if self.blend > 0.0 and 0.0 <= tau < self.blend:
-            T, u = self.blend, (t - self.t0) / self.blend
+            T, u = self.blend, tau / self.blend
             p += _blend(self.d0, self.d1, self.d2, T, u, 0)
             pd += _blend(self.d0, self.d1, self.d2, T, u, 1)
             pdd += _blend(self.d0, self.d1, self.d2, T, u, 2)

@@ -78,9 +78,9 @@ from dynaclimb.model import geometry as geo
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
-__all__ = ["Scene", "in_notch", "past_convex_end", "FLUSH_TURN", "END_LEAD", "WALL", "VERTEX", "PEG",
-           "BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "SEG", "VTX", "PEG_KIND", "BOB", "ROD",
-           "scene_of", "uses_scene", "require_planes"]
+__all__ = ["Scene", "in_notch", "corner_edges", "past_convex_end", "FLUSH_TURN", "END_LEAD", "WALL",
+           "VERTEX", "PEG", "BOB_WALL", "BOB_PEG", "ROD_VERTEX", "ROD_PEG", "SEG", "VTX", "PEG_KIND", "BOB",
+           "ROD", "scene_of", "uses_scene", "require_planes"]
 
 WALL, VERTEX, PEG = 0, 1, 2
 """Guard kinds: a corner against a wall, a convex wall vertex against the body, a peg."""
@@ -131,6 +131,12 @@ FLUSH_TURN = 1e-9
 (:func:`past_convex_end`)."""
 
 
+def corner_edges(corner: int) -> tuple[int, int]:
+    """The two edges (codes 0-3: bottom, right, top, left) that meet at a corner: the
+    bottom or top one, then the side one."""
+    return (0 if corner < 2 else 2), (1 if corner % 2 else 3)
+
+
 def past_convex_end(pair: tuple, j: int, theta: float, tangent) -> tuple | None:
     """The pair a corner sliding on segment j becomes as it passes the segment's end at a
     convex vertex, ``pair`` = (corner, side, VTX, v) (any other pair is returned as it is;
@@ -148,8 +154,8 @@ def past_convex_end(pair: tuple, j: int, theta: float, tangent) -> tuple | None:
     s, c = math.sin(theta), math.cos(theta)
     sn = 1.0 if body % 2 == 0 else -1.0  # along the bottom or top edge: +n from a left corner
     se = 1.0 if body < 2 else -1.0  # along the side edge: +e from a bottom corner
-    edges = ((0 if body < 2 else 2, sn * c, -sn * s), (1 if body % 2 else 3, se * s, se * c))
-    for edge, dx, dy in edges:
+    end_edge, side_edge = corner_edges(body)
+    for edge, dx, dy in ((end_edge, sn * c, -sn * s), (side_edge, se * s, se * c)):
         if dx * wx + dy * wy > 0.0 and abs(dx * wy - dy * wx) < FLUSH_TURN:
             return (4 + edge, side, VTX, v)
     return None
@@ -486,8 +492,8 @@ class Scene:
         return q[0] + a * s + b * c, q[1] + a * c - b * s
 
     def corner_edges(self, corner: int) -> tuple[int, int]:
-        """The two edges (codes 0-3) that meet at a corner."""
-        return (0 if corner < 2 else 2), (1 if corner % 2 else 3)
+        """The two edges (codes 0-3) that meet at a corner (:func:`corner_edges`)."""
+        return corner_edges(corner)
 
     def corner_margin(self, q: np.ndarray, pair: tuple, edge: int) -> float:
         """For a corner on a peg: how far (m) the peg centre's foot on the line of an

@@ -39,7 +39,7 @@ from dynaclimb.simulation.compiled.api import start_vector
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import FALL, applicable, pack, set_drive
 
-__all__ = ["LeapStepper", "Leap"]
+__all__ = ["LeapStepper", "Leap", "state_start"]
 
 WALL_CODES = {"left": 0, "right": 1}
 """The event log's wall names as the Leap's codes."""
@@ -102,6 +102,7 @@ class LeapStepper:
         self._fresh = True
         self._episode = params
         self._y_fall = None
+        self._leap_from = None
 
     def reset(self, start: Start | None = None) -> Leap:
         """Back to the start (``params.start``, or ``start``) and the paper's drive, then to
@@ -169,6 +170,7 @@ class LeapStepper:
             return Leap(t=self.t, q=np.array([st[0], st[1], st[2], phi]),
                         qd=np.array([st[3], st[4], st[5], phid]), status="fell", dy=0.0,
                         y_com=self.y_com, wall=-1, motor_work=0.0)
+        self._leap_from = (self._state.copy(), margin, self._fresh, self.t + self._horizon)
         if self.scene:
             t, q, qd, status, n_leaps, work = self._scene_leap(margin)
         else:
@@ -178,7 +180,7 @@ class LeapStepper:
             code, _reason, aux, t, q, qd, n_leaps = out[:7]
             status, work = _engine.STATUS[code], float(aux[5])
         if status == "unsupported":
-            t, q, qd, status, n_leaps, work = self._reference_leap(margin)
+            t, q, qd, status, n_leaps, work = self._reference_leap()
             handed = True
             self.handovers += 1
         if status == "bad_start":
@@ -207,13 +209,12 @@ class LeapStepper:
         gaps(self.P, q[0], q[2], self._gaps)
         return int(np.argmin(np.abs(self._gaps))) % 2
 
-    def _start_here(self, margin: float) -> ClimberParams:
-        s = self._state
-        # a body that turned over on the way has theta beyond pi: the same pose, wrapped
-        start = Start(x=float(s[0]), y=float(s[1]), theta=math.remainder(float(s[2]), 2 * math.pi),
-                      x_dot=float(s[3]), y_dot=float(s[4]), theta_dot=float(s[5]), t0=float(s[6]))
+    def _start_here(self, margin: float, state: np.ndarray | None = None) -> ClimberParams:
+        """The parameters of a run from ``state`` (default: the current one), its fall
+        level ``margin`` (m) below it."""
         tol = dataclasses.replace(self.params.tolerances, fall_distance=margin)
-        return dataclasses.replace(self.params, start=start, tolerances=tol)
+        return dataclasses.replace(self.params, start=state_start(self._state if state is None else state),
+                                   tolerances=tol)
 
     def _scene_leap(self, margin: float):
         from dynaclimb.simulation.compiled.scene import loop as scene_loop
@@ -223,17 +224,37 @@ class LeapStepper:
             r = scene_loop.run(p, 1, self.t + self._horizon, False, self.segment)
         except scene_loop.Unsupported:
             return 0.0, None, None, "unsupported", 0, 0.0
-        impacts = [e for e in r.events if e.kind == "impact" and e.corner is not None]
-        self._last_wall = WALL_CODES.get(impacts[-1].wall, -1) if impacts else -1
+        self._last_wall = _last_impact_wall(r.events)
         return r.t, r.q, r.qd, r.status.value, r.n_leaps, r.w_motor
 
-    def _reference_leap(self, margin: float):
-        from dynaclimb.simulation import reference  # the hand-over path only
+    def replay(self):
+        """The leap last run, again on the reference engine from the same landing with the
+        same drive segment, recorded (a :class:`~dynaclimb.trajectory.Trajectory` with dense
+        samples: the hand-over's path, and a check such as the leap's peak torque)."""
+        from dynaclimb.simulation import reference  # the hand-over and the checks only
 
-        p = self._episode if self._fresh else self._start_here(margin)
-        tr = reference.simulate(p, leaps=1, t_end=self.t + self._horizon, record=True, drive=self.segment)
+        state, margin, fresh, t_end = self._leap_from
+        p = self._episode if fresh else self._start_here(margin, state)
+        return reference.simulate(p, leaps=1, t_end=t_end, record=True, drive=self.segment)
+
+    def _reference_leap(self):
+        tr = self.replay()
         end = tr.events[-1]
-        impacts = [e for e in tr.events if e.kind == "impact" and e.corner is not None]
-        self._last_wall = WALL_CODES.get(impacts[-1].wall, -1) if impacts else -1
+        self._last_wall = _last_impact_wall(tr.events)
         work = float(tr.motor_work[-1] - tr.motor_work[0]) if len(tr.motor_work) else math.nan
         return end.t, np.array(end.q_after), np.array(end.qd_after), tr.status.value, tr.stats["leaps"], work
+
+
+def state_start(state) -> Start:
+    """The :class:`~dynaclimb.params.Start` of a state vector (x, y, theta, x_dot, y_dot,
+    theta_dot, t); theta wrapped into [-pi, pi] (a body that turned over on the way: the
+    same pose)."""
+    s = state
+    return Start(x=float(s[0]), y=float(s[1]), theta=math.remainder(float(s[2]), 2 * math.pi),
+                 x_dot=float(s[3]), y_dot=float(s[4]), theta_dot=float(s[5]), t0=float(s[6]))
+
+
+def _last_impact_wall(events) -> int:
+    """The wall code of the last impact of a run's events (-1: none)."""
+    impacts = [e for e in events if e.kind == "impact" and e.corner is not None]
+    return WALL_CODES.get(impacts[-1].wall, -1) if impacts else -1

@@ -33,7 +33,7 @@ from dynaclimb.model import kinematics as model
 from dynaclimb.model import rules
 from dynaclimb.model.contact import SEPARATE, SLIP_DOWN, SLIP_UP, STICK, ContactPoint
 from dynaclimb.model.modes import mode_label
-from dynaclimb.model.scene import in_notch, past_convex_end
+from dynaclimb.model.scene import corner_edges, in_notch, past_convex_end
 from dynaclimb.model.drive import kink_after
 from dynaclimb.simulation.compiled.layout import pack, set_drive
 from dynaclimb.simulation.compiled.scene import dynamics as dyn
@@ -376,7 +376,7 @@ def _feature_guards(cp, keys) -> list[tuple]:
     if body >= 4:
         return [("edge_end", (seg.EDGEEND, 0))]
     if kind == geo.PEG_KIND:
-        return [(edge, (seg.FLUSH, edge)) for edge in ((0 if body < 2 else 2), (1 if body % 2 else 3))]
+        return [(edge, (seg.FLUSH, edge)) for edge in corner_edges(body)]
     return []
 
 

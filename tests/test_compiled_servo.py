@@ -9,12 +9,13 @@ they give the farthest corner and the bob (theta_dot times the corner's distance
 hinge, phi_dot times l_p).  The per-leap dy agrees to 1e-9 m, the Trajectory's arrays and
 ``traj.servo`` sample for sample, the joint's events count for count.
 
-``LOSSY`` runs at rtol = 1e-12, atol = 1e-14: its voltage and current limits are kinks of
-the vector field, at which the two engines' step sequences part by round-off, and beyond
-that the runs differ by the integration error the run's tolerances allow, which at the
-defaults (1e-10, 1e-12) is 1.7e-9 m in the event positions over six leaps (the reference
-against itself at the tight tolerances), so the comparison needs tolerances that make the
-integration error smaller than what is compared.
+``LOSSY`` and the current limit run at rtol = 1e-12, atol = 1e-14: their voltage and
+current limits are kinks of the vector field, at which the two engines' step sequences
+part by round-off, and beyond that the runs differ by the integration error the run's
+tolerances allow.  At the defaults (1e-10, 1e-12) that is 1.7e-9 m in LOSSY's event
+positions over six leaps, and 1.6e-9 m/s in the current limit's speeds (each the
+reference against itself at the tight tolerances), so the comparison needs tolerances
+that make the integration error smaller than what is compared.
 
 The energy law (electric = mechanical work + losses + the inductance's energy, and the
 mechanism's energy changing by the hinge's work less the impacts' losses) holds on the
@@ -50,7 +51,7 @@ DESIGNS = {
     "lossy": lambda: servo_design(*LOSSY, *TIGHT),
     "held": lambda: servo_design("tau_c=3", "feed_forward=0", wn=300.0),
     "inductance": lambda: servo_design("L_m=2e-4"),
-    "current_limit": lambda: servo_design("i_max=20"),
+    "current_limit": lambda: servo_design("i_max=20", *TIGHT),
 }
 
 _RUNS: dict = {}
@@ -102,6 +103,19 @@ def test_events_agree_with_the_reference(name):
     assert dt < TOL_T and dx < TOL_X and dv < TOL_X, (dt, dx, dv)
     for k, v in ref.stats["servo_end"].items():
         assert fast.stats["servo_end"][k] == pytest.approx(v, rel=1e-6, abs=1e-9), k
+
+
+def test_the_default_tolerances_converge_and_a_tracked_flight_is_cheap():
+    """The ideal design at the default tolerances against itself at rtol 1e-12: its events
+    within 1e-9 (the integration error; 6.6e-11 m/s when measured, integrating phi and
+    phi_dot as the servo's tracking errors).  The same coordinates keep DOP853's steps
+    from resolving the loop's fast mode where the servo tracks: fewer than 2,000
+    right-hand sides a leap (1,384 when measured; 2,865 with phi and phi_dot integrated)."""
+    fast, _ = runs("ideal")
+    tight = simulate(servo_design(*TIGHT), leaps=LEAPS, engine="compiled")
+    dt, dx, dv = event_differences(fast, tight)
+    assert dt < TOL_T and dx < TOL_X and dv < TOL_X, (dt, dx, dv)
+    assert fast.stats["nfev"] / LEAPS < 2000, fast.stats["nfev"]
 
 
 @pytest.mark.parametrize("name", list(DESIGNS))

@@ -30,6 +30,7 @@ from dynaclimb.model.scene_modes import SceneModes
 from dynaclimb.model.servo_modes import ServoModes
 from dynaclimb.params import ClimberParams, ParameterError
 from dynaclimb.simulation import carry as cy
+from dynaclimb.simulation.error_coords import ErrorCoordinates
 from dynaclimb.trajectory import Event, Status, Trajectory
 
 __all__ = ["simulate", "initial_state"]
@@ -325,18 +326,24 @@ def _segment(run: _Run, t_end: float):
     guards = sim.guards(contacts, dyn, run.release_gaps, run.muted, run.y_com0)
     s0 = sim.pack(run)
     t_seg = run.t
+    events = [g.for_solve_ivp() for g in guards]
+    coords = ErrorCoordinates(sim.drive) if run.servo_x is not None else None
+    z0 = s0
+    if coords is not None:  # the servo's phi and phi_dot integrated as tracking errors
+        rhs, events, z0 = coords.rhs(rhs), [coords.event(e) for e in events], coords.to_error(run.t, s0)
     try:
         with warnings.catch_warnings():
             # a trial stage in a singular sliding state gives NaN, which makes DOP853
             # reject and shrink the step (scipy warns about the NaN as it does so)
             warnings.filterwarnings("ignore", category=RuntimeWarning, module="scipy.integrate")
-            sol = solve_ivp(rhs, (run.t, t_stop), s0, method="DOP853", rtol=tol.rtol, atol=tol.atol,
-                            events=[g.for_solve_ivp() for g in guards], dense_output=True,
-                            max_step=sim.period * tol.max_step)
+            sol = solve_ivp(rhs, (run.t, t_stop), z0, method="DOP853", rtol=tol.rtol, atol=tol.atol,
+                            events=events, dense_output=True, max_step=sim.period * tol.max_step)
     except Exception as exc:  # a failed linear solve or a NaN from a degenerate mode
         run.fail(Status.SOLVER_ERROR, f"integrator failed in {label} at t={run.t:.6g} s: {exc}")
         return None
     run.nfev += sol.nfev
+    if coords is not None and sol.status != -1:
+        sol = coords.solution(sol)
     if sol.status == -1:
         run.fail(Status.SOLVER_ERROR, f"integrator failed in {label}: {sol.message}")
         return None

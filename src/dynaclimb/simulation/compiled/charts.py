@@ -138,7 +138,9 @@ def stick_row(P, k, px, py, t, yv, out, row):
 
 @kernel
 def rhs(P, chart, md, cf, t, yv, out, lam, vt):
-    """d/dt of the chart's state into ``out``."""
+    """d/dt of the chart's state into ``out``: a SERVO chart's in the integrator's
+    coordinates (yv and ``out`` with the tracking errors for phi and phi_dot,
+    servo.to_errors), every other chart's in its own."""
     if chart == STICK:
         # the hot path: the stance's own reduced equation, nothing else
         k = pair_of(md, 0)
@@ -208,7 +210,7 @@ def servo_fast_guards(P, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt, c
     servo.fast_mode): like :func:`stick_guards` it calls nothing that is not inlined, so
     numba passes its arrays without reference counts (once per integrator step)."""
     sign = cf[0]
-    r = fast_dynamics(P, contact, corner, wall, sign, t, yv)
+    r = fast_dynamics(P, contact, corner, wall, sign, t, yv, False)
     if contact:
         a, b = corner_ab(P, corner)
         lam[0, 0], lam[0, 1] = r[5], r[6]
@@ -217,8 +219,8 @@ def servo_fast_guards(P, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt, c
     if sign != 0.0:
         out[JOINT] = sign * yv[PHI_DOT] / P[RATE_SCALE]  # servo.joint_guard's joint_stop
     else:
-        up = fast_dynamics(P, contact, corner, wall, 1.0, t, yv)[3]
-        down = fast_dynamics(P, contact, corner, wall, -1.0, t, yv)[3]
+        up = fast_dynamics(P, contact, corner, wall, 1.0, t, yv, False)[3]
+        down = fast_dynamics(P, contact, corner, wall, -1.0, t, yv, False)[3]
         out[JOINT] = min(-up, down) / P[ASCALE]  # servo.joint_guard's joint_slip
 
 

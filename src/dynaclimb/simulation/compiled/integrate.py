@@ -8,6 +8,10 @@ recover unseen; where a bound on the corner's acceleration over the step allows 
 dip (below h^2 bound / 8), the step's dense output is scanned on 32 points first.
 
 The chart's vector field and guards are :func:`.charts.rhs` and :func:`.charts.guards`.
+A SERVO chart is integrated with phi and phi_dot as the servo's tracking errors
+(:func:`.servo.to_errors`, why in :mod:`dynaclimb.simulation.error_coords`, as the
+reference integrates it): y, K and the dense output are in those coordinates, and every
+state handed to a guard, a sample or the caller is turned back (:func:`_chart_state`).
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import SERVO, SLIDE, STICK, n_contacts, pair_of
 from dynaclimb.simulation.compiled.servo import (CURRENT, E_CURRENT, E_INT, E_TAU_FF, E_TERMINAL,
                                                  E_VOLTAGE, N_ELECTRICS, E_PHI_REF, electrics, fast_mode,
-                                                 fast_row, rotor_energy)
+                                                 fast_row, from_errors, rotor_energy, to_errors)
 
 __all__ = ["run_mode", "record_sample", "STEP_UNDERFLOW", "GUARD_FIRED", "STOPPED", "SERVO_COLS"]
 
@@ -80,9 +84,30 @@ def _servo_columns(P, sign, t, yv, row):
     row[base + 9], row[base + 10] = E[E_CURRENT], E[E_TAU_FF]
 
 
+@inlined_kernel
+def _back(P, chart, t, yv):
+    """A state in the integrator's coordinates back into the chart's, in place (a SERVO
+    chart's tracking errors into phi and phi_dot; any other chart's is its own)."""
+    if chart == SERVO:
+        from_errors(P, t, yv)
+
+
+@inlined_kernel
+def _chart_state(P, chart, t, yv, buf):
+    """The chart's state at (t, yv), yv in the integrator's coordinates: yv itself, or for a
+    SERVO chart a copy in ``buf`` turned back."""
+    if chart != SERVO:
+        return yv
+    for i in range(yv.shape[0]):
+        buf[i] = yv[i]
+    from_errors(P, t, buf)
+    return buf
+
+
 @kernel
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
+    _back(P, chart, t, yw)
     return guard_one(P, chart, md, cf, t, yw, k, off, muted, y_thr, lam, vt)
 
 
@@ -161,6 +186,7 @@ def _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end, last, next_k, 
         elif ts > t_new:
             break
         rk.dense_eval(Fd, y, (ts - t) / h, yw)
+        _back(P, chart, ts, yw)
         SM, n_sm = record_sample(P, chart, md, cf, ts, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
         next_k += 1
     return SM, n_sm, next_k
@@ -259,7 +285,7 @@ def _any_trial(P, chart, md, cf, path, k0, t, h, y, K, yw, y_new, lam, vt, rtol,
 
 @inlined_kernel
 def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off, muted, y_thr, g_old, g_new,
-              gd, lam, vt, is_open, rho, record):
+              gd, lam, vt, is_open, rho, record, buf):
     """The guards at an accepted step's end into g_new and the step's dense output into Fd
     (three more stages) where it may be needed: (may an event fire, the dense output made)."""
     stick, servo_fast, contact, corner, wall = path
@@ -267,11 +293,12 @@ def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off,
         _stick_stages(P, k0, cf[0], cf[1], t, h, y, K, yw, rk.N_STAGES + 1, 16)
         stick_guards(P, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
     elif servo_fast:
-        servo_fast_guards(P, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt, contact, corner,
-                          wall)
+        servo_fast_guards(P, md, cf, t_new, _chart_state(P, chart, t_new, y_new, buf), off, muted, y_thr, g_new,
+                          gd, lam, vt, contact, corner, wall)
     else:
         _stages(P, chart, md, cf, t, h, y, K, yw, rk.N_STAGES + 1, 16, lam, vt)
-        guards(P, chart, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
+        guards(P, chart, md, cf, t_new, _chart_state(P, chart, t_new, y_new, buf), off, muted, y_thr, g_new, gd,
+               lam, vt)
     may_fire = _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho)
     # a servo mode takes some 200 steps a leap, most of them with no event and no sample in
     # them: its dense output is made only where one needs it (the same run, bit for bit)
@@ -314,6 +341,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     for i in range(n_contacts(md)):
         is_open[pair_of(md, i)] = False
     rho = np.empty(8)
+    buf = np.empty(n)
     _dip_radii(P, chart, md, rho)
     k0 = pair_of(md, 0)
     path = _path(chart, md)
@@ -322,11 +350,13 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     if record:
         SM, n_sm = record_sample(P, chart, md, cf, t0, y, wm0, wf0, loss, code, SM, n_sm, lam, vt)
     next_k = math.floor(t0 / dt) + 1
-    rhs(P, chart, md, cf, t, y, f, lam, vt)
     guards(P, chart, md, cf, t, y, off, muted, y_thr, g_old, d_old, lam, vt)
+    if chart == SERVO:
+        to_errors(P, t, y)
+    rhs(P, chart, md, cf, t, y, f, lam, vt)
     nfev += 1
     if t_stop - t0 <= 0.0:
-        return STOPPED, t0, -1, y, nfev, SM, n_sm
+        return STOPPED, t0, -1, y0.copy(), nfev, SM, n_sm
     h_abs = _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt)
     nfev += 1
     while True:
@@ -334,7 +364,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
         rejected = False
         while True:
             if h_abs < min_step:
-                return STEP_UNDERFLOW, t, -1, y, nfev, SM, n_sm
+                return STEP_UNDERFLOW, t, -1, _chart_state(P, chart, t, y, buf), nfev, SM, n_sm
             t_new = min(t + h_abs, t_stop)
             h = t_new - t
             h_abs = abs(h)
@@ -347,7 +377,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
                 break
             rejected = True
         may_fire, dense = _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off, muted,
-                                    y_thr, g_old, g_new, gd, lam, vt, is_open, rho, record)
+                                    y_thr, g_old, g_new, gd, lam, vt, is_open, rho, record, buf)
         nfev += 3 if dense else 0
         t_ev, k_ev = math.inf, -1
         if may_fire:
@@ -360,14 +390,16 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
                                             n_sm, lam, vt)
         if k_ev >= 0:
             rk.dense_eval(Fd, y, (t_ev - t) / h, yw)
+            _back(P, chart, t_ev, yw)
             if record:
                 SM, n_sm = record_sample(P, chart, md, cf, t_ev, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
             return GUARD_FIRED, t_ev, k_ev, yw.copy(), nfev, SM, n_sm
         if t_new >= t_stop:
+            y_end = _chart_state(P, chart, t_new, y_new, buf)
             if record:
-                SM, n_sm = record_sample(P, chart, md, cf, t_new, y_new, wm0, wf0, loss, code, SM, n_sm,
+                SM, n_sm = record_sample(P, chart, md, cf, t_new, y_end, wm0, wf0, loss, code, SM, n_sm,
                                          lam, vt)
-            return STOPPED, t_new, -1, y_new.copy(), nfev, SM, n_sm
+            return STOPPED, t_new, -1, y_end.copy(), nfev, SM, n_sm
         t = t_new
         for i in range(n):
             y[i] = y_new[i]

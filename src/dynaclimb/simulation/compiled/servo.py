@@ -39,7 +39,7 @@ from dynaclimb.simulation.compiled.modeset import contacts_of, n_contacts, state
 __all__ = ["N_STATE", "PHI", "PHI_DOT", "E_INT", "ELECTRIC", "CURRENT", "N_ELECTRICS", "E_VOLTAGE",
            "E_TERMINAL", "E_CURRENT", "E_DI", "E_TAU", "E_TAU_FF", "E_PHI_REF", "electrics",
            "servo_forces", "servo_evaluate", "servo_rhs", "joint_guard", "joint_after",
-           "moving_acceleration", "rotor_energy", "flight_torque"]
+           "moving_acceleration", "rotor_energy", "flight_torque", "to_errors", "from_errors"]
 
 N_STATE = 16
 PHI, PHI_DOT, E_INT, ELECTRIC, COPPER, GEAR, JOINT_FRICTION, CURRENT = range(8, 16)
@@ -118,7 +118,7 @@ def electrics(P, t, yv, sign, E):
     tau_ff = 0.0
     if P[S_FF] != 0.0:
         tau_ff = flight_torque(P, yv[2], yv[PHI], yv[5], phid, phidd_r)
-    v, v_t, i, di, tau_g, _ = _motor(P, phi_r, phid_r, yv, sign, tau_ff)
+    v, v_t, i, di, tau_g, _ = _motor(P, phi_r, phid_r, yv[PHI], phid, yv[E_INT], yv[CURRENT], sign, tau_ff)
     R, kt, n = P[M_R], P[M_KT], P[M_N]
     tau_f = -(P[M_B] * phid + P[M_TAUC] * sign)
     E[E_VOLTAGE], E[E_TERMINAL], E[E_CURRENT], E[E_DI] = v, v_t, i, di
@@ -162,19 +162,19 @@ def _flight_reduced(m, m02, m12, m22, m03, m13, m23, m33, n0, n1, n2, n3):
 
 
 @inlined_kernel
-def _motor(P, phi_r, phid_r, yv, sign, tau_ff):
-    """:func:`electrics` given the reference (phi_r, phid_r) and the feed-forward torque: (v,
-    v_t, i, di, the gear torque at the hinge, phi_ref)."""
-    phid = yv[PHI_DOT]
+def _motor(P, phi_r, phid_r, phi, phid, e_int, i_state, sign, tau_ff):
+    """:func:`electrics` given the reference (phi_r, phid_r), the joint's (phi, phid), the
+    servo's integral e_int, the current state i_state and the feed-forward torque: (v, v_t,
+    i, di, the gear torque at the hinge, phi_ref)."""
     ff = P[S_FF]
     v_ff = _ff_voltage(P, tau_ff, phid, sign) if ff != 0.0 else 0.0
-    v = P[S_KP] * (phi_r - yv[PHI]) + P[S_KD] * (phid_r - phid) + P[S_KI] * yv[E_INT] + ff * v_ff
+    v = P[S_KP] * (phi_r - phi) + P[S_KD] * (phid_r - phid) + P[S_KI] * e_int + ff * v_ff
     v = min(max(v, -P[M_VMAX]), P[M_VMAX])
     R, kt, n, L = P[M_R], P[M_KT], P[M_N], P[M_LM]
     back_emf = kt * n * phid
     di = 0.0
     if L > 0.0:
-        i = yv[CURRENT]
+        i = i_state
         di = (v - R * i - back_emf) / L
         if abs(i) >= P[M_IMAX] and di * i > 0.0:
             di = 0.0  # the driver holds the current at its limit
@@ -187,22 +187,27 @@ def _motor(P, phi_r, phid_r, yv, sign, tau_ff):
 
 
 @inlined_kernel
-def fast_dynamics(P, contact, corner, wall, sign, t, yv):
+def fast_dynamics(P, contact, corner, wall, sign, t, yv, errors):
     """The dynamics of flight (``contact`` False) or of one sticking (corner, wall), the joint
     in ``sign``: (x_ddot, y_ddot, theta_ddot, phi_ddot, tau, lambda_n, lambda_t, v, v_t, i,
-    di, tau_ff, phi_ref, tau_g), as :func:`servo_forces` and :func:`electrics` give them: tau
-    the hinge torque (the motor's, or a held joint's holding torque), tau_g the motor's
-    through the gearbox."""
+    di, tau_ff, phi_ref, tau_g, phi_dot, phi_ref_dot, phi_ref_ddot), as :func:`servo_forces`
+    and :func:`electrics` give them: tau the hinge torque (the motor's, or a held joint's
+    holding torque), tau_g the motor's through the gearbox.  With ``errors`` yv holds the
+    tracking errors e = phi - phi_ref and e_dot in place of phi and phi_dot (the
+    integrator's coordinates, :func:`to_errors`)."""
+    phi_r, phid_r, phidd_r = drive(P, t)
     th, phi, thd, phid = yv[2], yv[PHI], yv[5], yv[PHI_DOT]
+    if errors:
+        phi += phi_r
+        phid += phid_r
     s, c, m02, m12, m22, m03, m13, m23, m33, n0, n1, n2, n3 = _pose(P, th, phi, thd, phid)
     m = P[MT]
     f11, f12, f22, g1, g2, inv_m = _flight_reduced(m, m02, m12, m22, m03, m13, m23, m33, n0, n1, n2, n3)
-    phi_r, phid_r, phidd_r = drive(P, t)
     tau_ff = 0.0
     if P[S_FF] != 0.0:
         # the free flight's inverse dynamics at the reference's phi_ddot (flight_torque)
         tau_ff = f12 * (-(g1 + f12 * phidd_r) / f11) + f22 * phidd_r + g2
-    v, v_t, i, di, tau_g, phi_r = _motor(P, phi_r, phid_r, yv, sign, tau_ff)
+    v, v_t, i, di, tau_g, phi_r = _motor(P, phi_r, phid_r, phi, phid, yv[E_INT], yv[CURRENT], sign, tau_ff)
     tau = tau_g - (P[M_B] * phid + P[M_TAUC] * sign)
     w2 = thd * thd
     rx = ry = 0.0
@@ -233,25 +238,30 @@ def fast_dynamics(P, contact, corner, wall, sign, t, yv):
         xdd = -(n0 + m02 * thdd + m03 * phidd) * inv_m
         ydd = -(n1 + m12 * thdd + m13 * phidd) * inv_m
         lam_n = lam_t = 0.0
-    return xdd, ydd, thdd, phidd, tau, lam_n, lam_t, v, v_t, i, di, tau_ff, phi_r, tau_g
+    return xdd, ydd, thdd, phidd, tau, lam_n, lam_t, v, v_t, i, di, tau_ff, phi_r, tau_g, phid, phid_r, phidd_r
 
 
 @inlined_kernel
 def fast_derivative(P, contact, corner, wall, sign, t, yv):
-    """d/dt of the SERVO state in flight or on one sticking corner (:func:`fast_dynamics`),
-    as a tuple of its 16 entries (servo_modes.vector_field's rhs)."""
-    xdd, ydd, thdd, phidd, tau, _, _, _, v_t, i, di, _, phi_r, tau_g = fast_dynamics(P, contact, corner,
-                                                                                    wall, sign, t, yv)
-    phid = yv[PHI_DOT]
+    """d/dt of the SERVO state in the integrator's coordinates (:func:`to_errors`: e and
+    e_dot for phi and phi_dot) in flight or on one sticking corner (:func:`fast_dynamics`),
+    as a tuple of its 16 entries (servo_modes.vector_field's rhs, shifted as
+    :class:`dynaclimb.simulation.error_coords.ErrorCoordinates` shifts it)."""
+    r = fast_dynamics(P, contact, corner, wall, sign, t, yv, True)
+    xdd, ydd, thdd, phidd, tau, v_t, i, di, phi_r, tau_g, phid, phid_r, phidd_r = (r[0], r[1], r[2], r[3],
+                                                                               r[4], r[8], r[9], r[10],
+                                                                               r[12], r[13], r[14],
+                                                                               r[15], r[16])
     R, kt, n = P[M_R], P[M_KT], P[M_N]
-    return (yv[3], yv[4], yv[5], xdd, ydd, thdd, tau * phid, 0.0, phid, phidd, phi_r - yv[PHI],
+    return (yv[3], yv[4], yv[5], xdd, ydd, thdd, tau * phid, 0.0, phid - phid_r, phidd - phidd_r,
+            phi_r - (yv[PHI] + phi_r),
             v_t * i, i * i * R, kt * i * n * phid - tau_g * phid,
             (P[M_B] * phid + P[M_TAUC] * sign) * phid, di)
 
 
 @inlined_kernel
 def fast_row(P, contact, corner, wall, sign, t, yv, out, row):
-    """:func:`fast_derivative` into ``out[row]``: the integrator's stages inline it
+    """:func:`fast_derivative` (the integrator's coordinates) into ``out[row]``: the integrator's stages inline it
     (integrate._servo_trial), and numba then passes their arrays without reference counts."""
     d = fast_derivative(P, contact, corner, wall, sign, t, yv)
     for j in range(N_STATE):
@@ -290,7 +300,7 @@ def servo_evaluate(P, md, sign, t, yv, lam, vt):
     ``vt``."""
     fast, contact, corner, wall = fast_mode(md)
     if fast:
-        r = fast_dynamics(P, contact, corner, wall, sign, t, yv)
+        r = fast_dynamics(P, contact, corner, wall, sign, t, yv, False)
         if contact:
             a, b = corner_ab(P, corner)
             lam[0, 0], lam[0, 1] = r[5], r[6]
@@ -307,15 +317,36 @@ def servo_evaluate(P, md, sign, t, yv, lam, vt):
     return yv[0], yv[1], yv[2], yv[3], yv[4], yv[5], yv[PHI], yv[PHI_DOT], z[4], z[0], z[1], z[2]
 
 
+@inlined_kernel
+def to_errors(P, t, yv):
+    """The SERVO state yv in place into the integrator's coordinates: phi and phi_dot as the
+    tracking errors e = phi - phi_ref(t) and e_dot = phi_dot - phi_ref_dot(t) (rad, rad/s;
+    why: :mod:`dynaclimb.simulation.error_coords`)."""
+    phi_r, phid_r, _ = drive(P, t)
+    yv[PHI] -= phi_r
+    yv[PHI_DOT] -= phid_r
+
+
+@inlined_kernel
+def from_errors(P, t, yv):
+    """:func:`to_errors` undone, in place."""
+    phi_r, phid_r, _ = drive(P, t)
+    yv[PHI] += phi_r
+    yv[PHI_DOT] += phid_r
+
+
 @kernel
-def servo_rhs(P, md, sign, t, yv, out, lam, vt):
-    """d/dt of the SERVO chart's state into ``out`` (servo_modes.vector_field's rhs)."""
+def servo_rhs(P, md, sign, t, zv, out, lam, vt):
+    """d/dt of the SERVO chart's state in the integrator's coordinates (zv and ``out``:
+    :func:`to_errors`) into ``out`` (servo_modes.vector_field's rhs)."""
     fast, contact, corner, wall = fast_mode(md)
     if fast:
-        d = fast_derivative(P, contact, corner, wall, sign, t, yv)
+        d = fast_derivative(P, contact, corner, wall, sign, t, zv)
         for j in range(N_STATE):
             out[j] = d[j]
         return
+    yv = zv.copy()
+    from_errors(P, t, yv)
     z = np.empty(5 + 2 * n_contacts(md))
     E = np.empty(N_ELECTRICS)
     servo_forces(P, md, sign, t, yv, z, E)
@@ -330,8 +361,9 @@ def servo_rhs(P, md, sign, t, yv, out, lam, vt):
             friction += lam[i, 1] * vt[i]
     out[0], out[1], out[2] = yv[3], yv[4], yv[5]
     out[3], out[4], out[5] = z[0], z[1], z[2]
+    _, phid_r, phidd_r = drive(P, t)
     out[6], out[7] = z[4] * yv[PHI_DOT], friction
-    out[8], out[9], out[10] = yv[PHI_DOT], z[3], E[E_PHI_REF] - yv[PHI]
+    out[8], out[9], out[10] = yv[PHI_DOT] - phid_r, z[3] - phidd_r, E[E_PHI_REF] - yv[PHI]
     out[11], out[12], out[13], out[14], out[15] = E[E_ELECTRIC], E[E_COPPER], E[E_GEAR], E[E_FRICTION], \
         E[E_DI]
 
@@ -341,7 +373,7 @@ def moving_acceleration(P, md, t, yv, sign):
     """phi_ddot if the joint moved in direction ``sign`` from (t, yv)."""
     fast, contact, corner, wall = fast_mode(md)
     if fast:
-        return fast_dynamics(P, contact, corner, wall, sign, t, yv)[3]
+        return fast_dynamics(P, contact, corner, wall, sign, t, yv, False)[3]
     z = np.empty(5 + 2 * n_contacts(md))
     E = np.empty(N_ELECTRICS)
     servo_forces(P, md, sign, t, yv, z, E)

@@ -121,19 +121,17 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
     from dynaclimb.simulation.compiled.layout import pack
     from dynaclimb.simulation.compiled.modeset import add_contact, new_mode
 
-    @njit
-    def rhs_loop(P_, y, n, contact):
-        K = np.empty((16, 16))
+    # compiled as the engine's stage kernels are (jit.nrt_free_kernel): no reference counts
+    @njit(_nrt=False)
+    def rhs_loop(P_, y, n, contact, K):
         acc = 0.0
         for k in range(n):
             sv.fast_row(P_, contact, 1, 0, 1.0, 1e-7 * k, y, K, k % 16)
             acc += K[k % 16, 3]
         return acc
 
-    @njit
-    def stage_loop(y, n):
-        K = np.ones((16, 16))
-        yw = np.empty(16)
+    @njit(_nrt=False)
+    def stage_loop(y, n, K, yw):
         acc = 0.0
         for _ in range(n):
             for s in range(1, 13):
@@ -141,13 +139,8 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
             acc += yw[3]
         return acc
 
-    @njit
-    def guard_loop(P_, y, n, md):
-        cf = np.zeros(2)
-        cf[0] = 1.0
-        off, muted = np.zeros(8), np.zeros(4, dtype=np.bool_)
-        out, ders = np.empty(charts.N_GUARDS), np.empty(charts.N_GUARDS)
-        lam, vt = np.zeros((4, 2)), np.zeros(4)
+    @njit(_nrt=False)
+    def guard_loop(P_, y, n, md, cf, off, muted, out, ders, lam, vt):
         acc = 0.0
         for k in range(n):
             charts.servo_fast_guards(P_, md, cf, 1e-7 * k, y, off, muted, -1.0, out, ders, lam, vt, True,
@@ -162,10 +155,14 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
     add_contact(stance, 3, 0)
     out = []
     # each kernel loop takes (its arguments before the count, the count, the rest)
-    for label, fn, before, after in (("one right-hand side, flight", rhs_loop, (P_, y), (False,)),
-                                     ("one right-hand side, stance", rhs_loop, (P_, y), (True,)),
-                                     ("a step's twelve stage sums", stage_loop, (y,), ()),
-                                     ("the guards at a step's end, stance", guard_loop, (P_, y), (stance,))):
+    K, yw = np.ones((16, 16)), np.empty(16)
+    cf = np.array([1.0, 0.0])
+    guard_args = (stance, cf, np.zeros(8), np.zeros(4, dtype=np.bool_), np.empty(charts.N_GUARDS),
+                  np.empty(charts.N_GUARDS), np.zeros((4, 2)), np.zeros(4))
+    for label, fn, before, after in (("one right-hand side, flight", rhs_loop, (P_, y), (False, K)),
+                                     ("one right-hand side, stance", rhs_loop, (P_, y), (True, K)),
+                                     ("a step's twelve stage sums", stage_loop, (y,), (K, yw)),
+                                     ("the guards at a step's end, stance", guard_loop, (P_, y), guard_args)):
         fn(*before, 10, *after)  # compiles
         c0 = time.process_time()
         fn(*before, n, *after)

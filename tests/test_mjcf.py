@@ -557,7 +557,7 @@ def test_pendulum_collides_adds_the_rod_and_bob():
 
 from pathlib import Path  # noqa: E402
 
-from hypothesis import given, settings as hypothesis_settings, strategies as st  # noqa: E402
+from hypothesis import example, given, settings as hypothesis_settings, strategies as st  # noqa: E402
 
 from dynaclimb.model import actuator, servo_dynamics  # noqa: E402
 
@@ -666,11 +666,12 @@ def test_servo_actuator_force_is_the_models_hinge_torque(motor, servo, phi, phi_
     assert damping == -motor.b * phi_dot
     g = motor.N * motor.k_t / motor.R
     scale = g * (abs(ctrl) + servo.kp * abs(phi) + (servo.kd + motor.k_t * motor.N) * abs(phi_dot))
-    assert abs(force + damping - tau) <= 1e-9 * (scale + motor.b * abs(phi_dot))
+    assert abs(force + damping - tau) <= 1e-9 * (scale + motor.b * abs(phi_dot)) + 1e-300
 
 
 @hypothesis_settings(max_examples=100, deadline=None)
 @given(st.floats(0.3, 0.99), servos, angles, angle_rates, angles, angle_rates)
+@example(0.5, params.Servo(kp=0.0, kd=5e-324, ki=0.0, feed_forward=0.0), 0.0, 0.0, 0.0, 2.0)
 def test_eta_is_a_gain_exact_while_the_motor_drives(eta, servo, phi, phi_dot, phi_ref,
                                                     phi_ref_dot):
     """eta < 1: MuJoCo's force is the model's while the motor drives the hinge; back-driven,
@@ -686,7 +687,9 @@ def test_eta_is_a_gain_exact_while_the_motor_drives(eta, servo, phi, phi_dot, ph
     expected = tau if drives else eta * eta * tau
     g = motor.N * motor.k_t / motor.R
     scale = g * (abs(ctrl) + servo.kp * abs(phi) + (servo.kd + motor.k_t * motor.N) * abs(phi_dot))
-    assert abs(force - expected) <= 1e-9 * scale
+    # 1e-300: a subnormal gain (kd = 5e-324) gives a subnormal force whose round-off the
+    # relative bound, itself underflowing, cannot hold
+    assert abs(force - expected) <= 1e-9 * scale + 1e-300
 
 
 @pytest.mark.parametrize("overrides", [[], ["i_max=5"], ["eta=0.6", "R=2", "v_max=24"]])

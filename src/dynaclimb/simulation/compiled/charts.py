@@ -43,7 +43,7 @@ import numpy as np
 
 from dynaclimb.model import rules
 from dynaclimb.simulation.compiled.complementarity import mode_dynamics
-from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel, nrt_free_kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive
 from dynaclimb.simulation.compiled.layout import ASCALE, D, FSCALE, HEIGHT, MU, RATE_SCALE
 from dynaclimb.simulation.compiled.modeset import (GENERIC, SERVO, SLIDE, STICK, contacts_of, n_contacts,
@@ -204,7 +204,7 @@ def stick_guards(P, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt):
     _guard_values(P, md, x, y, th, xd, thd, phi, off, muted, y_thr, out, ders, lam, vt)
 
 
-@kernel
+@nrt_free_kernel
 def servo_fast_guards(P, md, cf, t, yv, off, muted, y_thr, out, ders, lam, vt, contact, corner, wall):
     """:func:`guards` of a SERVO mode on the fast path (flight or one sticking corner,
     servo.fast_mode): like :func:`stick_guards` it calls nothing that is not inlined, so

@@ -24,7 +24,7 @@ from dynaclimb.simulation.compiled import rk
 from dynaclimb.simulation.compiled.buffers import push_sample
 from dynaclimb.simulation.compiled.charts import (N_GUARDS, evaluate, full_state, guard_one, guards, rhs,
                                                   servo_fast_guards, state_size, stick_guards, stick_row)
-from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel, nrt_free_kernel
 from dynaclimb.simulation.compiled.kin import corner_ab, energies
 from dynaclimb.simulation.compiled.layout import ATOL, MAX_STEP, RTOL, SAMPLE_DT
 from dynaclimb.simulation.compiled.modeset import SERVO, SLIDE, STICK, n_contacts, pair_of
@@ -104,14 +104,14 @@ def _chart_state(P, chart, t, yv, buf):
     return buf
 
 
-@kernel
+@nrt_free_kernel
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
     _back(P, chart, t, yw)
     return guard_one(P, chart, md, cf, t, yw, k, off, muted, y_thr, lam, vt)
 
 
-@kernel
+@nrt_free_kernel
 def _root(P, chart, md, cf, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt, lo, hi):
     """Zero of guard k on the step's dense output in [lo, hi] (>= 0 at lo, <= 0 at hi)."""
     flo = _guard_at(P, chart, md, cf, lo, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt)
@@ -228,14 +228,14 @@ def _servo_stage_loop(P, contact, corner, wall, sign, t, h, y, K, yw, first, las
         fast_row(P, contact, corner, wall, sign, t + rk.C[s] * h, yw, K, s)
 
 
-@kernel
+@nrt_free_kernel
 def _servo_stages(P, contact, corner, wall, sign, t, h, y, K, yw, first, last):
     """:func:`_stick_stages` of a SERVO mode on the fast path (flight or one sticking corner,
     servo.fast_mode), the joint moving in ``sign``."""
     _servo_stage_loop(P, contact, corner, wall, sign, t, h, y, K, yw, first, last)
 
 
-@kernel
+@nrt_free_kernel
 def _servo_trial(P, contact, corner, wall, sign, t, h, y, K, yw, y_new, rtol, atol):
     """:func:`_stick_trial` of a SERVO mode on the fast path."""
     _servo_stage_loop(P, contact, corner, wall, sign, t, h, y, K, yw, 1, rk.N_STAGES)
@@ -283,7 +283,7 @@ def _any_trial(P, chart, md, cf, path, k0, t, h, y, K, yw, y_new, lam, vt, rtol,
     return _trial(P, chart, md, cf, t, h, y, K, yw, y_new, lam, vt, rtol, atol)
 
 
-@inlined_kernel
+@nrt_free_kernel
 def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off, muted, y_thr, g_old, g_new,
               gd, lam, vt, is_open, rho, record, buf):
     """The guards at an accepted step's end into g_new and the step's dense output into Fd
@@ -416,7 +416,7 @@ def _may_dip(g0, g1, rho, w2, acc, xacc, h):
     return min(g0, g1) - bound * h * h / 8.0 <= 0.0
 
 
-@kernel
+@nrt_free_kernel
 def _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho):
     """Whether :func:`_step_events` has anything to look at in the step (a guard's downward
     sign change, or a gap that may dip): the step without one calls no other kernel."""
@@ -430,7 +430,7 @@ def _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho):
     return False
 
 
-@kernel
+@nrt_free_kernel
 def _step_events(P, chart, md, cf, Fd, y, y_new, K, t, t_new, h, yw, off, muted, y_thr, g_old, g_new,
                  gv, gd, lam, vt, is_open, rho):
     """The first guard zero inside the accepted step [t, t_new]: (t, guard), or (inf, -1)."""

@@ -15,10 +15,11 @@ from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["kernel", "inlined_kernel", "parallel_kernel"]
+__all__ = ["kernel", "inlined_kernel", "nrt_free_kernel", "parallel_kernel"]
 
 _KERNEL = njit(cache=True, error_model="numpy")
 _INLINED = njit(cache=True, error_model="numpy", inline="always")
+_NRT_FREE = njit(cache=True, error_model="numpy", _nrt=False)
 _PARALLEL = njit(cache=True, parallel=True, error_model="numpy")
 
 
@@ -37,6 +38,21 @@ def inlined_kernel(fn):
     arguments get the same pairs at each call site.
     """
     return _INLINED(fn)
+
+
+def nrt_free_kernel(fn):
+    """:func:`kernel` compiled without numba's reference counting (its ``_nrt=False``).
+
+    Numba counts the references of every array bound to a variable, an inlined kernel's
+    arguments included, with an atomic increment and decrement each; its pruning pass
+    removes the pairs of straight code but not those around branches.  The servo's
+    right-hand side inlines a dozen kernels with branches (the contact, the joint's
+    direction, the feed-forward, the inductance), and its stages spent more time in
+    those atomic operations than in the arithmetic (perf: 58 % of a servo run).  A
+    kernel compiled so may take arrays and call inlined kernels, but must not allocate
+    an array nor call a kernel that returns one.
+    """
+    return _NRT_FREE(fn)
 
 
 def parallel_kernel(fn):

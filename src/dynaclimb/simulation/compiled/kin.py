@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.layout import (AMP, BB1, BB2, BB3, BD0, BD1, BD2, BT, BT0, HH, IBH, IPH,
                                                    MC, MPL, MT, OFFSET, OMEGA, PHASE, L, W, G)
 
@@ -29,7 +29,7 @@ __all__ = ["drive", "drive_jerk", "corner_ab", "wall_sign", "com_offset", "com_y
            "inertia3", "inertia3_t", "bias4", "bias4_t"]
 
 
-@kernel
+@inlined_kernel
 def drive(P, t):
     """(phi, phi_dot, phi_ddot) of the drive segment in ``P`` (rad, rad/s, rad/s^2): the
     sine OFFSET + A sin(omega t + phase) and, over [BT0, BT0 + BT], the quintic blend that

@@ -84,13 +84,13 @@ def flight_torque(P, th, phi, thd, phid, phidd):
     return m03 * xdd + m13 * ydd + m23 * thdd + m33 * phidd + n3
 
 
-@kernel
+@inlined_kernel
 def _drives(torque, sign):
     """actuator._drives at the joint's direction: the torque puts power into the hinge."""
     return sign == 0.0 or torque == 0.0 or (torque > 0.0) == (sign > 0.0)
 
 
-@kernel
+@inlined_kernel
 def _gear(P, tau_m, sign):
     """N m: the rotor torque through the gearbox (actuator.gear_torque)."""
     if _drives(tau_m, sign):
@@ -98,7 +98,7 @@ def _gear(P, tau_m, sign):
     return P[M_N] * tau_m / P[M_ETA]
 
 
-@kernel
+@inlined_kernel
 def _ff_voltage(P, tau_ff, phid, sign):
     """V: the voltage that gives the hinge torque tau_ff (actuator.feed_forward_voltage)."""
     tau_g = tau_ff + (P[M_B] * phid + P[M_TAUC] * sign)

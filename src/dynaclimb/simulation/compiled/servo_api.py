@@ -3,11 +3,13 @@
 The Trajectory is the reference's for a servo drive
 (:func:`dynaclimb.simulation.reference.simulate`): the same arrays (the kinetic energy with
 the rotor's), events, status and message, ``traj.servo`` with the reference's
-``SERVO_SAMPLES``, and ``stats["joint_events"]`` and ``stats["servo_end"]``.
+``SERVO_SAMPLES``, and ``stats["joint_events"]``, ``stats["servo_end"]`` and
+``stats["joint_sign"]`` (the joint's direction at the end: +1, -1, 0 held).
 """
 
 from __future__ import annotations
 
+import math
 import time as _time
 
 import numpy as np
@@ -60,7 +62,8 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         t_end = api.default_t_end(params, leaps)
     t0, s0 = start_state(params)
     out = run_servo(P, s0, float(t0), -1 if leaps is None else int(leaps), float(t_end), True, bool(record),
-                    float(params.tolerances.max_events), servo_sample_cols())
+                    float(params.tolerances.max_events), servo_sample_cols(), math.nan,
+                    np.zeros(_loop.carry_size(P)))
     (code, reason, aux, t, s, sign, n_leaps, _n_events, nfev, EV, n_ev, SM, n_sm, modes_c, counts) = out
     status = _loop.STATUS[code]
     if status == "bad_start":
@@ -74,6 +77,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
                            modes_c, record, wall_clock)
     traj.stats["joint_events"] = {k: int(c) for k, c in zip(JOINT_COUNTS, counts)}
     traj.stats["servo_end"] = dict(zip(SERVO_SAMPLES[:6], map(float, s[PHI + 2:N_STATE])))
+    traj.stats["joint_sign"] = float(sign)
     traj.stats["wall_time"] = _time.perf_counter() - wall_clock
     if record:
         cols = SM[:n_sm, SAMPLE_COLS:]

@@ -16,6 +16,12 @@ loop with status UNSUPPORTED and a :class:`~.reasons.Reason`.  A servo run's sta
 phi_dot, the servo's integral, its energies, the current and the joint's direction) does
 not fit the reference's start at a landing, so such a run is done on the reference whole
 (:func:`dynaclimb.simulation.simulate`).
+
+A run resumes another exactly (the leap stepper's leaps) from that run's end state, its
+joint direction (``sign0``) and its carry (:mod:`dynaclimb.simulation.carry`'s layout, as
+:func:`.loop.run`'s): the mode, release offsets, muted guards, wedge timer, fall level,
+last impact wall and chatter window go on instead of the start's contacts being classified
+anew (which would add the projections' round-off at every landing).
 """
 
 from __future__ import annotations
@@ -33,10 +39,12 @@ from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, drive, wall_sign
 from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, EREST, FALL as FALL_D, FSCALE,
                                                   JAMT, MU, OMEGA, PENETRATION, ZENO)
-from dynaclimb.simulation.compiled.loop import (BAD_START, CHATTERING, FELL, JAMMED, LEFT_CHANNEL,
-                                                MAX_EVENTS, N_EVENTS, N_LEAPS, N_MODES, N_PAINLEVE,
-                                                N_RING, OK, REASON_I, STATUS_I, LAST_WALL, _corner,
-                                                _gaps, _release, _sample_capacity, _stop)
+from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, C_LAST_WALL, C_MD, C_MUTED, C_N_RING,
+                                                C_OFF, C_RING, C_WEDGED, C_YTHR, CHATTERING, FELL,
+                                                JAMMED, LEFT_CHANNEL, MAX_EVENTS, N_EVENTS, N_LEAPS,
+                                                N_MODES, N_PAINLEVE, N_RING, OK, REASON_I, STATUS_I,
+                                                LAST_WALL, _corner, _gaps, _release, _sample_capacity,
+                                                _stop)
 from dynaclimb.simulation.compiled.modeset import (MODE_SIZE, SERVO, add_contact, contacts_of, copy_mode,
                                                    find_pair, mode_code, n_contacts, new_mode, pair_of,
                                                    same_mode, state_of, walls_touched)
@@ -508,6 +516,33 @@ def _start_contacts(P, S, X, I, md, off):
 
 
 @kernel
+def _restore(carry, X, I, md, off, muted, ring):
+    """A carried run's state into this run's (loop._restore, on this loop's scalars)."""
+    for i in range(MODE_SIZE):
+        md[i] = np.int64(carry[C_MD + i])
+    off[:] = carry[C_OFF:C_OFF + 8]
+    for i in range(4):
+        muted[i] = carry[C_MUTED + i] != 0.0
+    X[WEDGED], X[YTHR] = carry[C_WEDGED], carry[C_YTHR]
+    I[LAST_WALL], I[N_RING] = np.int64(carry[C_LAST_WALL]), np.int64(carry[C_N_RING])
+    ring[:] = carry[C_RING:C_RING + ring.shape[0]]
+
+
+@kernel
+def _save(carry, X, I, md, off, muted, ring):
+    """This run's state at its end into ``carry`` (loop._save, on this loop's scalars)."""
+    carry[C_HAS] = 1.0
+    for i in range(MODE_SIZE):
+        carry[C_MD + i] = float(md[i])
+    carry[C_OFF:C_OFF + 8] = off
+    for i in range(4):
+        carry[C_MUTED + i] = 1.0 if muted[i] else 0.0
+    carry[C_WEDGED], carry[C_YTHR] = X[WEDGED], X[YTHR]
+    carry[C_LAST_WALL], carry[C_N_RING] = float(I[LAST_WALL]), float(I[N_RING])
+    carry[C_RING:C_RING + ring.shape[0]] = ring
+
+
+@kernel
 def _segment(P, S, X, I, md, t_stop, off, muted, record, SM, n_sm):
     """The mode on the SERVO chart to its first guard zero or t_stop: (guard or -1, nfev,
     SM, n_sm); S and the time become those at its end."""
@@ -580,11 +615,16 @@ def _ends(P, X, I, ring, n_window, max_events, leaps):
 
 
 @kernel
-def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_cols):
+def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_cols, sign0, carry):
     """Simulate a servo drive from the state S0 (:mod:`.servo`'s 16 entries) at t0.
 
     ``leaps`` < 0 means no leap limit; ``max_events`` caps the events (tolerances.max_events);
-    ``n_cols`` is the sample rows' width (:func:`servo_sample_cols`).  Returns (status,
+    ``n_cols`` is the sample rows' width (:func:`servo_sample_cols`); ``sign0`` is the joint's
+    direction at the start (+1, -1, 0 held; nan: the way phi_dot points, a run's start), so
+    that a run resumed where another ended (the leap stepper) goes on in its direction even
+    where phi_dot is 0; ``carry`` (:func:`.loop.carry_size` floats) is the resumed run's
+    carry (``carry[0] == 1``; 0: a fresh start, whose contacts are classified), and the
+    run writes its own there at its end (module docstring).  Returns (status,
     reason, aux, t, S, sign, leaps, events, nfev, EV, n_events_kept, SM, n_samples, modes,
     joint counts (REVERSALS, HOLDS, RELEASES)); aux as loop.run's (aux[0] the chatter span
     or the wedge's start, aux[3] the chatter window, aux[4] the large-mu resolutions)."""
@@ -599,7 +639,10 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
     I = np.zeros(11, dtype=np.int64)
     I[LAST_WALL] = -1
     X[T], X[WEDGED] = t0, math.nan
-    X[SIGN] = 0.0 if S[PHI_DOT] == 0.0 else math.copysign(1.0, S[PHI_DOT])
+    if sign0 == sign0:
+        X[SIGN] = sign0
+    else:
+        X[SIGN] = 0.0 if S[PHI_DOT] == 0.0 else math.copysign(1.0, S[PHI_DOT])
     X[YTHR] = com_y(P, S[1], S[2], S[PHI]) - P[FALL_D]
     md = new_mode()
     off = np.zeros(8)
@@ -609,7 +652,10 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
     nfev = np.int64(0)
     if _bad_start(P, S, aux):
         return (BAD_START, 0, aux, X[T], S, X[SIGN], 0, 0, nfev, EV, 0, SM, 0, modes, I[REVERSALS:].copy())
-    _start_contacts(P, S, X, I, md, off)
+    if carry[C_HAS] == 1.0:
+        _restore(carry, X, I, md, off, muted, ring)
+    else:
+        _start_contacts(P, S, X, I, md, off)
     while I[STATUS_I] == OK and X[T] < t_end:
         _note_mode(modes, I, md)
         t_stop, jam = t_end, math.inf
@@ -657,6 +703,7 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
             break
     aux[3] = n_window
     aux[4] = I[N_PAINLEVE]
+    _save(carry, X, I, md, off, muted, ring)
     return (I[STATUS_I], I[REASON_I], aux, X[T], S, X[SIGN], I[N_LEAPS], I[N_EVENTS], nfev, EV, n_ev, SM,
             n_sm, modes, I[REVERSALS:].copy())
 

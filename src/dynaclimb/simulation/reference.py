@@ -73,7 +73,8 @@ class _Recorder:
 
 
 def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | None = None,
-             record: bool = True, drive=None, carry: np.ndarray | None = None) -> Trajectory:
+             record: bool = True, drive=None, carry: np.ndarray | None = None,
+             servo_start: tuple | None = None) -> Trajectory:
     """Simulate the climber from ``params.start`` with scipy's DOP853 (the reference engine).
 
     Parameters
@@ -97,6 +98,13 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
         wall, fall level and chatter window instead of classifying the start's contacts;
         at its end it writes its own state there (a stop at t_end and a resume is then the
         uninterrupted run).
+    servo_start : (numpy.ndarray, float) or None
+        A servo drive's state to start from, (s, sign): s the 8 servo entries s[8:16] of
+        :mod:`dynaclimb.model.servo_modes` (phi rad, phi_dot rad/s, e_int rad s, electric,
+        copper, gear and joint_friction J, current A) in place of phi on its reference and
+        zero servo entries, and sign the joint's direction (+1, -1, 0 held); x, y, theta and
+        their rates are ``params.start``'s.  How a run that stopped at a landing (the leap
+        stepper's) goes on; ``stats["joint_sign"]`` is the direction at the end.
     Returns
     -------
     Trajectory
@@ -111,6 +119,7 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if params.servo_driven and carry is not None:
         raise ParameterError("carry: not with drive.kind = 'servo' (its servo state is not "
                              "carried); run without a carry")
+    resumed = _servo_resumed(params, servo_start, q, qd)
     refusal = sim.start_refusal(q)
     if refusal:
         raise ParameterError(refusal)
@@ -121,6 +130,8 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if params.servo_driven:
         run.servo_x = sim.start_extra()
         sim.joint_sign = sim.sign_of_rate(qd[3])
+        if resumed is not None:
+            run.servo_x, sim.joint_sign = resumed
         _sync(run)
     sim.rescan_at(q)
     if carry is not None and uses_scene(params):
@@ -161,11 +172,29 @@ def simulate(params: ClimberParams, *, leaps: int | None = 40, t_end: float | No
     if params.servo_driven:
         stats["joint_events"] = dict(sim.joint_events)
         stats["servo_end"] = dict(zip(SERVO_SAMPLES[:6], map(float, run.servo_x)))
+        stats["joint_sign"] = float(sim.joint_sign)
     traj = _build(params, run.rec, run.modes, run.events, run.status, run.message, stats)
     if params.servo_driven and run.rec.enabled:
         cols = np.asarray(run.rec.servo_rows, dtype=float).reshape(-1, len(SERVO_SAMPLES))
         traj.servo = {k: cols[:, i].copy() for i, k in enumerate(SERVO_SAMPLES)}
     return traj
+
+
+def _servo_resumed(params: ClimberParams, servo_start, q: np.ndarray, qd: np.ndarray):
+    """``simulate``'s ``servo_start`` checked and set: phi and phi_dot into q and qd, and
+    (the servo entries s[10:16], the joint's direction) returned; None without one."""
+    if servo_start is None:
+        return None
+    if not params.servo_driven:
+        raise ParameterError("servo_start: allowed with drive.kind = 'servo' only; leave it out "
+                             "for the prescribed drive")
+    s, sign = servo_start
+    s = np.asarray(s, dtype=float)
+    if s.shape != (8,) or not np.all(np.isfinite(s)) or sign not in (-1.0, 0.0, 1.0):
+        raise ParameterError(f"servo_start: allowed (s, sign), s 8 finite numbers (phi ... current) "
+                             f"and sign +1, -1 or 0; got s of shape {s.shape} and sign {sign!r}")
+    q[3], qd[3] = s[0], s[1]
+    return s[2:].copy(), float(sign)
 
 
 @dataclass

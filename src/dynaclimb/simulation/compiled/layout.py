@@ -201,7 +201,7 @@ def applicable(params: ClimberParams) -> tuple[bool, str]:
     :func:`dynaclimb.simulation.simulate` takes for them with engine "auto" or "compiled"),
     and what needs the planes engine itself (stream, the return map) refuses them.  A servo
     drive is the compiled servo engine's (:mod:`.servo_loop`, which :func:`.api.simulate`
-    runs); stream, the return map and the steppers refuse it.
+    runs, and the leap stepper steps); stream, the return map and the sample stepper refuse it.
     """
     if params.environment is not None:
         return False, (f"environment {params.environment.name!r}: the compiled planes engine models "
@@ -213,6 +213,7 @@ def applicable(params: ClimberParams) -> tuple[bool, str]:
                        "allowed here: gravity.direction = 0")
     if params.servo_driven:
         return False, ("drive.kind = 'servo': the compiled planes engine's stream, return map and "
-                       "steppers model the prescribed drive (simulate runs a servo drive on the "
-                       "compiled servo engine); allowed here: drive.kind = 'prescribed'")
+                       "sample stepper model the prescribed drive (simulate runs a servo drive on the "
+                       "compiled servo engine, LeapStepper steps it); allowed here: "
+                       "drive.kind = 'prescribed'")
     return True, ""

@@ -130,6 +130,10 @@ class SampleStepper(DrivenRun):
     """
 
     def __init__(self, params: ClimberParams, dt: float) -> None:
+        if params.servo_driven:
+            raise ParameterError("SampleStepper: drive.kind = 'servo': allowed drive.kind = 'prescribed' "
+                                 "(its samples hold the prescribed drive's state); step a servo drive "
+                                 "leap by leap with LeapStepper")
         super().__init__(params)
         if self.scene:
             raise ParameterError("SampleStepper: allowed between the parallel planes only (no "

@@ -34,6 +34,15 @@ draw a seeded course of that kind (:func:`dynaclimb.environment.courses.course`,
 The design's motor torque limit: with ``torque_limit`` (N m) a leap whose drive asks more
 than that peak torque is ended (``info["status"] = "torque_limit"``), found from the leap's
 dense samples (which cost a recorded run of the leap).
+
+A servo drive (``params`` with ``drive.kind = "servo"``, between the parallel planes: ``kind``
+None) takes the action as the servo's reference: the segment becomes phi_ref(t), and the
+servo's whole state carries from landing to landing (the stepper's module docstring).  The
+observation is the landing's state as above, phi and phi_dot the joint's own; the reward's
+work is the hinge's.  ``info`` adds ``electric`` (J, the electrical energy drawn over the
+leap), ``current_peak`` (A) and ``tracking_peak`` (rad, the largest |phi_ref - phi|) over the
+leap, and at the landing ``tracking_error`` (rad, phi_ref - phi), ``e_int`` (rad s, the
+servo's integral) and ``current_state`` (A, the inductance's current; 0 without one).
 """
 
 from __future__ import annotations
@@ -52,6 +61,9 @@ from dynaclimb.environment.courses import FLAT_BELOW, KINDS, TIERS, course
 from dynaclimb.errors import ParameterError
 from dynaclimb.params import ClimberParams, preset
 from dynaclimb.simulation.compiled.stepper import LeapStepper
+
+_E_INT, _CURRENT = 10, 15
+"""The servo state's e_int and current (dynaclimb.simulation.compiled.servo's E_INT, CURRENT)."""
 
 __all__ = ["ClimbEnv", "ACTION_LOW", "ACTION_HIGH", "STATE_NAMES", "STATE_LOW", "STATE_HIGH",
            "ENERGY_WEIGHT"]
@@ -108,6 +120,10 @@ class ClimbEnv(gym.Env):
         base = preset("paper-sim") if params is None else params
         if not isinstance(base, ClimberParams):
             raise ParameterError("ClimbEnv params: allowed a ClimberParams (dynaclimb.preset(...)) or None")
+        if base.servo_driven and kind is not None:
+            raise ParameterError(f"ClimbEnv kind = {kind!r} with drive.kind = 'servo': allowed kind None "
+                                 "(a servo drive runs between the parallel planes only); use "
+                                 "dynaclimb/Climb-v0 or a prescribed drive")
         self.base, self.kind, self.tier, self.course_length = base, kind, tier, float(course_length)
         self.max_leaps, self.energy_weight = int(max_leaps), float(energy_weight)
         self.start_noise, self.torque_limit = float(start_noise), torque_limit
@@ -224,9 +240,15 @@ class ClimbEnv(gym.Env):
         return obs
 
     def _info(self, leap, success: bool, status: str | None = None) -> dict:
-        return {"status": status or leap.status, "dy": leap.dy, "motor_work": leap.motor_work,
+        info = {"status": status or leap.status, "dy": leap.dy, "motor_work": leap.motor_work,
                 "t": leap.t, "y_com": leap.y_com, "leaps": self._n, "success": bool(success),
                 "handed_over": leap.handed_over}
+        if leap.servo is not None:  # a servo drive's leap (module docstring)
+            info.update(electric=leap.electric, current_peak=leap.current_peak,
+                        tracking_peak=leap.tracking_peak,
+                        tracking_error=float(self._stepper.segment.phi(leap.t)[0] - leap.q[3]),
+                        e_int=float(leap.servo[_E_INT]), current_state=float(leap.servo[_CURRENT]))
+        return info
 
     def _over_torque(self) -> bool:
         """The leap just taken, run again recorded on the reference (LeapStepper.replay):

@@ -136,7 +136,7 @@ def test_a_changed_segment_is_the_references_leap_from_the_landing():
     assert s.segment == seg and leap.status == "completed" and not leap.handed_over
     dt, dq, dv = _compare(leap, _reference_leap(s, leaps[-1], seg))
     print(f"\nchanged segment vs reference: t {dt:.3g} s, q {dq:.3g}, qd (rel) {dv:.3g}")
-    assert dt < 1e-8 and dq < 1e-8 and dv < 1e-7
+    assert dt < 1e-8 and dq < 1e-8 and dv < 1e-8
 
 
 def test_a_changed_segment_with_an_integral_and_an_inductance_is_the_references():
@@ -150,7 +150,7 @@ def test_a_changed_segment_with_an_integral_and_an_inductance_is_the_references(
     leap = s.step(*CHANGE)
     dt, dq, dv = _compare(leap, _reference_leap(s, leaps[-1], seg))
     print(f"\nlossy changed segment vs reference: t {dt:.3g} s, q {dq:.3g}, qd (rel) {dv:.3g}")
-    assert dt < 1e-8 and dq < 1e-8 and dv < 1e-7
+    assert dt < 1e-8 and dq < 1e-8 and dv < 1e-8
 
 
 # -- 3. the energy law, leap by leap --------------------------------------------------------------
@@ -229,6 +229,15 @@ def test_fork_kick_and_replay_carry_the_servo_state():
     assert tr.servo is not None and len(tr.servo["current"]) == len(tr.t)
 
 
+def test_without_peaks_the_leaps_are_the_same_and_the_peaks_nan():
+    p = servo_design(*LOSSY)
+    a, b = LeapStepper(p), LeapStepper(p, servo_peaks=False)
+    for la, lb in ((a.reset(), b.reset()), (a.step(*CHANGE), b.step(*CHANGE))):
+        assert la.t == lb.t and np.array_equal(la.servo, lb.servo) and la.electric == lb.electric
+        assert math.isnan(lb.current_peak) and math.isnan(lb.tracking_peak)
+        assert la.current_peak > 0.0
+
+
 def test_a_prescribed_leap_has_no_servo_quantities():
     leap = LeapStepper(P.preset("paper-sim")).reset()
     assert leap.servo is None
@@ -264,6 +273,18 @@ def test_climb_env_steps_a_servo_design():
     assert "electric" not in info
 
 
+def test_a_servo_climb_env_passes_gymnasiums_checker():
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+
+    from dynaclimb.control.gym_env import ClimbEnv
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # its advice to normalise a Box: the units are the design's
+        check_env(ClimbEnv(params=servo_design()))
+
+
 def test_the_open_loop_controller_climbs_a_servo_design():
     from dynaclimb.control.suite import OpenLoop, climb
 
@@ -276,16 +297,19 @@ def test_the_open_loop_controller_climbs_a_servo_design():
 
 def test_what_cannot_take_a_servo_drive_refuses_it_in_one_line():
     from dynaclimb.control.gym_env import ClimbEnv
+    from dynaclimb.control.mpc import ShootingMPC
     from dynaclimb.control.returnmap import ReturnMapController
     from dynaclimb.simulation import compiled
     from dynaclimb.simulation.compiled.sampled import SampleStepper
 
     p = servo_design()
+    tilted = P.with_overrides(p, ["direction=0.1"])
     cases = [(lambda: compiled.stream(p, leaps=1), "drive.kind = 'servo'"),
              (lambda: SampleStepper(p, 1e-3), "drive.kind = 'servo'"),
-             (lambda: LeapStepper(P.with_overrides(p, ["direction=0.1"])), "between the parallel planes only"),
+             (lambda: LeapStepper(tilted), "between the parallel planes only"),
              (lambda: ClimbEnv(kind="pegs", params=p), "drive.kind = 'servo'"),
              (lambda: ReturnMapController(p), "defined for the prescribed drive"),
+             (lambda: ShootingMPC(p), "defined for the prescribed drive"),
              (lambda: reference.simulate(P.preset("paper-sim"), leaps=1, servo_start=(np.zeros(8), 1.0)),
               "servo_start")]
     for make, field in cases:

@@ -191,8 +191,8 @@ class LeapStepper(DrivenRun):
 
     A servo drive's leaps run on the compiled servo engine from the carried servo state
     (module docstring); ``servo_peaks`` (default True) records each servo leap's samples
-    for ``Leap.current_peak`` and ``tracking_peak`` (about half again a leap's time), False
-    leaves them nan.
+    for ``Leap.current_peak`` and ``tracking_peak``; False skips the samples (a faster
+    leap) and leaves them nan.
     """
 
     def __init__(self, params: ClimberParams, *, servo_peaks: bool = True) -> None:

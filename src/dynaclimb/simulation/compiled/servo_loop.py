@@ -37,8 +37,8 @@ from dynaclimb.simulation.compiled.charts import FALL, JOINT, LIFT0, ONSET0, STO
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, SERVO_COLS, STEP_UNDERFLOW, run_mode
 from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, drive, wall_sign
-from dynaclimb.simulation.compiled.layout import (CHATTER_N, CHATTER_WIN, EREST, FALL as FALL_D, FSCALE,
-                                                  JAMT, MU, OMEGA, PENETRATION, ZENO)
+from dynaclimb.simulation.compiled.layout import (BT, BT0, CHATTER_N, CHATTER_WIN, EREST, FALL as FALL_D,
+                                                  FSCALE, JAMT, MU, OMEGA, PENETRATION, ZENO)
 from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, C_LAST_WALL, C_MD, C_MUTED, C_N_RING,
                                                 C_OFF, C_RING, C_WEDGED, C_YTHR, CHATTERING, FELL,
                                                 JAMMED, LEFT_CHANNEL, MAX_EVENTS, N_EVENTS, N_LEAPS,
@@ -666,10 +666,22 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
             t_stop = min(t_stop, jam)
         else:
             X[WEDGED] = math.nan
+        # a drive segment's blend (a controller's join) ends in a kink of phi_dddot: the
+        # integration stops there and goes on after it, so that no step spans it (loop.run,
+        # the reference's drive_kink)
+        t_brk = P[BT0] + P[BT]
+        at_break = P[BT] > 0.0 and X[T] < t_brk < t_stop
+        if at_break:
+            t_stop = t_brk
         guard, nf, SM, n_sm = _segment(P, S, X, I, md, t_stop, off, muted, want_samples, SM, n_sm)
         nfev += nf
         if I[STATUS_I] != OK:
             break
+        if guard == -1 and at_break and X[T] >= t_brk:
+            if _missed(P, S, md, aux):
+                I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+                break
+            continue  # the same mode on, its release offsets kept
         if _missed(P, S, md, aux):
             I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
             break

@@ -48,7 +48,7 @@ def nrt_free_kernel(fn):
     removes the pairs of straight code but not those around branches.  The servo's
     right-hand side inlines a dozen kernels with branches (the contact, the joint's
     direction, the feed-forward, the inductance), and its stages spent more time in
-    those atomic operations than in the arithmetic (perf: 58 % of a servo run).  A
+    those atomic operations than in the arithmetic (perf: 60 % of a servo run).  A
     kernel compiled so may take arrays and call inlined kernels, but must not allocate
     an array nor call a kernel that returns one.
     """

@@ -24,6 +24,24 @@ __all__ = ["C", "N_STAGES", "stage_input", "solution", "error_norm", "dense_prep
            "dense_eval", "rms_scaled", "first_trial", "first_size", "bound_step", "next_step",
            "SAFETY", "MIN_FACTOR", "MAX_FACTOR", "ERROR_EXPONENT"]
 
+def _nonzero_columns(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(count, columns): each row's nonzero columns in order, for sums that skip the
+    tableau's zeros (a zero coefficient adds +-0 to a finite sum: the same number, bit for
+    bit, and a quarter of DOP853's stage terms are zeros)."""
+    rows = np.atleast_2d(rows)
+    count = np.array([np.count_nonzero(r) for r in rows], dtype=np.int64)
+    cols = np.zeros((rows.shape[0], rows.shape[1]), dtype=np.int64)
+    for k, r in enumerate(rows):
+        nz = np.flatnonzero(r)
+        cols[k, :nz.size] = nz
+    return count, cols
+
+
+A_COUNT, A_COLS = _nonzero_columns(A)
+B_COUNT, B_COLS = _nonzero_columns(B[:N_STAGES])
+E_COUNT, E_COLS = _nonzero_columns((E5 != 0.0) | (E3 != 0.0))
+"""The nonzero columns of A's rows, of B, and of E5 or E3 (the error estimates')."""
+
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
@@ -42,7 +60,8 @@ def stage_input(y, K, s, h, out):
     n = y.shape[0]
     for i in range(n):
         out[i] = 0.0
-    for j in range(s):
+    for k in range(A_COUNT[s]):
+        j = A_COLS[s, k]
         a = A[s, j]
         for i in range(n):
             out[i] += a * K[j, i]
@@ -56,7 +75,8 @@ def solution(y, K, h, out):
     n = y.shape[0]
     for i in range(n):
         out[i] = 0.0
-    for j in range(N_STAGES):
+    for k in range(B_COUNT[0]):
+        j = B_COLS[0, k]
         b = B[j]
         for i in range(n):
             out[i] += b * K[j, i]
@@ -74,7 +94,8 @@ def error_norm(K, h, y, y_new, rtol, atol):
         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         a5 = 0.0
         a3 = 0.0
-        for j in range(N_STAGES + 1):
+        for k in range(E_COUNT[0]):
+            j = E_COLS[0, k]
             a5 += E5[j] * K[j, i]
             a3 += E3[j] * K[j, i]
         e5 += (a5 / sc) ** 2

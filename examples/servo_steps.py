@@ -1,0 +1,127 @@
+"""Why a servo drive integrates phi and phi_dot as its tracking errors: DOP853's steps.
+
+paper-sim under the ideal motor's PD servo with the feed-forward, its loop at 1000 rad/s
+(``benchmarks/bench_servo.py``'s design), runs four leaps on the compiled engine.  From two
+of its recorded states -- just after a lift-off, and just after an impact -- the script
+integrates one mode with scipy on the compiled engine's own fast-path vector field
+(``compiled.servo.fast_derivative``, flight or the sticking corner):
+
+* the flight Jacobian's eigenvalues beyond 1 1/s (the servo's fast closed-loop mode);
+* DOP853's accepted steps, and their median and largest size, at rtol 1e-10 and atol
+  1e-12 (the default tolerances), with phi and phi_dot integrated as they are and as the
+  tracking errors e = phi - phi_ref, e_dot = phi_dot - phi_ref_dot (the engines' own
+  coordinates, ``dynaclimb.simulation.error_coords``);
+* the same flight with scipy's implicit Radau (its Jacobian by differences), in phi;
+* each run's end state against DOP853 at rtol 1e-13 (largest difference over x, y, theta,
+  phi and phi_dot).
+
+It prints the table docs/compiled-engine.md quotes.
+
+Usage::
+
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python examples/servo_steps.py
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from dynaclimb import params as P
+from dynaclimb.actuator import tuning
+from dynaclimb.simulation import simulate
+from dynaclimb.simulation.compiled import servo
+from dynaclimb.simulation.compiled.kin import drive
+from dynaclimb.simulation.compiled.layout import pack
+
+PHI, PHI_DOT = servo.PHI, servo.PHI_DOT
+CASES = (("flight after a lift-off", 0.0125, False, 0, 0, 0.02),
+         ("stance after an impact", 0.0348, True, 3, 1, 0.013))
+"""(label, start time s, contact, corner, wall, duration s): the modes integrated."""
+
+
+def design() -> P.ClimberParams:
+    """paper-sim under the ideal motor's PD servo at 1000 rad/s with the feed-forward."""
+    return tuning.with_servo(P.preset("paper-sim"), tuning.ideal_motor(100.0, 1e-3), 1000.0,
+                             feed_forward=1.0)
+
+
+def state_at(traj, t: float) -> tuple[float, np.ndarray]:
+    """(the sample time, the 16-entry servo state there; the servo's own entries 0)."""
+    k = int(np.searchsorted(traj.t, t))
+    s = np.zeros(servo.N_STATE)
+    s[0], s[1], s[2], s[PHI] = traj.q[k]
+    s[3], s[4], s[5], s[PHI_DOT] = traj.qd[k]
+    return float(traj.t[k]), s
+
+
+def fields(Pv, contact, corner, wall, sign):
+    """(f in phi, f in e, the map e -> phi): the mode's vector field in both coordinates."""
+    def back(t, z):
+        r, rd, _ = drive(Pv, t)
+        s = np.array(z, dtype=float)
+        s[PHI] += r
+        s[PHI_DOT] += rd
+        return s
+
+    def f_e(t, z):  # fast_derivative takes e and e_dot (the integrator's coordinates)
+        return np.array(servo.fast_derivative(Pv, contact, corner, wall, sign, t, z))
+
+    def f_phi(t, s):
+        _, rd, rdd = drive(Pv, t)
+        z = np.array(s, dtype=float)
+        r = drive(Pv, t)[0]
+        z[PHI] -= r
+        z[PHI_DOT] -= rd
+        d = f_e(t, z)
+        d[PHI] += rd
+        d[PHI_DOT] += rdd
+        return d
+
+    return f_phi, f_e, back
+
+
+def jacobian(f, t, y):
+    """The vector field's Jacobian by forward differences."""
+    f0, J = f(t, y), np.zeros((y.size, y.size))
+    for j in range(y.size):
+        d = 1e-7 * max(1.0, abs(y[j]))
+        yy = y.copy()
+        yy[j] += d
+        J[:, j] = (f(t, yy) - f0) / d
+    return J
+
+
+def main() -> None:
+    p = design()
+    Pv = pack(p)
+    traj = simulate(p, leaps=4, engine="compiled")
+    t0, s0 = state_at(traj, CASES[0][1])
+    f_phi, _, _ = fields(Pv, False, 0, 0, 1.0)
+    mech = [0, 1, 2, 3, 4, 5, PHI, PHI_DOT, servo.E_INT]
+    ev = np.linalg.eigvals(jacobian(f_phi, t0, s0)[np.ix_(mech, mech)])
+    print("flight Jacobian, eigenvalues beyond 1 1/s:", np.round(ev[np.abs(ev) > 1.0], 1))
+    print(f"{'mode':<26}{'integrator':<22}{'steps':>6}{'median h (ms)':>15}{'largest h (ms)':>16}"
+          f"{'end vs rtol 1e-13':>19}")
+    for label, t_start, contact, corner, wall, span in CASES:
+        t0, s0 = state_at(traj, t_start)
+        f_phi, f_e, back = fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
+        z0 = s0.copy()
+        z0[PHI] -= drive(Pv, t0)[0]
+        z0[PHI_DOT] -= drive(Pv, t0)[1]
+        T = t0 + span
+        ref = solve_ivp(f_phi, (t0, T), s0, method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
+        runs = [("DOP853, phi", f_phi, s0, "DOP853", False), ("DOP853, e", f_e, z0, "DOP853", True)]
+        if not contact:
+            runs.append(("Radau, phi", f_phi, s0, "Radau", False))
+        for name, f, y0, method, in_e in runs:
+            extra = {"jac": lambda t, y, f=f: jacobian(f, t, y)} if method == "Radau" else {}
+            sol = solve_ivp(f, (t0, T), y0, method=method, rtol=1e-10, atol=1e-12, **extra)
+            end = back(T, sol.y[:, -1]) if in_e else sol.y[:, -1]
+            h = np.diff(sol.t) * 1e3
+            err = np.max(np.abs(end - ref)[[0, 1, 2, PHI, PHI_DOT]])
+            print(f"{label:<26}{name:<22}{h.size:>6}{np.median(h):>15.3f}{h.max():>16.3f}{err:>19.1e}")
+
+
+if __name__ == "__main__":
+    main()

@@ -293,12 +293,13 @@ def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off,
         _stick_stages(P, k0, cf[0], cf[1], t, h, y, K, yw, rk.N_STAGES + 1, 16)
         stick_guards(P, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
     elif servo_fast:
-        servo_fast_guards(P, md, cf, t_new, _chart_state(P, chart, t_new, y_new, buf), off, muted, y_thr, g_new,
-                          gd, lam, vt, contact, corner, wall)
+        y_end = _chart_state(P, chart, t_new, y_new, buf)
+        servo_fast_guards(P, md, cf, t_new, y_end, off, muted, y_thr, g_new, gd, lam, vt, contact, corner,
+                          wall)
     else:
         _stages(P, chart, md, cf, t, h, y, K, yw, rk.N_STAGES + 1, 16, lam, vt)
-        guards(P, chart, md, cf, t_new, _chart_state(P, chart, t_new, y_new, buf), off, muted, y_thr, g_new, gd,
-               lam, vt)
+        y_end = _chart_state(P, chart, t_new, y_new, buf)
+        guards(P, chart, md, cf, t_new, y_end, off, muted, y_thr, g_new, gd, lam, vt)
     may_fire = _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho)
     # a servo mode takes some 200 steps a leap, most of them with no event and no sample in
     # them: its dense output is made only where one needs it (the same run, bit for bit)

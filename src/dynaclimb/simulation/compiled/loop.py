@@ -690,8 +690,9 @@ def carry_size(P) -> int:
 
 
 @kernel
-def _restore(carry, X, I, md, off, muted, ring):
-    """The carried run's state into this run's (``run``'s ``carry``)."""
+def _restore(carry, X, I, md, off, muted, ring, WEDGED=WEDGED, YTHR=YTHR):
+    """The carried run's state into this run's (``run``'s ``carry``); WEDGED and YTHR are the
+    wedge timer's and the fall level's places in the run's X (the servo loop's differ)."""
     for i in range(MODE_SIZE):
         md[i] = np.int64(carry[C_MD + i])
     off[:] = carry[C_OFF:C_OFF + 8]
@@ -703,8 +704,9 @@ def _restore(carry, X, I, md, off, muted, ring):
 
 
 @kernel
-def _save(carry, X, I, md, off, muted, ring):
-    """This run's state at its end into ``carry``, for a run that goes on from there."""
+def _save(carry, X, I, md, off, muted, ring, WEDGED=WEDGED, YTHR=YTHR):
+    """This run's state at its end into ``carry``, for a run that goes on from there
+    (WEDGED, YTHR: :func:`_restore`'s)."""
     carry[C_HAS] = 1.0
     for i in range(MODE_SIZE):
         carry[C_MD + i] = float(md[i])

@@ -238,7 +238,8 @@ def fast_dynamics(P, contact, corner, wall, sign, t, yv, errors):
         xdd = -(n0 + m02 * thdd + m03 * phidd) * inv_m
         ydd = -(n1 + m12 * thdd + m13 * phidd) * inv_m
         lam_n = lam_t = 0.0
-    return xdd, ydd, thdd, phidd, tau, lam_n, lam_t, v, v_t, i, di, tau_ff, phi_r, tau_g, phid, phid_r, phidd_r
+    return (xdd, ydd, thdd, phidd, tau, lam_n, lam_t, v, v_t, i, di, tau_ff, phi_r, tau_g, phid, phid_r,
+            phidd_r)
 
 
 @inlined_kernel
@@ -261,8 +262,8 @@ def fast_derivative(P, contact, corner, wall, sign, t, yv):
 
 @inlined_kernel
 def fast_row(P, contact, corner, wall, sign, t, yv, out, row):
-    """:func:`fast_derivative` (the integrator's coordinates) into ``out[row]``: the integrator's stages inline it
-    (integrate._servo_trial), and numba then passes their arrays without reference counts."""
+    """:func:`fast_derivative` (the integrator's coordinates) into ``out[row]``: the integrator's
+    stages inline it (integrate._servo_trial, compiled without reference counts)."""
     d = fast_derivative(P, contact, corner, wall, sign, t, yv)
     for j in range(N_STATE):
         out[row, j] = d[j]

@@ -39,12 +39,10 @@ from dynaclimb.simulation.compiled.jit import kernel
 from dynaclimb.simulation.compiled.kin import com_y, drive, wall_sign
 from dynaclimb.simulation.compiled.layout import (BT, BT0, CHATTER_N, CHATTER_WIN, EREST, FALL as FALL_D,
                                                   FSCALE, JAMT, MU, OMEGA, PENETRATION, ZENO)
-from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, C_LAST_WALL, C_MD, C_MUTED, C_N_RING,
-                                                C_OFF, C_RING, C_WEDGED, C_YTHR, CHATTERING, FELL,
-                                                JAMMED, LEFT_CHANNEL, MAX_EVENTS, N_EVENTS, N_LEAPS,
-                                                N_MODES, N_PAINLEVE, N_RING, OK, REASON_I, STATUS_I,
-                                                LAST_WALL, _corner, _gaps, _release, _sample_capacity,
-                                                _stop)
+from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, CHATTERING, FELL, JAMMED, LEFT_CHANNEL,
+                                                MAX_EVENTS, N_EVENTS, N_LEAPS, N_MODES, N_PAINLEVE, N_RING,
+                                                OK, REASON_I, STATUS_I, LAST_WALL, _corner, _gaps, _release,
+                                                _restore, _sample_capacity, _save, _stop)
 from dynaclimb.simulation.compiled.modeset import (MODE_SIZE, SERVO, add_contact, contacts_of, copy_mode,
                                                    find_pair, mode_code, n_contacts, new_mode, pair_of,
                                                    same_mode, state_of, walls_touched)
@@ -516,33 +514,6 @@ def _start_contacts(P, S, X, I, md, off):
 
 
 @kernel
-def _restore(carry, X, I, md, off, muted, ring):
-    """A carried run's state into this run's (loop._restore, on this loop's scalars)."""
-    for i in range(MODE_SIZE):
-        md[i] = np.int64(carry[C_MD + i])
-    off[:] = carry[C_OFF:C_OFF + 8]
-    for i in range(4):
-        muted[i] = carry[C_MUTED + i] != 0.0
-    X[WEDGED], X[YTHR] = carry[C_WEDGED], carry[C_YTHR]
-    I[LAST_WALL], I[N_RING] = np.int64(carry[C_LAST_WALL]), np.int64(carry[C_N_RING])
-    ring[:] = carry[C_RING:C_RING + ring.shape[0]]
-
-
-@kernel
-def _save(carry, X, I, md, off, muted, ring):
-    """This run's state at its end into ``carry`` (loop._save, on this loop's scalars)."""
-    carry[C_HAS] = 1.0
-    for i in range(MODE_SIZE):
-        carry[C_MD + i] = float(md[i])
-    carry[C_OFF:C_OFF + 8] = off
-    for i in range(4):
-        carry[C_MUTED + i] = 1.0 if muted[i] else 0.0
-    carry[C_WEDGED], carry[C_YTHR] = X[WEDGED], X[YTHR]
-    carry[C_LAST_WALL], carry[C_N_RING] = float(I[LAST_WALL]), float(I[N_RING])
-    carry[C_RING:C_RING + ring.shape[0]] = ring
-
-
-@kernel
 def _segment(P, S, X, I, md, t_stop, off, muted, record, SM, n_sm):
     """The mode on the SERVO chart to its first guard zero or t_stop: (guard or -1, nfev,
     SM, n_sm); S and the time become those at its end."""
@@ -653,7 +624,7 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
     if _bad_start(P, S, aux):
         return (BAD_START, 0, aux, X[T], S, X[SIGN], 0, 0, nfev, EV, 0, SM, 0, modes, I[REVERSALS:].copy())
     if carry[C_HAS] == 1.0:
-        _restore(carry, X, I, md, off, muted, ring)
+        _restore(carry, X, I, md, off, muted, ring, WEDGED, YTHR)
     else:
         _start_contacts(P, S, X, I, md, off)
     while I[STATUS_I] == OK and X[T] < t_end:
@@ -715,7 +686,7 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
             break
     aux[3] = n_window
     aux[4] = I[N_PAINLEVE]
-    _save(carry, X, I, md, off, muted, ring)
+    _save(carry, X, I, md, off, muted, ring, WEDGED, YTHR)
     return (I[STATUS_I], I[REASON_I], aux, X[T], S, X[SIGN], I[N_LEAPS], I[N_EVENTS], nfev, EV, n_ev, SM,
             n_sm, modes, I[REVERSALS:].copy())
 

@@ -301,7 +301,7 @@ def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off,
         y_end = _chart_state(P, chart, t_new, y_new, buf)
         guards(P, chart, md, cf, t_new, y_end, off, muted, y_thr, g_new, gd, lam, vt)
     may_fire = _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho)
-    # a servo mode takes some 200 steps a leap, most of them with no event and no sample in
+    # a servo mode takes some 100 steps a leap, most of them with no event and no sample in
     # them: its dense output is made only where one needs it (the same run, bit for bit)
     dense = not servo_fast or record or may_fire
     if servo_fast and dense:

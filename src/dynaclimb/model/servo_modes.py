@@ -143,6 +143,11 @@ class ServoMixin:
         the mode's direction."""
         return self._dynamics(t, s, contacts, self.joint_sign)[:5]
 
+    def dynamics_with_electrics(self, t: float, s: np.ndarray, contacts):
+        """:meth:`dynamics` and the :meth:`electrics` beside them, the joint in the mode's
+        direction: (q, q_dot, q_ddot, tau, wall-frame forces, electrics) (a sample's)."""
+        return self._dynamics(t, s, contacts, self.joint_sign)
+
     def _dynamics(self, t, s, contacts, sign):
         q, qd, phi_ddot = self.full_state(t, s)
         out: dict = {}

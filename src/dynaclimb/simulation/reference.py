@@ -428,7 +428,7 @@ def _record_segment(run: _Run, sol, t_seg: float, t_ev: float, s_ev: np.ndarray,
     for tt in [t_seg] + [k * dt for k in range(k0, k1)] + [t_ev]:
         ss = sol.sol(tt) if tt != t_ev else s_ev
         if run.servo_x is not None:
-            q_, qd_, qdd, tau, lam, electrics = sim._dynamics(tt, ss, run.contacts, sim.joint_sign)
+            q_, qd_, qdd, tau, lam, electrics = sim.dynamics_with_electrics(tt, ss, run.contacts)
             run.rec.add_servo(ss, electrics)
         else:
             q_, qd_, qdd, tau, lam = sim.dynamics(tt, ss, run.contacts)

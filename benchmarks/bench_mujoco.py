@@ -100,6 +100,32 @@ def plane_channel(params: ClimberParams, z: np.ndarray) -> tuple[float, float]:
     return -half, half
 
 
+class LeapCounter:
+    """A MuJoCo run's leaps, counted at contact onsets: an onset on the wall opposite the
+    last impact's is the next leap's impact (its time, wall and CoM height)."""
+
+    def __init__(self, leaps: int) -> None:
+        self.leaps = leaps
+        self.impacts: list[tuple[float, int, float]] = []  # (t s, wall, CoM y m)
+        self.last_wall = -1
+
+    def onset(self, new: int, t: float, com_y: float) -> bool:
+        """A step's new contact sides (bit 1 the left wall) at time t (s): True once the
+        run has its leaps (leaps + 1 impacts)."""
+        wall = 0 if new & 1 else 1
+        if wall == self.last_wall:
+            return False
+        self.impacts.append((t, wall, com_y))
+        self.last_wall = wall
+        return len(self.impacts) > self.leaps
+
+    def rises(self) -> tuple[list[float], list[float]]:
+        """(dy, time) of each leap between consecutive impacts (m, s)."""
+        im = self.impacts
+        return ([im[k + 1][2] - im[k][2] for k in range(len(im) - 1)],
+                [im[k + 1][0] - im[k][0] for k in range(len(im) - 1)])
+
+
 def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, transient: int,
                max_periods: float | None = None,
                sides: Callable[[mujoco.MjModel], SideRule] = plane_sides,
@@ -124,8 +150,7 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
     t_end = d.time + (max_periods or (leaps + 20)) * 2 * math.pi / omega
     mujoco.mj_forward(m, d)
     y_start = float(d.subtree_com[body][2])
-    impacts: list[tuple[float, int, float]] = []  # (t, wall, CoM y) of the leap impacts
-    last_wall = -1
+    counter = LeapCounter(leaps)
     prev = 0  # bit mask of walls in contact at the previous step
     status = "time limit"
     sin, cos = math.sin, math.cos
@@ -143,15 +168,10 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
         now = contact_sides(d) if d.ncon else 0
         new = now & ~prev
         prev = now
-        if new:
-            wall = 0 if new & 1 else 1
-            if wall != last_wall:
-                # contacts and subtree_com of this step belong to the pre-step state
-                impacts.append((d.time - dt, wall, float(d.subtree_com[body][2])))
-                last_wall = wall
-                if len(impacts) > leaps:
-                    status = "completed"
-                    break
+        # contacts and subtree_com of this step belong to the pre-step state
+        if new and counter.onset(new, d.time - dt, float(d.subtree_com[body][2])):
+            status = "completed"
+            break
         if steps % 256 == 0:
             if not np.all(np.isfinite(d.qpos)) or d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
                 status = "unstable"
@@ -165,11 +185,11 @@ def run_mujoco(params: ClimberParams, settings: mjcf.MjcfSettings, leaps: int, t
                 status = "left channel"
                 break
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
-    dys = [impacts[k + 1][2] - impacts[k][2] for k in range(len(impacts) - 1)]
-    times = [impacts[k + 1][0] - impacts[k][0] for k in range(len(impacts) - 1)]
+    dys, times = counter.rises()
     period, dy, bound, leap_time = steady_mean(dys, times, transient, dt)
     return MjRun(timestep=dt, wall=wall, steps=steps, leaps=len(dys), status=status, dy_leap=dy,
-                 dy_bound=bound, leap_time=leap_time, period=period, impacts=impacts, dys=dys, cpu=cpu)
+                 dy_bound=bound, leap_time=leap_time, period=period, impacts=counter.impacts, dys=dys,
+                 cpu=cpu)
 
 
 def steady_mean(dys: list[float], times: list[float], transient: int, dt: float

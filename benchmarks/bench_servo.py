@@ -78,7 +78,7 @@ def run_mujoco(p: P.ClimberParams, leaps: int, dt: float) -> dict:
     from dynaclimb.export import mjcf
 
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from bench_mujoco import plane_sides, steady_mean
+    from bench_mujoco import LeapCounter, plane_sides, steady_mean
 
     m = mujoco.MjModel.from_xml_string(mjcf.to_mjcf(p, mjcf.MjcfSettings(timestep=dt, rotor_tendon=True)))
     d = mujoco.MjData(m)
@@ -88,7 +88,7 @@ def run_mujoco(p: P.ClimberParams, leaps: int, dt: float) -> dict:
     sv, dr = p.servo, p.drive
     A, omega, phase = dr.A, dr.omega, dr.phase
     t_end = d.time + (leaps + 20) * 2 * math.pi / omega
-    impacts, last_wall, prev, status = [], -1, 0, "time limit"
+    counter, prev, status = LeapCounter(leaps), 0, "time limit"
     sin, cos, ctrl = math.sin, math.cos, d.ctrl
     c0 = time.process_time()
     while d.time < t_end:
@@ -97,17 +97,11 @@ def run_mujoco(p: P.ClimberParams, leaps: int, dt: float) -> dict:
         mujoco.mj_step(m, d)
         now = sides(d) if d.ncon else 0
         new, prev = now & ~prev, now
-        if new:
-            wall = 0 if new & 1 else 1
-            if wall != last_wall:
-                impacts.append((d.time - dt, wall, float(d.subtree_com[body][2])))
-                last_wall = wall
-                if len(impacts) > leaps:
-                    status = "completed"
-                    break
+        if new and counter.onset(new, d.time - dt, float(d.subtree_com[body][2])):
+            status = "completed"
+            break
     cpu = time.process_time() - c0
-    dys = [impacts[k + 1][2] - impacts[k][2] for k in range(len(impacts) - 1)]
-    times = [impacts[k + 1][0] - impacts[k][0] for k in range(len(impacts) - 1)]
+    dys, times = counter.rises()
     dy = steady_mean(dys, times, len(dys) // 2, dt)[1]
     return dict(engine=f"mujoco {mujoco.__version__}, dt {dt:g} s", leaps=len(dys), cpu=cpu, nfev=0, dy=dy,
                 status=status)

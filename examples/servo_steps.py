@@ -68,9 +68,8 @@ def fields(Pv, contact, corner, wall, sign):
         return np.array(servo.fast_derivative(Pv, contact, corner, wall, sign, t, z))
 
     def f_phi(t, s):
-        _, rd, rdd = drive(Pv, t)
+        r, rd, rdd = drive(Pv, t)
         z = np.array(s, dtype=float)
-        r = drive(Pv, t)[0]
         z[PHI] -= r
         z[PHI_DOT] -= rd
         d = f_e(t, z)
@@ -106,9 +105,10 @@ def main() -> None:
     for label, t_start, contact, corner, wall, span in CASES:
         t0, s0 = state_at(traj, t_start)
         f_phi, f_e, back = fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
+        r0, rd0, _ = drive(Pv, t0)
         z0 = s0.copy()
-        z0[PHI] -= drive(Pv, t0)[0]
-        z0[PHI_DOT] -= drive(Pv, t0)[1]
+        z0[PHI] -= r0
+        z0[PHI_DOT] -= rd0
         T = t0 + span
         ref = solve_ivp(f_phi, (t0, T), s0, method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
         runs = [("DOP853, phi", f_phi, s0, "DOP853", False), ("DOP853, e", f_e, z0, "DOP853", True)]

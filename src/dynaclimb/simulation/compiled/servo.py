@@ -346,8 +346,10 @@ def servo_rhs(P, md, sign, t, zv, out, lam, vt):
         for j in range(N_STATE):
             out[j] = d[j]
         return
+    phi_r, phid_r, phidd_r = drive(P, t)
     yv = zv.copy()
-    from_errors(P, t, yv)
+    yv[PHI] += phi_r  # from_errors, with the reference's rates kept for out[8:10]
+    yv[PHI_DOT] += phid_r
     z = np.empty(5 + 2 * n_contacts(md))
     E = np.empty(N_ELECTRICS)
     servo_forces(P, md, sign, t, yv, z, E)
@@ -362,7 +364,6 @@ def servo_rhs(P, md, sign, t, zv, out, lam, vt):
             friction += lam[i, 1] * vt[i]
     out[0], out[1], out[2] = yv[3], yv[4], yv[5]
     out[3], out[4], out[5] = z[0], z[1], z[2]
-    _, phid_r, phidd_r = drive(P, t)
     out[6], out[7] = z[4] * yv[PHI_DOT], friction
     out[8], out[9], out[10] = yv[PHI_DOT] - phid_r, z[3] - phidd_r, E[E_PHI_REF] - yv[PHI]
     out[11], out[12], out[13], out[14], out[15] = E[E_ELECTRIC], E[E_COPPER], E[E_GEAR], E[E_FRICTION], \

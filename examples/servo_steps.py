@@ -15,7 +15,19 @@ integrates one mode with scipy on the compiled engine's own fast-path vector fie
 * each run's end state against DOP853 at rtol 1e-13 (largest difference over x, y, theta,
   phi and phi_dot).
 
-It prints the table docs/compiled-engine.md quotes.
+A second table is on the samples recorded between step ends.  A PD servo without the
+feed-forward (loop at 250 rad/s, N = 102, reflected inertia 0.0039 kg m^2, Coulomb joint
+friction 0.125 N m) runs three leaps on the reference, whose flights take steps of up to
+2 ms in the tracking errors.  Each flight piece (a flight between two of the run's mode
+changes: a lift-off, a joint reversal, an impact) is integrated again from its recorded
+start with DOP853 at the default tolerances, and its step ends and the run's sample times in
+it are compared with the same piece at rtol 1e-13: the samples read from the dense output's
+7th-order interpolant, and the samples by a DOP853 step of their own from the step's start
+(what both engines record, ``error_coords._StateSolution.step_to``).  It gives the largest
+error in theta_dot and phi_dot, and the mechanism's energy balance (kinetic with the rotor's,
+plus potential, less the hinge's work since the piece's start).
+
+It prints the tables docs/compiled-engine.md quotes.
 
 Usage::
 
@@ -30,8 +42,9 @@ from scipy.integrate import solve_ivp
 from dynaclimb import params as P
 from dynaclimb.actuator import tuning
 from dynaclimb.simulation import simulate
+from dynaclimb.simulation.error_coords import ErrorCoordinates
 from dynaclimb.simulation.compiled import servo
-from dynaclimb.simulation.compiled.kin import drive
+from dynaclimb.simulation.compiled.kin import drive, energies
 from dynaclimb.simulation.compiled.layout import pack
 
 PHI, PHI_DOT = servo.PHI, servo.PHI_DOT
@@ -91,6 +104,69 @@ def jacobian(f, t, y):
     return J
 
 
+def long_steps_design() -> P.ClimberParams:
+    """A PD servo without the feed-forward and with Coulomb joint friction, loop at 250 rad/s."""
+    p = tuning.with_servo(P.preset("paper-sim"), tuning.ideal_motor(102.0, 0.00390625), 250.0)
+    return P.with_overrides(p, ["eta=1.0", "b=0.0", "tau_c=0.125", "feed_forward=0.0"])
+
+
+def servo_state(traj, k: int) -> np.ndarray:
+    """The 16-entry servo state of sample k."""
+    s = np.zeros(servo.N_STATE)
+    s[[0, 1, 2, PHI]] = traj.q[k]
+    s[[3, 4, 5, PHI_DOT]] = traj.qd[k]
+    s[6], s[7] = traj.motor_work[k], traj.friction_work[k]
+    for j, name in enumerate(("e_int", "electric", "copper", "gear", "joint_friction", "current_state")):
+        s[servo.E_INT + j] = traj.servo[name][k]
+    return s
+
+
+def flight_pieces(traj):
+    """(first, last) sample indices of each flight piece: a segment starts and ends at a
+    sample time recorded twice (the end of one segment and the start of the next)."""
+    cut = [0] + [k + 1 for k in range(len(traj.t) - 1) if traj.t[k + 1] == traj.t[k]] + [len(traj.t)]
+    flight = traj.modes.index("flight")
+    return [(a, b - 1) for a, b in zip(cut[:-1], cut[1:]) if b - a > 2 and traj.mode[a + 1] == flight]
+
+
+def sample_table() -> None:
+    """The second table: samples from the dense output against samples stepped to."""
+    p = long_steps_design()
+    Pv = pack(p)
+    traj = simulate(p, leaps=3, t_end=0.2, engine="reference")
+    coords = ErrorCoordinates(p.drive)
+
+    def balance(S):  # the mechanism's energy less the hinge's work, per column of S
+        out = []
+        for s in S.T:
+            T, V = energies(Pv, s[0], s[1], s[2], s[PHI], s[3], s[4], s[5], s[PHI_DOT])
+            out.append(T + servo.rotor_energy(Pv, s[5], s[PHI_DOT]) + V - s[6])
+        return np.array(out)
+
+    print(f"\nsamples between step ends: {long_steps_design.__doc__}")
+    print(f"{'flight piece (s)':<20}{'steps':>6}{'largest h (ms)':>16}{'qd error: ends':>16}"
+          f"{'dense':>9}{'stepped':>9}{'energy: dense (J)':>19}{'stepped':>9}")
+    for a, b in flight_pieces(traj):
+        t0, t1 = float(traj.t[a]), float(traj.t[b])
+        sign = float(np.sign(traj.qd[(a + b) // 2, 3]))
+        _, f_e, _ = fields(Pv, False, 0, 0, sign)
+        z0 = coords.to_error(t0, servo_state(traj, a))
+        sol = solve_ivp(f_e, (t0, t1), z0, method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+        tight = solve_ivp(f_e, (t0, t1), z0, method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+        ts = traj.t[a + 1:b]
+        truth = coords.from_error(ts, tight.sol(ts))
+        dense = coords.from_error(ts, sol.sol(ts))
+        in_state = coords.solution(sol, f_e)
+        stepped = np.array([in_state.step_to(float(t)) for t in ts]).T
+        ends = coords.from_error(sol.t, sol.y) - coords.from_error(sol.t, tight.sol(sol.t))
+        qd = [5, PHI_DOT]
+        e0 = balance(servo_state(traj, a)[:, None])[0]
+        print(f"{f'{t0:.4f} - {t1:.4f}':<20}{sol.t.size - 1:>6}{np.diff(sol.t).max() * 1e3:>16.2f}"
+              f"{np.abs(ends[qd]).max():>16.1e}{np.abs((dense - truth)[qd]).max():>9.1e}"
+              f"{np.abs((stepped - truth)[qd]).max():>9.1e}{np.abs(balance(dense) - e0).max():>19.1e}"
+              f"{np.abs(balance(stepped) - e0).max():>9.1e}")
+
+
 def main() -> None:
     p = design()
     Pv = pack(p)
@@ -121,6 +197,7 @@ def main() -> None:
             h = np.diff(sol.t) * 1e3
             err = np.max(np.abs(end - ref)[[0, 1, 2, PHI, PHI_DOT]])
             print(f"{label:<26}{name:<22}{h.size:>6}{np.median(h):>15.3f}{h.max():>16.3f}{err:>19.1e}")
+    sample_table()
 
 
 if __name__ == "__main__":

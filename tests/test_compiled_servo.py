@@ -160,9 +160,34 @@ def test_energy_law_holds_on_the_compiled_run():
     for k in ("copper", "gear", "joint_friction"):
         assert np.all(np.diff(sv[k]) >= -1e-12) and sv[k][-1] > 1e-4, k
     E = tr.kinetic + tr.potential
-    budget = tr.motor_work - tr.friction_work - tr.impact_loss
+    budget = tr.motor_work + tr.friction_work - tr.impact_loss
     assert np.max(np.abs((E - E[0]) - budget)) < 1e-9 * leaps
     assert tr.impact_loss[-1] > 0
+
+
+LONG_STEPS = ("eta=1.0", "b=0.0", "tau_c=0.125", "feed_forward=0.0")
+"""A PD servo (wn = 250 rad/s, N = 102, reflected inertia 0.0039 kg m^2) with Coulomb joint
+friction and no feed-forward: its flight steps in the tracking errors reach 2 ms."""
+
+
+@pytest.mark.parametrize("engine", ["compiled", "reference"])
+def test_samples_between_long_steps_are_as_accurate_as_the_step_ends(engine):
+    """The samples between step ends against a run at rtol 1e-13, and the mechanism's energy
+    balance at them.  Read from the steps' 7th-order dense output, the samples in the middle
+    of this design's 2 ms flight steps were off by 1.9e-7 rad/s in theta_dot and phi_dot
+    (the step ends by 5.7e-9) and the balance by 3.1e-9 J; stepped to, they keep the step
+    ends' 6.5e-9 rad/s and 6.4e-11 J."""
+    p = servo_design(*LONG_STEPS, N=102.0, reflected=0.00390625, wn=250.0)
+    tr = simulate(p, leaps=3, t_end=0.2, engine=engine)
+    tight = simulate(P.with_overrides(p, ["rtol=1e-13", "atol=1e-15"]), leaps=3, t_end=0.2,
+                     engine=engine)
+    assert tr.stats["engine"] == engine and tr.stats["leaps"] == 3
+    _, ia, ib = np.intersect1d(np.round(tr.t, 12), np.round(tight.t, 12), return_indices=True)
+    assert len(ia) > 500
+    assert np.max(np.abs(tr.qd[ia] - tight.qd[ib])) < 2e-8
+    E = tr.kinetic + tr.potential
+    budget = tr.motor_work + tr.friction_work - tr.impact_loss
+    assert np.max(np.abs((E - E[0]) - budget)) < 1e-9
 
 
 def test_impacts_take_no_impulsive_torque():
@@ -181,10 +206,21 @@ def test_impacts_take_no_impulsive_torque():
 
 
 def test_a_held_joint_holds_exactly():
+    """A held joint is integrated in phi (not as a tracking error): in both engines its
+    phi_dot is exactly 0 and its phi constant to the bit at every sample of a hold.  The
+    joint stop's own sample, the end of the moving mode, is a guard's root: 0 to round-off."""
     fast, ref = runs("held")
     assert fast.stats["joint_events"]["holds"] >= 1 and fast.stats["joint_events"]["releases"] >= 1
-    held = fast.qd[:, 3] == 0.0
-    assert held.sum() >= 3 and np.array_equal(held, ref.qd[:, 3] == 0.0)
+    near = [np.abs(tr.qd[:, 3]) < 1e-12 for tr in (fast, ref)]
+    assert np.array_equal(near[0], near[1])
+    for tr, still in zip((fast, ref), near):
+        ends = np.r_[tr.t[1:] == tr.t[:-1], False]  # a segment's last sample (the next starts then)
+        held = still & ~ends
+        assert held.sum() >= 20 and np.all(tr.qd[held, 3] == 0.0)
+        starts = np.flatnonzero(held & ~np.r_[False, held[:-1]])
+        for a in starts:
+            b = a + int(np.argmin(held[a:])) if not held[a:].all() else len(held)
+            assert np.all(tr.q[a:b, 3] == tr.q[a, 3])
 
 
 def test_auto_runs_a_servo_drive_compiled_and_what_cannot_is_refused_in_one_line():

@@ -274,7 +274,7 @@ def test_a_sweep_of_a_servo_design_records_it_without_a_multiplier():
 
 # -- properties over motors, gains and states --------------------------------------------------
 
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import example, given, settings, strategies as st  # noqa: E402
 
 _motors = st.fixed_dictionaries({
     "N": st.floats(5.0, 500.0), "reflected": st.floats(1e-5, 1e-2), "wn": st.floats(100.0, 3000.0),
@@ -315,6 +315,8 @@ def test_flight_acceleration_is_the_mechanism_with_the_rotor_under_the_motor_tor
 @pytest.mark.slow
 @settings(max_examples=6, deadline=None)
 @given(m=_motors)
+@example(m={"N": 102.0, "reflected": 0.00390625, "wn": 250.0, "eta": 1.0, "b": 0.0, "tau_c": 0.125,
+            "ff": 0.0})  # flight steps of 2 ms, whose samples are stepped to (docs/compiled-engine.md)
 def test_the_energy_law_holds_for_any_motor_and_servo(m):
     tr = simulate(_design(m), leaps=3, t_end=0.2, engine="reference")
     sv = tr.servo

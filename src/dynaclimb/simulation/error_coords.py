@@ -20,11 +20,17 @@ instead of some 190, a stance some 40 instead of 30 (its e is forced by the feed
 free-flight torque, and the absolute tolerance now bounds e itself), and a leap about half
 the right-hand-side evaluations, with a smaller integration error
 (docs/compiled-engine.md, the servo drive's "What the steps are spent on").
+
+A mode whose joint is held (joint_sign 0) is integrated in phi: there phi' = phi_dot = 0
+exactly.  A recorded sample is stepped to (:meth:`_StateSolution.step_to`), not read from
+the dense output, whose 7th-order interpolant is much less accurate in the middle of the
+long steps the tracking errors allow than the steps' ends.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import DOP853
 
 from dynaclimb.model.servo_modes import PHI, PHI_DOT
 
@@ -34,13 +40,21 @@ __all__ = ["ErrorCoordinates"]
 class ErrorCoordinates:
     """The map between a servo drive's state s (phi, phi_dot) and the integrated z (e,
     e_dot) for the run's drive ``drive`` (the paper's :class:`~dynaclimb.params.Drive` or a
-    :class:`~dynaclimb.model.drive.DriveSegment`)."""
+    :class:`~dynaclimb.model.drive.DriveSegment`) in a mode whose joint moves.  In a mode
+    whose joint is held (``moving`` False) the map is the identity: a held joint is
+    integrated in phi, whose phi' = phi_dot = 0 exactly, where e would carry phi_ref's
+    motion and phi would drift by its round-off."""
 
-    def __init__(self, drive) -> None:
+    def __init__(self, drive, moving: bool = True) -> None:
         self.drive = drive
+        self.moving = moving
 
     def _reference(self, t):
-        """(phi_ref, phi_ref_dot, phi_ref_ddot) at t, a float or an array of times."""
+        """(phi_ref, phi_ref_dot, phi_ref_ddot) at t, a float or an array of times (zeros for
+        a held joint)."""
+        if not self.moving:
+            zero = np.zeros(np.shape(t))
+            return zero, zero, zero
         if np.ndim(t) == 0:
             return self.drive.phi(float(t))
         rows = np.array([self.drive.phi(float(tt)) for tt in np.ravel(t)]).T
@@ -85,23 +99,44 @@ class ErrorCoordinates:
         event_z.direction = event.direction
         return event_z
 
-    def solution(self, sol):
-        """solve_ivp's result in z as one in the state (what the engine reads of it)."""
-        return _StateSolution(sol, self)
+    def solution(self, sol, rhs_z) -> _StateSolution:
+        """solve_ivp's result in z as one in the state (what the engine reads of it);
+        ``rhs_z`` is the field it integrated (:meth:`rhs`), for :meth:`_StateSolution.step_to`."""
+        return _StateSolution(sol, self, rhs_z)
 
 
 class _StateSolution:
     """A solve_ivp result whose t, y, t_events, y_events and dense ``sol`` give the state."""
 
-    def __init__(self, sol, coords: ErrorCoordinates) -> None:
+    def __init__(self, sol, coords: ErrorCoordinates, rhs_z) -> None:
         self._dense = sol.sol
         self._coords = coords
+        self._rhs_z = rhs_z
         self.t, self.nfev, self.status, self.message = sol.t, sol.nfev, sol.status, sol.message
         self.y = coords.from_error(sol.t, sol.y)
-        self.t_events = sol.t_events
+        self.t_events = sol.t_events or []  # None from a solve_ivp without events
         self.y_events = [np.array([coords.from_error(te, ye) for te, ye in zip(ts, ys)]).reshape(ys.shape)
-                         for ts, ys in zip(sol.t_events, sol.y_events)]
+                         for ts, ys in zip(self.t_events, sol.y_events or [])]
 
     def sol(self, t):
         """The dense output's state at t (a float, or an array of times: (16, n))."""
         return self._coords.from_error(t, self._dense(t))
+
+    def step_to(self, t: float) -> np.ndarray:
+        """The state at t by one DOP853 step from the start of the accepted step that holds t.
+
+        A recorded sample's value: it carries the step's 8th-order local error, where the
+        dense output's 7th-order interpolant in the middle of the long steps the tracking
+        errors allow is some 20 times less accurate than the step ends
+        (docs/compiled-engine.md, the servo drive's samples).
+        """
+        ts = self._dense.ts
+        i = min(max(int(np.searchsorted(ts, t, side="right")) - 1, 0), len(ts) - 2)
+        t_k = float(ts[i])
+        z_k = self._dense(t_k)
+        if t <= t_k:
+            return self._coords.from_error(t_k, z_k)
+        # tolerances that accept the one step whatever its error: its size is fixed
+        step = DOP853(self._rhs_z, t_k, z_k, t, first_step=t - t_k, rtol=1e10, atol=1e10)
+        step.step()
+        return self._coords.from_error(t, step.y)

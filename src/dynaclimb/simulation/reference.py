@@ -356,7 +356,7 @@ def _segment(run: _Run, t_end: float):
     s0 = sim.pack(run)
     t_seg = run.t
     events = [g.for_solve_ivp() for g in guards]
-    coords = ErrorCoordinates(sim.drive) if run.servo_x is not None else None
+    coords = ErrorCoordinates(sim.drive, sim.joint_sign != 0) if run.servo_x is not None else None
     z0 = s0
     if coords is not None:  # the servo's phi and phi_dot integrated as tracking errors
         rhs, events, z0 = coords.rhs(rhs), [coords.event(e) for e in events], coords.to_error(run.t, s0)
@@ -372,7 +372,7 @@ def _segment(run: _Run, t_end: float):
         return None
     run.nfev += sol.nfev
     if coords is not None and sol.status != -1:
-        sol = coords.solution(sol)
+        sol = coords.solution(sol, rhs)
     if sol.status == -1:
         run.fail(Status.SOLVER_ERROR, f"integrator failed in {label}: {sol.message}")
         return None
@@ -426,7 +426,7 @@ def _record_segment(run: _Run, sol, t_seg: float, t_ev: float, s_ev: np.ndarray,
     k0 = math.floor(t_seg / dt) + 1
     k1 = math.ceil(t_ev / dt)
     for tt in [t_seg] + [k * dt for k in range(k0, k1)] + [t_ev]:
-        ss = sol.sol(tt) if tt != t_ev else s_ev
+        ss = s_ev if tt == t_ev else (sol.step_to(tt) if run.servo_x is not None else sol.sol(tt))
         if run.servo_x is not None:
             q_, qd_, qdd, tau, lam, electrics = sim.dynamics_with_electrics(tt, ss, run.contacts)
             run.rec.add_servo(ss, electrics)

@@ -85,29 +85,30 @@ def _servo_columns(P, sign, t, yv, row):
 
 
 @inlined_kernel
-def _back(P, chart, t, yv):
+def _back(P, chart, cf, t, yv):
     """A state in the integrator's coordinates back into the chart's, in place (a SERVO
-    chart's tracking errors into phi and phi_dot; any other chart's is its own)."""
+    chart's tracking errors into phi and phi_dot, its joint's direction cf[0]; any other
+    chart's is its own)."""
     if chart == SERVO:
-        from_errors(P, t, yv)
+        from_errors(P, cf[0], t, yv)
 
 
 @inlined_kernel
-def _chart_state(P, chart, t, yv, buf):
+def _chart_state(P, chart, cf, t, yv, buf):
     """The chart's state at (t, yv), yv in the integrator's coordinates: yv itself, or for a
     SERVO chart a copy in ``buf`` turned back."""
     if chart != SERVO:
         return yv
     for i in range(yv.shape[0]):
         buf[i] = yv[i]
-    from_errors(P, t, buf)
+    from_errors(P, cf[0], t, buf)
     return buf
 
 
 @nrt_free_kernel
 def _guard_at(P, chart, md, cf, t, Fd, y_old, t_old, h, yw, k, off, muted, y_thr, gv, gd, lam, vt):
     rk.dense_eval(Fd, y_old, (t - t_old) / h, yw)
-    _back(P, chart, t, yw)
+    _back(P, chart, cf, t, yw)
     return guard_one(P, chart, md, cf, t, yw, k, off, muted, y_thr, lam, vt)
 
 
@@ -172,10 +173,12 @@ def _first_step(P, chart, md, cf, t, y, f, t_stop, yw, y_new, lam, vt):
 
 
 @kernel
-def _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end, last, next_k, wm0, wf0, loss, code, SM,
-                 n_sm, lam, vt):
+def _record_step(P, chart, md, cf, path, Fd, y, K, K2, t, t_new, h, yw, t_end, last, next_k, wm0, wf0, loss,
+                 code, SM, n_sm, lam, vt):
     """The dense samples of an accepted step [t, t_new] (up to t_end, the step's event or its
-    end; ``last``: the segment ends in this step): (SM, n_sm, next sample index)."""
+    end; ``last``: the segment ends in this step): (SM, n_sm, next sample index).  A SERVO
+    chart's come from a step of their own (:func:`_sample_step`), any other's from the
+    step's dense output."""
     dt = P[SAMPLE_DT]
     k_cap = math.ceil(t_end / dt)
     while True:
@@ -185,11 +188,39 @@ def _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end, last, next_k, 
                 break
         elif ts > t_new:
             break
-        rk.dense_eval(Fd, y, (ts - t) / h, yw)
-        _back(P, chart, ts, yw)
+        if chart == SERVO:
+            _sample_step(P, chart, md, cf, path, t, ts - t, y, K, K2, yw, lam, vt)
+        else:
+            rk.dense_eval(Fd, y, (ts - t) / h, yw)
+        _back(P, chart, cf, ts, yw)
         SM, n_sm = record_sample(P, chart, md, cf, ts, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
         next_k += 1
     return SM, n_sm, next_k
+
+
+@kernel
+def _sample_step(P, chart, md, cf, path, t, hs, y, K, K2, yw, lam, vt):
+    """yw = the state at t + hs by one DOP853 step of size hs from (t, y), K[0] holding f(t, y).
+
+    A servo drive's samples: integrated as tracking errors its steps grow long (3 ms at
+    wn = 1000 rad/s), and in their middle the dense output's 7th-order interpolant was some
+    20 times less accurate than the step ends, enough to break the energy balance at the
+    samples by 3e-9 J; a step of its own carries the step's 8th-order local error.  The run's
+    steps, events and states are not changed (the reference samples alike,
+    :meth:`dynaclimb.simulation.error_coords._StateSolution.step_to`).
+    """
+    for j in range(yw.shape[0]):
+        K2[0, j] = K[0, j]
+    if hs <= 0.0:
+        for j in range(yw.shape[0]):
+            yw[j] = y[j]
+        return
+    stick, servo_fast, contact, corner, wall = path
+    if servo_fast:
+        _servo_stages(P, contact, corner, wall, cf[0], t, hs, y, K2, yw, 1, rk.N_STAGES)
+    else:
+        _stages(P, chart, md, cf, t, hs, y, K2, yw, 1, rk.N_STAGES, lam, vt)
+    rk.solution(y, K2, hs, yw)
 
 
 # The stages of a step.  A kernel that calls another compiled function (one numba does not
@@ -293,12 +324,12 @@ def _step_end(P, chart, md, cf, path, k0, t, t_new, h, y, y_new, K, yw, Fd, off,
         _stick_stages(P, k0, cf[0], cf[1], t, h, y, K, yw, rk.N_STAGES + 1, 16)
         stick_guards(P, md, cf, t_new, y_new, off, muted, y_thr, g_new, gd, lam, vt)
     elif servo_fast:
-        y_end = _chart_state(P, chart, t_new, y_new, buf)
+        y_end = _chart_state(P, chart, cf, t_new, y_new, buf)
         servo_fast_guards(P, md, cf, t_new, y_end, off, muted, y_thr, g_new, gd, lam, vt, contact, corner,
                           wall)
     else:
         _stages(P, chart, md, cf, t, h, y, K, yw, rk.N_STAGES + 1, 16, lam, vt)
-        y_end = _chart_state(P, chart, t_new, y_new, buf)
+        y_end = _chart_state(P, chart, cf, t_new, y_new, buf)
         guards(P, chart, md, cf, t_new, y_end, off, muted, y_thr, g_new, gd, lam, vt)
     may_fire = _may_fire(chart, K, y, y_new, h, g_old, g_new, is_open, rho)
     # a servo mode takes some 100 steps a leap, most of them with no event and no sample in
@@ -327,6 +358,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     n = state_size(chart)
     y = y0.copy()
     K = np.zeros((16, n))
+    K2 = np.zeros((rk.N_STAGES if record and chart == SERVO else 1, n))
     y_new = np.empty(n)
     yw = np.empty(n)
     f = np.empty(n)
@@ -353,7 +385,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
     next_k = math.floor(t0 / dt) + 1
     guards(P, chart, md, cf, t, y, off, muted, y_thr, g_old, d_old, lam, vt)
     if chart == SERVO:
-        to_errors(P, t, y)
+        to_errors(P, cf[0], t, y)
     rhs(P, chart, md, cf, t, y, f, lam, vt)
     nfev += 1
     if t_stop - t0 <= 0.0:
@@ -365,7 +397,7 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
         rejected = False
         while True:
             if h_abs < min_step:
-                return STEP_UNDERFLOW, t, -1, _chart_state(P, chart, t, y, buf), nfev, SM, n_sm
+                return STEP_UNDERFLOW, t, -1, _chart_state(P, chart, cf, t, y, buf), nfev, SM, n_sm
             t_new = min(t + h_abs, t_stop)
             h = t_new - t
             h_abs = abs(h)
@@ -386,17 +418,17 @@ def run_mode(P, chart, md, cf, y0, t0, t_stop, off, muted, y_thr, record, SM, n_
                                       g_old, g_new, gv, gd, lam, vt, is_open, rho)
         if record:
             t_end = t_ev if k_ev >= 0 else t_new
-            SM, n_sm, next_k = _record_step(P, chart, md, cf, Fd, y, t, t_new, h, yw, t_end,
+            SM, n_sm, next_k = _record_step(P, chart, md, cf, path, Fd, y, K, K2, t, t_new, h, yw, t_end,
                                             k_ev >= 0 or t_new >= t_stop, next_k, wm0, wf0, loss, code, SM,
                                             n_sm, lam, vt)
         if k_ev >= 0:
             rk.dense_eval(Fd, y, (t_ev - t) / h, yw)
-            _back(P, chart, t_ev, yw)
+            _back(P, chart, cf, t_ev, yw)
             if record:
                 SM, n_sm = record_sample(P, chart, md, cf, t_ev, yw, wm0, wf0, loss, code, SM, n_sm, lam, vt)
             return GUARD_FIRED, t_ev, k_ev, yw.copy(), nfev, SM, n_sm
         if t_new >= t_stop:
-            y_end = _chart_state(P, chart, t_new, y_new, buf)
+            y_end = _chart_state(P, chart, cf, t_new, y_new, buf)
             if record:
                 SM, n_sm = record_sample(P, chart, md, cf, t_new, y_end, wm0, wf0, loss, code, SM, n_sm,
                                          lam, vt)

@@ -248,14 +248,16 @@ def fast_derivative(P, contact, corner, wall, sign, t, yv):
     e_dot for phi and phi_dot) in flight or on one sticking corner (:func:`fast_dynamics`),
     as a tuple of its 16 entries (servo_modes.vector_field's rhs, shifted as
     :class:`dynaclimb.simulation.error_coords.ErrorCoordinates` shifts it)."""
-    r = fast_dynamics(P, contact, corner, wall, sign, t, yv, True)
+    moving = sign != 0.0  # a held joint is integrated in phi (to_errors)
+    r = fast_dynamics(P, contact, corner, wall, sign, t, yv, moving)
     xdd, ydd, thdd, phidd, tau, v_t, i, di, phi_r, tau_g, phid, phid_r, phidd_r = (r[0], r[1], r[2], r[3],
                                                                                r[4], r[8], r[9], r[10],
                                                                                r[12], r[13], r[14],
                                                                                r[15], r[16])
     R, kt, n = P[M_R], P[M_KT], P[M_N]
-    return (yv[3], yv[4], yv[5], xdd, ydd, thdd, tau * phid, 0.0, phid - phid_r, phidd - phidd_r,
-            phi_r - (yv[PHI] + phi_r),
+    k = 1.0 if moving else 0.0  # the shift by phi_ref: 1.0 * x and 0.0 * x leave it exact
+    return (yv[3], yv[4], yv[5], xdd, ydd, thdd, tau * phid, 0.0, phid - k * phid_r, phidd - k * phidd_r,
+            phi_r - (yv[PHI] + k * phi_r),
             v_t * i, i * i * R, kt * i * n * phid - tau_g * phid,
             (P[M_B] * phid + P[M_TAUC] * sign) * phid, di)
 
@@ -319,18 +321,24 @@ def servo_evaluate(P, md, sign, t, yv, lam, vt):
 
 
 @inlined_kernel
-def to_errors(P, t, yv):
+def to_errors(P, sign, t, yv):
     """The SERVO state yv in place into the integrator's coordinates: phi and phi_dot as the
     tracking errors e = phi - phi_ref(t) and e_dot = phi_dot - phi_ref_dot(t) (rad, rad/s;
-    why: :mod:`dynaclimb.simulation.error_coords`)."""
+    why: :mod:`dynaclimb.simulation.error_coords`) while the joint moves (``sign`` +1 or -1).
+    A held joint (``sign`` 0) keeps phi and phi_dot: its phi' = phi_dot = 0 exactly, where
+    e would carry phi_ref's motion and phi would drift by its round-off."""
+    if sign == 0.0:
+        return
     phi_r, phid_r, _ = drive(P, t)
     yv[PHI] -= phi_r
     yv[PHI_DOT] -= phid_r
 
 
 @inlined_kernel
-def from_errors(P, t, yv):
+def from_errors(P, sign, t, yv):
     """:func:`to_errors` undone, in place."""
+    if sign == 0.0:
+        return
     phi_r, phid_r, _ = drive(P, t)
     yv[PHI] += phi_r
     yv[PHI_DOT] += phid_r
@@ -347,6 +355,8 @@ def servo_rhs(P, md, sign, t, zv, out, lam, vt):
             out[j] = d[j]
         return
     phi_r, phid_r, phidd_r = drive(P, t)
+    if sign == 0.0:  # a held joint is integrated in phi (to_errors)
+        phi_r = phid_r = phidd_r = 0.0
     yv = zv.copy()
     yv[PHI] += phi_r  # from_errors, with the reference's rates kept for out[8:10]
     yv[PHI_DOT] += phid_r

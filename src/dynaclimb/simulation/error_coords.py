@@ -125,10 +125,10 @@ class _StateSolution:
     def step_to(self, t: float) -> np.ndarray:
         """The state at t by one DOP853 step from the start of the accepted step that holds t.
 
-        A recorded sample's value: it carries the step's 8th-order local error, where the
+        A recorded sample's value: it carries a step's 8th-order local error, where the
         dense output's 7th-order interpolant in the middle of the long steps the tracking
-        errors allow is some 20 times less accurate than the step ends
-        (docs/compiled-engine.md, the servo drive's samples).
+        errors allow was up to 30 times less accurate than the step ends
+        (docs/compiled-engine.md, the servo drive's samples; examples/servo_steps.py).
         """
         ts = self._dense.ts
         i = min(max(int(np.searchsorted(ts, t, side="right")) - 1, 0), len(ts) - 2)

@@ -203,9 +203,9 @@ def _sample_step(P, chart, md, cf, path, t, hs, y, K, K2, yw, lam, vt):
     """yw = the state at t + hs by one DOP853 step of size hs from (t, y), K[0] holding f(t, y).
 
     A servo drive's samples: integrated as tracking errors its steps grow long (3 ms at
-    wn = 1000 rad/s), and in their middle the dense output's 7th-order interpolant was some
-    20 times less accurate than the step ends, enough to break the energy balance at the
-    samples by 3e-9 J; a step of its own carries the step's 8th-order local error.  The run's
+    wn = 1000 rad/s), and in their middle the dense output's 7th-order interpolant was up to
+    30 times less accurate than the step ends (examples/servo_steps.py), enough to break the
+    energy balance at the samples by 3e-9 J; a step of its own carries a step's local error.  The run's
     steps, events and states are not changed (the reference samples alike,
     :meth:`dynaclimb.simulation.error_coords._StateSolution.step_to`).
     """

@@ -27,6 +27,11 @@ it are compared with the same piece at rtol 1e-13: the samples read from the den
 error in theta_dot and phi_dot, and the mechanism's energy balance (kinetic with the rotor's,
 plus potential, less the hinge's work since the piece's start).
 
+A third table is on DOP853's rejected trial steps in e, over the same two modes: how many,
+which entry of the state set each rejection (the largest term of the error norm), and that
+entry's error scale atol + rtol |y| there.  It subclasses scipy's DOP853 at its private
+``_estimate_error_norm`` (scipy as pinned in pyproject.toml).
+
 It prints the tables docs/compiled-engine.md quotes.
 
 Usage::
@@ -37,7 +42,7 @@ Usage::
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, solve_ivp
 
 from dynaclimb import params as P
 from dynaclimb.actuator import tuning
@@ -102,6 +107,47 @@ def jacobian(f, t, y):
         yy[j] += d
         J[:, j] = (f(t, yy) - f0) / d
     return J
+
+
+STATE_NAMES = ("x", "y", "theta", "x_dot", "y_dot", "theta_dot", "motor_work", "friction_work", "e",
+               "e_dot", "e_int", "electric", "copper", "gear", "joint_friction", "current")
+"""The integrated entries' names, phi and phi_dot as the tracking errors."""
+
+
+class _TrialLog(DOP853):
+    """scipy's DOP853, logging each trial step's error norm, the entry with the largest term
+    in it, and that entry's scale."""
+
+    trials: list = []
+
+    def _estimate_error_norm(self, K, h, scale):
+        norm = super()._estimate_error_norm(K, h, scale)
+        err5, err3 = K.T @ self.E5 / scale, K.T @ self.E3 / scale
+        den = np.hypot(err5, 0.1 * err3)
+        term = err5 ** 2 / np.where(den > 0.0, den, 1.0)
+        k = int(np.argmax(term))
+        self.trials.append((norm, STATE_NAMES[k], scale[k]))
+        return norm
+
+
+def rejection_table(traj, Pv) -> None:
+    """The third table: DOP853's rejected trials in e over the two modes of CASES."""
+    print(f"\n{'mode (DOP853 in e)':<26}{'trials':>7}{'rejected':>9}  set by (count, median scale)")
+    for label, t_start, contact, corner, wall, span in CASES:
+        t0, s0 = state_at(traj, t_start)
+        _, f_e, _ = fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
+        r0, rd0, _ = drive(Pv, t0)
+        z0 = s0.copy()
+        z0[PHI] -= r0
+        z0[PHI_DOT] -= rd0
+        _TrialLog.trials = []
+        solver = _TrialLog(f_e, t0, z0, t0 + span, rtol=1e-10, atol=1e-12)
+        while solver.status == "running":
+            solver.step()
+        rejected = [(name, sc) for norm, name, sc in _TrialLog.trials if norm >= 1.0]
+        by = {n: [sc for m, sc in rejected if m == n] for n in sorted({m for m, _ in rejected})}
+        said = ", ".join(f"{n} ({len(v)}, {np.median(v):.1e})" for n, v in by.items())
+        print(f"{label:<26}{len(_TrialLog.trials):>7}{len(rejected):>9}  {said}")
 
 
 def long_steps_design() -> P.ClimberParams:
@@ -197,6 +243,7 @@ def main() -> None:
             h = np.diff(sol.t) * 1e3
             err = np.max(np.abs(end - ref)[[0, 1, 2, PHI, PHI_DOT]])
             print(f"{label:<26}{name:<22}{h.size:>6}{np.median(h):>15.3f}{h.max():>16.3f}{err:>19.1e}")
+    rejection_table(traj, Pv)
     sample_table()
 
 

@@ -36,7 +36,7 @@ from dynaclimb.simulation.compiled.fixed import run_fixed
 from dynaclimb.simulation.compiled.flight import (FLIGHT_SIZE, ballistic_root, flight_energy, flight_eval,
                                                   flight_init, flight_tau, next_gap_event)
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, STEP_UNDERFLOW, run_mode
-from dynaclimb.simulation.compiled.jit import kernel
+from dynaclimb.simulation.compiled.jit import inlined_kernel, kernel
 from dynaclimb.simulation.compiled.kin import com_y, corner_ab, drive, energies, wall_sign
 from dynaclimb.simulation.compiled.layout import (BT, BT0, CHATTER_N, CHATTER_WIN, D, EREST, FALL as FALL_D,
                                                   G, FSCALE, HEIGHT, IBODY, INTEGRATE, JAMT, MBODY, MU,
@@ -156,17 +156,22 @@ def _enter(P, X, phi, phid, md):
     mid = qd.copy()
     for j in range(3):
         mid[j] += 0.5 * z[j]
-    J = np.empty((2, 4))
-    vel = np.empty(2)
-    bias = np.empty(2)
-    loss = 0.0
-    for i in range(n):
-        cp.pair_kinematics(P, pc[i], pw[i], X[TH], mid, J, vel, bias)
-        loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
+    loss = _impulse_loss(P, X[TH], mid, 2 * pc + pw, n, st, z)
     X[XD] += z[0]
     X[YD] += z[1]
     X[THD] += z[2]
     return z[4], loss
+
+
+@inlined_kernel
+def _log_event(EV, n_ev, want, t, I, kind, k, qb, qdb, qa, qda, ix, iy, i_tau, i_loss, md):
+    """Append one event row of pair k at t (``want``: the run keeps its events) and count it;
+    the servo loop's events too."""
+    if want:
+        EV, n_ev = push_event(EV, n_ev, t, kind, k // 2, k % 2, qb, qdb, qa, qda, ix, iy, i_tau, i_loss,
+                              float(mode_code(md)), float(I[N_PAINLEVE]))
+    I[N_EVENTS] += 1
+    return EV, n_ev
 
 
 @kernel
@@ -174,8 +179,7 @@ def _event(EV, n_ev, want, X, I, kind, k, qb, qdb, phi, phid, ix, iy, i_tau, i_l
     """Append one event row (the state after is the run's) and count it."""
     if want:
         qa, qda = _qvec(X, phi, phid)
-        EV, n_ev = push_event(EV, n_ev, X[T], kind, k // 2, k % 2, qb, qdb, qa, qda, ix, iy, i_tau, i_loss,
-                              float(mode_code(md)), float(I[N_PAINLEVE]))
+        return _log_event(EV, n_ev, want, X[T], I, kind, k, qb, qdb, qa, qda, ix, iy, i_tau, i_loss, md)
     I[N_EVENTS] += 1
     return EV, n_ev
 
@@ -186,73 +190,96 @@ def _stop(I, reason):
     I[REASON_I] = reason
 
 
-@kernel
-def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
-    """The reset of a gap guard: the impact problem of every touching corner, who stays
-    closed, the force problem, the projection onto the new mode, the event (reference:
-    hybrid's "gap" branch).  Updates the run's state and ``md``; returns (EV, n_ev, true impact)."""
-    phi, phid, phidd = drive(P, X[T])
-    gaps = np.empty(8)
-    _gaps(P, X[XW], X[TH], gaps)
+@inlined_kernel
+def _unsolved(I, out):
+    """True, the run stopped, where a contact problem's outcome ``out`` gives no solution to
+    go on with (ambiguous or inconsistent)."""
+    if out == cp.OK:
+        return False
+    _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    return True
+
+
+# From here to _on_gap: steps of the resets that the servo loop (servo_loop.py) takes too.
+# They take the state as scalars (x, theta, ...), not as this loop's X, because the servo
+# loop's state is its S.  They and the start's (_start_pairs ...) are inlined: as calls,
+# with their array arguments' reference counts, they made a leap 1-3 % slower.
+
+
+@inlined_kernel
+def _impact_pairs(P, md, k_hit, x, y, th, xd, yd, thd, I, gaps):
+    """Who takes part in pair k_hit's impact (rules.joining_pairs: every corner that touches),
+    the gaps into ``gaps``: (pairs, n, the struck corner's normal velocity).  Where the touch
+    or the zeno band leaves the impact too close to call, or more than four corners touch,
+    the run stops (STATUS_I)."""
+    _gaps(P, x, th, gaps)
     closed = np.full(4, -1, dtype=np.int64)
     for i in range(n_contacts(md)):
         closed[i] = pair_of(md, i)
     pairs = np.empty(9, dtype=np.int64)
     n = _joining(gaps, closed, k_hit, _TOUCH_LO, _TOUCH_HI, pairs)
-    if n < 0:
-        _stop(I, _R_TOUCH_BAND)
-        return EV, n_ev, False
-    if n > 4:
-        _stop(I, _R_TOO_MANY_CONTACTS)
-        return EV, n_ev, False
+    if n < 0 or n > 4:
+        _stop(I, _R_TOUCH_BAND if n < 0 else _R_TOO_MANY_CONTACTS)
+        return pairs, n, 0.0
+    vn = _corner(P, k_hit, x, y, th, xd, yd, thd)[2]
+    zeno = P[ZENO]
+    if abs(vn + zeno) <= _ZENO_BAND * zeno:
+        _stop(I, _R_ZENO_BAND)
+    return pairs, n, vn
+
+
+@inlined_kernel
+def _prev_states(md, pairs, n):
+    """The states of pairs[:n] in ``md`` (-1: not in contact), an impact problem's previous."""
     prev = np.full(n, -1, dtype=np.int64)
     for i in range(n):
         j = find_pair(md, pairs[i])
         if j >= 0:
             prev[i] = state_of(md, j)
-    vn = _corner(P, k_hit, X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])[2]
-    zeno = P[ZENO]
-    if abs(vn + zeno) <= _ZENO_BAND * zeno:
-        _stop(I, _R_ZENO_BAND)
-        return EV, n_ev, False
-    qb, qdb = _qvec(X, phi, phid)
-    states = np.empty(n, dtype=np.int64)
-    z = np.empty(5 + 2 * n)
-    out = _solve(P, X, phi, phid, 0.0, pairs, n, prev, np.full(n, -1, dtype=np.int64), _YES, states, z, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
-        return EV, n_ev, False
-    # the impulse's energy loss at the mean of the velocities before and after
-    mid = qdb.copy()
-    for j in range(3):
-        mid[j] += 0.5 * z[j]
+    return prev
+
+
+@inlined_kernel
+def _impulse_loss(P, th, mid, pairs, n, states, z):
+    """The energy the impulses z of the closed pairs[:n] take, at the mean ``mid`` of the
+    velocities before and after the jump."""
     J = np.empty((2, 4))
     vel = np.empty(2)
     bias = np.empty(2)
-    i_loss = 0.0
-    ix = iy = 0.0
+    loss = 0.0
     for i in range(n):
         if states[i] != _SEPARATE:
-            cp.pair_kinematics(P, pairs[i] // 2, pairs[i] % 2, X[TH], mid, J, vel, bias)
-            i_loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
-            if pairs[i] == k_hit:
-                ix, iy = wall_sign(k_hit % 2) * z[5 + 2 * i], z[6 + 2 * i]
-    i_tau = z[4]
-    X[WM] += i_tau * phid
-    X[LOSS] += i_loss
-    X[XD] += z[0]
-    X[YD] += z[1]
-    X[THD] += z[2]
-    # corners that rebound faster than zeno_velocity separate; the rest stay closed
+            cp.pair_kinematics(P, pairs[i] // 2, pairs[i] % 2, th, mid, J, vel, bias)
+            loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
+    return loss
+
+
+@inlined_kernel
+def _struck(k_hit, pairs, n, states, z):
+    """The struck pair's impulse (world-frame x, y) in an impact's solution z."""
+    ix = iy = 0.0
+    for i in range(n):
+        if states[i] != _SEPARATE and pairs[i] == k_hit:
+            ix, iy = wall_sign(k_hit % 2) * z[5 + 2 * i], z[6 + 2 * i]
+    return ix, iy
+
+
+@inlined_kernel
+def _kept(P, x, y, th, xd, yd, thd, pairs, n, states, off, gaps, I):
+    """Who stays closed after an impact's jump, to the state (x .. thd) after it: a corner
+    that rebounds faster than zeno_velocity separates (its release margin set), the rest are
+    kept with the impact's states (-1 where it opened them).  Returns (keep, kprev, nk,
+    released); nk -1 where a rebound is within the keep band (the run stops)."""
+    zeno = P[ZENO]
     keep = np.empty(n, dtype=np.int64)
     kprev = np.empty(n, dtype=np.int64)
     nk = np.int64(0)
     released = np.zeros(8, dtype=np.bool_)
     for i in range(n):
-        vn_after = _corner(P, pairs[i], X[XW], X[YW], X[TH], X[XD], X[YD], X[THD])[2]
+        vn_after = _corner(P, pairs[i], x, y, th, xd, yd, thd)[2]
         if abs(vn_after - zeno) <= _ZENO_BAND * zeno + 1e-12:
             _stop(I, _R_KEEP_BAND)
-            return EV, n_ev, False
+            return keep, kprev, np.int64(-1), released
         if vn_after <= zeno:
             keep[nk] = pairs[i]
             kprev[nk] = states[i] if states[i] != _SEPARATE else -1
@@ -260,22 +287,100 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
         else:
             released[pairs[i]] = True
             _release(off, pairs[i], gaps[pairs[i]])
-    new = new_mode()
-    if nk > 0:
-        kst = np.empty(nk, dtype=np.int64)
-        zf = np.empty(5 + 2 * nk)
-        out = _solve(P, X, phi, phid, phidd, keep, nk, kprev, np.full(nk, -1, dtype=np.int64), _NO, kst,
-                     zf, I)
-        if out != cp.OK:
-            _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
-            return EV, n_ev, False
-        for i in range(nk):
-            if kst[i] != _SEPARATE:
-                add_contact(new, keep[i], kst[i])
-    # a corner that touched at rest but stays open must not fire its gap guard again now
+    return keep, kprev, nk, released
+
+
+@inlined_kernel
+def _add_closed(md, pairs, n, states):
+    """Add to ``md`` each of pairs[:n] that the solution ``states`` leaves closed."""
+    for i in range(n):
+        if states[i] != _SEPARATE:
+            add_contact(md, pairs[i], states[i])
+
+
+@inlined_kernel
+def _release_touched(new, pairs, n, released, off, gaps):
+    """A corner that touched at rest but stays open must not fire its gap guard again now."""
     for i in range(n):
         if find_pair(new, pairs[i]) < 0 and not released[pairs[i]]:
             _release(off, pairs[i], gaps[pairs[i]])
+
+
+@inlined_kernel
+def _count_leap(I, k_hit):
+    """A true impact on the wall opposite the last one's completes a leap."""
+    w = k_hit % 2
+    if I[LAST_WALL] >= 0 and w != I[LAST_WALL]:
+        I[N_LEAPS] += 1
+    I[LAST_WALL] = w
+
+
+@inlined_kernel
+def _contact_events(P, EV, n_ev, want, t, x, th, I, pairs, n, states, prev, q, qd, off, muted, md, new):
+    """A contact reset's events at (q, qd), the state after the projection onto ``new``: a
+    lift-off for each pair opened (its release margin set), then a stick or slip for each
+    that changed state; then ``new`` becomes the mode (its guards unmuted if it changed)."""
+    gaps = np.empty(8)
+    _gaps(P, x, th, gaps)
+    for i in range(n):
+        if states[i] == _SEPARATE:
+            _release(off, pairs[i], gaps[pairs[i]])
+            EV, n_ev = _log_event(EV, n_ev, want, t, I, _KIND_LIFTOFF, pairs[i], q, qd, q, qd, 0.0, 0.0, 0.0,
+                                  0.0, new)
+    for i in range(n):
+        if states[i] != _SEPARATE and states[i] != prev[i]:
+            kind = _KIND_STICK if states[i] == _STICK else _KIND_SLIP
+            EV, n_ev = _log_event(EV, n_ev, want, t, I, kind, pairs[i], q, qd, q, qd, 0.0, 0.0, 0.0, 0.0, new)
+    if not same_mode(new, md):
+        muted[:] = False
+    copy_mode(new, md)
+    return EV, n_ev
+
+
+@kernel
+def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
+    """The reset of a gap guard: the impact problem of every touching corner, who stays
+    closed, the force problem, the projection onto the new mode, the event (reference:
+    hybrid's "gap" branch).  Updates the run's state and ``md``; returns (EV, n_ev, true impact)."""
+    phi, phid, phidd = drive(P, X[T])
+    gaps = np.empty(8)
+    pairs, n, vn = _impact_pairs(P, md, k_hit, X[XW], X[YW], X[TH], X[XD], X[YD], X[THD], I, gaps)
+    if I[STATUS_I] != OK:
+        return EV, n_ev, False
+    prev = _prev_states(md, pairs, n)
+    zeno = P[ZENO]
+    qb, qdb = _qvec(X, phi, phid)
+    states = np.empty(n, dtype=np.int64)
+    z = np.empty(5 + 2 * n)
+    out = _solve(P, X, phi, phid, 0.0, pairs, n, prev, np.full(n, -1, dtype=np.int64), _YES, states, z, I)
+    if _unsolved(I, out):
+        return EV, n_ev, False
+    # the impulse's energy loss at the mean of the velocities before and after
+    mid = qdb.copy()
+    for j in range(3):
+        mid[j] += 0.5 * z[j]
+    i_loss = _impulse_loss(P, X[TH], mid, pairs, n, states, z)
+    ix, iy = _struck(k_hit, pairs, n, states, z)
+    i_tau = z[4]
+    X[WM] += i_tau * phid
+    X[LOSS] += i_loss
+    X[XD] += z[0]
+    X[YD] += z[1]
+    X[THD] += z[2]
+    keep, kprev, nk, released = _kept(P, X[XW], X[YW], X[TH], X[XD], X[YD], X[THD], pairs, n, states, off,
+                                      gaps, I)
+    if nk < 0:
+        return EV, n_ev, False
+    new = new_mode()
+    kst = np.empty(nk, dtype=np.int64)
+    if nk > 0:
+        zf = np.empty(5 + 2 * nk)
+        out = _solve(P, X, phi, phid, phidd, keep, nk, kprev, np.full(nk, -1, dtype=np.int64), _NO, kst,
+                     zf, I)
+        if _unsolved(I, out):
+            return EV, n_ev, False
+    _add_closed(new, keep, nk, kst)
+    _release_touched(new, pairs, n, released, off, gaps)
     rest_tau, rest_loss = _enter(P, X, phi, phid, new)
     X[WM] += rest_tau * phid
     X[LOSS] += rest_loss
@@ -284,10 +389,7 @@ def _on_gap(P, X, I, md, k_hit, off, EV, n_ev, want):
     EV, n_ev = _event(EV, n_ev, want, X, I, _KIND_IMPACT if true_impact else _KIND_TOUCHDOWN, k_hit, qb,
                       qdb, phi, phid, ix, iy, i_tau + rest_tau, i_loss + rest_loss, md)
     if true_impact:
-        w = k_hit % 2
-        if I[LAST_WALL] >= 0 and w != I[LAST_WALL]:
-            I[N_LEAPS] += 1
-        I[LAST_WALL] = w
+        _count_leap(I, k_hit)
     return EV, n_ev, true_impact
 
 
@@ -346,6 +448,46 @@ def _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, ou
     return out
 
 
+@inlined_kernel
+def _contact_problem(md, guard, i_ev, slip_down):
+    """The force problem of a contact reset, the mode's pairs: (pairs, their states before,
+    the states preferred -- for pair i_ev the one its guard crosses into: open at a lift-off,
+    slipping at a slip onset (down where ``slip_down``: the caller's tangential force, whose
+    state it has), sticking at a slip stop)."""
+    n = n_contacts(md)
+    pairs = np.empty(n, dtype=np.int64)
+    prev = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        pairs[i], prev[i] = pair_of(md, i), state_of(md, i)
+    prefer = prev.copy()
+    if guard < ONSET0:
+        prefer[i_ev] = _SEPARATE
+    elif guard < STOP0:
+        prefer[i_ev] = _SLIP_DOWN if slip_down else _SLIP_UP
+    else:
+        prefer[i_ev] = _STICK
+    return pairs, prev, prefer
+
+
+@inlined_kernel
+def _solve_again(out, states, prev, n, md, guard, i_ev, muted, forbid):
+    """Where the force problem's solution leaves the mode as it was: True, the state being
+    left forbidden, for the problem to be solved again -- except a wedge's lift-off, whose
+    guard is muted instead: a wedge's wall forces are indeterminate, a squeeze along the line
+    of its two corners keeps every normal force positive, so a least-norm force reaching
+    zero is no lift-off while separating is inconsistent; the wedge holds (self-locking)."""
+    if out != cp.OK:
+        return False
+    for i in range(n):
+        if states[i] != prev[i]:
+            return False
+    if walls_touched(md) == 3 and guard < ONSET0:
+        muted[i_ev] = True
+        return False
+    forbid[i_ev] = prev[i_ev]
+    return True
+
+
 @kernel
 def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     """The reset of a lift-off, slip-onset or slip-stop guard: the force problem, preferring
@@ -355,65 +497,29 @@ def _on_contact(P, X, I, md, guard, muted, off, EV, n_ev, want):
     phi, phid, phidd = drive(P, X[T])
     n = n_contacts(md)
     i_ev = (guard - LIFT0) % 4
-    pairs = np.empty(n, dtype=np.int64)
-    prev = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pairs[i], prev[i] = pair_of(md, i), state_of(md, i)
-    prefer = prev.copy()
-    if guard < ONSET0:
-        prefer[i_ev] = _SEPARATE
-    elif guard < STOP0:
+    slip_down = False
+    if ONSET0 <= guard < STOP0:
         lam = np.zeros((4, 2))
         _mode_forces(P, X, md, phi, phid, phidd, lam)
-        prefer[i_ev] = _SLIP_DOWN if lam[i_ev, 1] > 0.0 else _SLIP_UP
-    else:
-        prefer[i_ev] = _STICK
+        slip_down = lam[i_ev, 1] > 0.0
+    pairs, prev, prefer = _contact_problem(md, guard, i_ev, slip_down)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
     forbid = np.full(n, -1, dtype=np.int64)
     out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
-    unchanged = out == cp.OK
-    for i in range(n):
-        if states[i] != prev[i]:
-            unchanged = False
-    wedged = walls_touched(md) == 3
-    if unchanged:
-        if wedged and guard < ONSET0:
-            # a wedge's wall forces are indeterminate: a squeeze along the line of its two
-            # corners keeps every normal force positive, so a least-norm force reaching zero
-            # is no lift-off while separating is inconsistent; the wedge holds (self-locking)
-            muted[i_ev] = True
-        else:
-            forbid[i_ev] = prev[i_ev]
-            out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
+    if _solve_again(out, states, prev, n, md, guard, i_ev, muted, forbid):
+        out = _solve(P, X, phi, phid, phidd, pairs, n, prefer, forbid, _NO, states, z, I)
     out = _release_falling(P, X, phi, phid, pairs, n, prefer, forbid, states, z, I, out)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return EV, n_ev
     new = new_mode()
-    for i in range(n):
-        if states[i] != _SEPARATE:
-            add_contact(new, pairs[i], states[i])
+    _add_closed(new, pairs, n, states)
     rest_tau, rest_loss = _enter(P, X, phi, phid, new)
     X[WM] += rest_tau * phid
     X[LOSS] += rest_loss
     q, qd = _qvec(X, phi, phid)
-    gaps = np.empty(8)
-    _gaps(P, X[XW], X[TH], gaps)
-    for i in range(n):
-        if states[i] == _SEPARATE:
-            _release(off, pairs[i], gaps[pairs[i]])
-            EV, n_ev = _event(EV, n_ev, want, X, I, _KIND_LIFTOFF, pairs[i], q, qd, phi, phid, 0.0, 0.0,
-                              0.0, 0.0, new)
-    for i in range(n):
-        if states[i] != _SEPARATE and states[i] != prev[i]:
-            kind = _KIND_STICK if states[i] == _STICK else _KIND_SLIP
-            EV, n_ev = _event(EV, n_ev, want, X, I, kind, pairs[i], q, qd, phi, phid, 0.0, 0.0, 0.0, 0.0,
-                              new)
-    if not same_mode(new, md):
-        muted[:] = False
-    copy_mode(new, md)
-    return EV, n_ev
+    return _contact_events(P, EV, n_ev, want, X[T], X[XW], X[TH], I, pairs, n, states, prev, q, qd, off,
+                           muted, md, new)
 
 
 @kernel
@@ -534,13 +640,13 @@ def _segment(P, X, I, md, t_stop, off, muted, record, SM, n_sm):
     return _integrated(P, X, I, md, t_stop, off, muted, record, SM, n_sm, code, chart)
 
 
-@kernel
-def _start_contacts(P, X, I, md, off):
-    """The start's contacts (reference: corners within tolerances.penetration of a wall):
-    the impact problem, the force problem and the projection onto the mode."""
-    phi, phid, phidd = drive(P, X[T])
+@inlined_kernel
+def _start_pairs(P, x, th, off, I):
+    """The pairs of the start's contact problem: the corners within tolerances.penetration of
+    a wall (one within 1e-9 also gets its release margin).  Returns (pairs, n); n is 0 where
+    none touch, and where more than four do (the run stops)."""
     gaps = np.empty(8)
-    _gaps(P, X[XW], X[TH], gaps)
+    _gaps(P, x, th, gaps)
     pairs = np.empty(8, dtype=np.int64)
     n = np.int64(0)
     for k in range(8):
@@ -549,44 +655,60 @@ def _start_contacts(P, X, I, md, off):
             n += 1
         if abs(gaps[k]) <= 1e-9:
             _release(off, k, gaps[k])
-    if n == 0:
-        return
     if n > 4:
         _stop(I, _R_TOO_MANY_CONTACTS)
+        return pairs, np.int64(0)
+    return pairs, n
+
+
+@inlined_kernel
+def _closed_pairs(pairs, n, states):
+    """The pairs of pairs[:n] that the solution ``states`` leaves closed, in their order, for
+    the start's force problem: (closed, nc, room for their states and for the solution z)."""
+    closed = np.empty(n, dtype=np.int64)
+    nc = 0
+    for i in range(n):
+        if states[i] != _SEPARATE:
+            closed[nc] = pairs[i]
+            nc += 1
+    return closed[:nc], nc, np.empty(nc, dtype=np.int64), np.empty(5 + 2 * nc)
+
+
+@inlined_kernel
+def _start_wall(I, md):
+    """Starting on one wall: reaching the other one is a leap (return maps)."""
+    mask = walls_touched(md)
+    if mask == 1 or mask == 2:
+        I[LAST_WALL] = 0 if mask == 1 else 1
+
+
+@kernel
+def _start_contacts(P, X, I, md, off):
+    """The start's contacts (reference: corners within tolerances.penetration of a wall):
+    the impact problem, the force problem and the projection onto the mode."""
+    phi, phid, phidd = drive(P, X[T])
+    pairs, n = _start_pairs(P, X[XW], X[TH], off, I)
+    if n == 0:
         return
     none = np.full(n, -1, dtype=np.int64)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
     out = _solve(P, X, phi, phid, 0.0, pairs, n, none, none, _YES, states, z, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return
     X[XD] += z[0]
     X[YD] += z[1]
     X[THD] += z[2]
-    closed = np.empty(n, dtype=np.int64)
-    nc = np.int64(0)
-    for i in range(n):
-        if states[i] != _SEPARATE:
-            closed[nc] = pairs[i]
-            nc += 1
+    closed, nc, st2, z2 = _closed_pairs(pairs, n, states)
     if nc == 0:
         return
-    st2 = np.empty(nc, dtype=np.int64)
-    z2 = np.empty(5 + 2 * nc)
     out = _solve(P, X, phi, phid, phidd, closed, nc, none, none, _NO, st2, z2, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return
-    for i in range(nc):
-        if st2[i] != _SEPARATE:
-            add_contact(md, closed[i], st2[i])
+    _add_closed(md, closed, nc, st2)
     # the run's energy bookkeeping starts after this start-up projection
     _enter(P, X, phi, phid, md)
-    mask = walls_touched(md)
-    if mask == 1 or mask == 2:
-        # starting on one wall: reaching the other one is a leap (return maps)
-        I[LAST_WALL] = 0 if mask == 1 else 1
+    _start_wall(I, md)
 
 
 @kernel
@@ -639,10 +761,10 @@ def _leap_summary(P, X, S, LT, transient, true_impact, w_hit, lift_wall):
 
 
 @kernel
-def _bad_start(P, X, aux):
-    """True when a corner starts beyond a wall (aux: corner, wall, gap)."""
+def _bad_start(P, x, th, aux):
+    """True when a corner starts beyond a wall at (x, theta) (aux: the worst corner, wall, gap)."""
     gaps = np.empty(8)
-    _gaps(P, X[XW], X[TH], gaps)
+    _gaps(P, x, th, gaps)
     worst = np.int64(0)
     for k in range(8):
         if gaps[k] < gaps[worst]:
@@ -654,10 +776,11 @@ def _bad_start(P, X, aux):
 
 
 @kernel
-def _missed(P, X, md, aux):
-    """A corner outside the channel that is not in contact: a missed event (aux as above)."""
+def _missed(P, x, th, md, aux):
+    """A corner outside the channel at (x, theta) that is not in contact: a missed event (aux
+    as above)."""
     gaps = np.empty(8)
-    _gaps(P, X[XW], X[TH], gaps)
+    _gaps(P, x, th, gaps)
     for k in range(8):
         if find_pair(md, k) < 0 and gaps[k] < -P[PENETRATION]:
             aux[0], aux[1], aux[2] = k // 2, k % 2, gaps[k]
@@ -732,6 +855,94 @@ def _sample_capacity(P, t0, t_end):
     return int(min(rows, 4194304.0))
 
 
+# The run loop's steps shared with the servo loop (servo_loop.run_servo), inlined: they run
+# once a segment, and a call that LLVM does not inline would add the reference counts of
+# its array arguments there (jit.inlined_kernel).  WEDGED is the wedge timer's place in the
+# caller's X (the servo loop's differs); the time is X[T] in both.
+
+# what the run loop does after a segment (_segment_end)
+_GO_ON, _END, _RESET = np.int64(0), np.int64(1), np.int64(2)
+
+
+@inlined_kernel
+def _note_mode(modes, I, md):
+    """Keep the mode's code in first-appearance order."""
+    code = mode_code(md)
+    for i in range(I[N_MODES]):
+        if modes[i] == code:
+            return
+    if I[N_MODES] < modes.shape[0]:
+        modes[I[N_MODES]] = code
+        I[N_MODES] += 1
+
+
+@inlined_kernel
+def _segment_stop(P, X, md, t_end, WEDGED):
+    """Where the next segment must stop: (t_stop, jam, t_brk, at_break).  A wedge (both walls
+    touched) jams at its start (X[WEDGED]) + jam_time; a drive blend's end (a controller's
+    join) is a kink in phi_dddot, so the integration stops there and goes on after it, so
+    that no step spans it (the reference's drive_kink)."""
+    t_stop, jam = t_end, math.inf
+    if walls_touched(md) == 3:
+        if X[WEDGED] != X[WEDGED]:
+            X[WEDGED] = X[T]
+        jam = X[WEDGED] + P[JAMT]
+        t_stop = min(t_stop, jam)
+    else:
+        X[WEDGED] = math.nan
+    t_brk = P[BT0] + P[BT]
+    at_break = P[BT] > 0.0 and X[T] < t_brk < t_stop
+    if at_break:
+        t_stop = t_brk
+    return t_stop, jam, t_brk, at_break
+
+
+@inlined_kernel
+def _segment_end(I, aux, guard, t, t_brk, at_break, missed, jam, wedged, off):
+    """What follows a segment that ended at t with ``guard`` (-1: none fired): _GO_ON in the
+    same mode (a blend's end reached), _END of the run (its status set: a missed event
+    (``missed``, the caller's _missed, whose state it has), a jam, a fall, the top, or t_end),
+    or _RESET at the guard, whose firing spends the release offsets of the last reset (a stop
+    at t_end keeps them, for a carried run to go on with)."""
+    if I[STATUS_I] != OK:
+        return _END
+    if missed:
+        I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+        return _END
+    if guard == -1 and at_break and t >= t_brk:
+        return _GO_ON
+    if guard == -1:
+        if jam < math.inf and t >= jam - 1e-12:
+            I[STATUS_I] = JAMMED
+            aux[0] = wedged
+        return _END
+    if guard == FALL:
+        I[STATUS_I] = FELL
+        return _END
+    if guard == TOP:
+        I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 2
+        return _END
+    off[:] = 0.0
+    return _RESET
+
+
+@inlined_kernel
+def _ends(P, I, aux, ring, n_window, max_events, leaps):
+    """The ends checked after every reset (reference._ends_after_event): chattering (aux[0]
+    the span of the window's events), the event cap, the leaps asked for.  True when the run
+    ends."""
+    if I[N_RING] >= n_window:
+        span = ring[(I[N_RING] - 1) % n_window] - ring[(I[N_RING] - n_window) % n_window]
+        if span < P[CHATTER_WIN]:
+            I[STATUS_I] = CHATTERING
+            aux[0] = span
+            return True
+    if I[N_EVENTS] >= max_events:
+        I[STATUS_I] = MAX_EVENTS
+        return True
+    return leaps >= 0 and I[N_LEAPS] >= leaps
+
+
 @kernel
 def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events,
         stop_at_left_landing=False, carry=None):
@@ -767,7 +978,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         start[5], start[6]
     X[WEDGED] = math.nan
     X[YTHR] = com_y(P, X[YW], X[TH], drive(P, X[T])[0]) - P[FALL_D]
-    if _bad_start(P, X, aux):
+    if _bad_start(P, X[XW], X[TH], aux):
         q, qd = _qvec(X, 0.0, 0.0)
         return (BAD_START, 0, aux, X[T], q, qd, 0, 0, 0, EV, 0, SM, 0, modes, S)
     md = new_mode()
@@ -782,54 +993,16 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         _start_contacts(P, X, I, md, off)
     nfev = np.int64(0)
     while I[STATUS_I] == OK and X[T] < t_end:
-        code = mode_code(md)
-        seen = False
-        for i in range(I[N_MODES]):
-            if modes[i] == code:
-                seen = True
-        if not seen and I[N_MODES] < modes.shape[0]:
-            modes[I[N_MODES]] = code
-            I[N_MODES] += 1
-        t_stop, jam = t_end, math.inf
-        if walls_touched(md) == 3:
-            if X[WEDGED] != X[WEDGED]:
-                X[WEDGED] = X[T]
-            jam = X[WEDGED] + P[JAMT]
-            t_stop = min(t_stop, jam)
-        else:
-            X[WEDGED] = math.nan
-        # a blend's end is a kink in phi_dddot: the integration stops there and goes on
-        # after it, so that no step spans it
-        t_brk = P[BT0] + P[BT]
-        at_break = P[BT] > 0.0 and X[T] < t_brk < t_stop
-        if at_break:
-            t_stop = t_brk
+        _note_mode(modes, I, md)
+        t_stop, jam, t_brk, at_break = _segment_stop(P, X, md, t_end, WEDGED)
         guard, nf, SM, n_sm = _segment(P, X, I, md, t_stop, off, muted, want_samples, SM, n_sm)
         nfev += nf
-        if I[STATUS_I] != OK:
-            break
-        if guard == -1 and at_break and X[T] >= t_brk:
-            if _missed(P, X, md, aux):
-                I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
-                break
+        missed = I[STATUS_I] == OK and _missed(P, X[XW], X[TH], md, aux)
+        then = _segment_end(I, aux, guard, X[T], t_brk, at_break, missed, jam, X[WEDGED], off)
+        if then == _GO_ON:
             continue  # the same mode on, its release offsets kept
-        if _missed(P, X, md, aux):
-            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+        if then == _END:
             break
-        if guard == -1:
-            if jam < math.inf and X[T] >= jam - 1e-12:
-                I[STATUS_I] = JAMMED
-                aux[0] = X[WEDGED]
-            break
-        if guard == FALL:
-            I[STATUS_I] = FELL
-            break
-        if guard == TOP:
-            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 2
-            break
-        # a guard fired: the release offsets of the last reset are spent (a stop at t_end
-        # keeps them, for a carried run to go on with)
-        off[:] = 0.0
         copy_mode(md, md_before)
         true_impact = False
         if guard < 8:
@@ -844,16 +1017,7 @@ def run(P, start, leaps, t_end, want_events, want_samples, transient, max_events
         if (stop_at_left_landing and true_impact and guard % 2 == 0 and n_contacts(md) == 1
                 and state_of(md, 0) == _STICK):
             break
-        if I[N_RING] >= n_window:
-            span = ring[(I[N_RING] - 1) % n_window] - ring[(I[N_RING] - n_window) % n_window]
-            if span < P[CHATTER_WIN]:
-                I[STATUS_I] = CHATTERING
-                aux[0] = span
-                break
-        if I[N_EVENTS] >= max_events:
-            I[STATUS_I] = MAX_EVENTS
-            break
-        if leaps >= 0 and I[N_LEAPS] >= leaps:
+        if _ends(P, I, aux, ring, n_window, max_events, leaps):
             break
     phi, phid, _ = drive(P, X[T])
     q, qd = _qvec(X, phi, phid)

@@ -30,45 +30,31 @@ import math
 
 import numpy as np
 
-from dynaclimb.model import rules
 from dynaclimb.simulation.compiled import complementarity as cp
-from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS, push_event
-from dynaclimb.simulation.compiled.charts import FALL, JOINT, LIFT0, ONSET0, STOP0, TOP
+from dynaclimb.simulation.compiled.buffers import EVENT_COLS, SAMPLE_COLS
+from dynaclimb.simulation.compiled.charts import JOINT, LIFT0, ONSET0, STOP0
 from dynaclimb.simulation.compiled.integrate import GUARD_FIRED, SERVO_COLS, STEP_UNDERFLOW, run_mode
 from dynaclimb.simulation.compiled.jit import kernel
-from dynaclimb.simulation.compiled.kin import com_y, drive, wall_sign
-from dynaclimb.simulation.compiled.layout import (BT, BT0, CHATTER_N, CHATTER_WIN, EREST, FALL as FALL_D,
-                                                  FSCALE, JAMT, MU, OMEGA, PENETRATION, ZENO)
-from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, CHATTERING, FELL, JAMMED, LEFT_CHANNEL,
-                                                MAX_EVENTS, N_EVENTS, N_LEAPS, N_MODES, N_PAINLEVE, N_RING,
-                                                OK, REASON_I, STATUS_I, LAST_WALL, _corner, _gaps, _release,
-                                                _restore, _sample_capacity, _save, _stop)
+from dynaclimb.simulation.compiled.kin import com_y, drive
+from dynaclimb.simulation.compiled.layout import CHATTER_N, EREST, FALL as FALL_D, FSCALE, MU, OMEGA, ZENO
+# the resets' and the run loop's kernels that do not depend on the state's layout, and their constants
+from dynaclimb.simulation.compiled.loop import (BAD_START, C_HAS, LAST_WALL, N_EVENTS, N_LEAPS, N_PAINLEVE,
+                                                N_RING, OK, REASON_I, STATUS_I, _END, _FORCE_PROBE, _GO_ON,
+                                                _KIND_IMPACT, _KIND_TOUCHDOWN, _NO, _R_STEP_UNDERFLOW,
+                                                _SEPARATE, _YES, _add_closed, _bad_start, _closed_pairs,
+                                                _contact_events, _contact_problem, _count_leap, _ends,
+                                                _impact_pairs, _kept, _lifts_at_once, _log_event, _missed,
+                                                _note_mode, _prev_states, _release_touched, _restore,
+                                                _sample_capacity, _save, _segment_end, _segment_stop,
+                                                _solve_again, _start_pairs, _start_wall, _stop, _struck,
+                                                _unsolved)
+from dynaclimb.simulation.compiled.loop import _impulse_loss as _loss_at
 from dynaclimb.simulation.compiled.modeset import (MODE_SIZE, SERVO, add_contact, contacts_of, copy_mode,
-                                                   find_pair, mode_code, n_contacts, new_mode, pair_of,
-                                                   same_mode, state_of, walls_touched)
-from dynaclimb.simulation.compiled.reasons import Reason
+                                                   mode_code, n_contacts, new_mode)
 from dynaclimb.simulation.compiled.servo import (E_TAU, N_ELECTRICS, N_STATE, PHI, PHI_DOT, electrics,
                                                  joint_after, moving_acceleration)
 
 __all__ = ["run_servo", "JOINT_COUNTS", "servo_sample_cols"]
-
-_STICK = int(rules.ContactState.STICK)
-_SLIP_UP = int(rules.ContactState.SLIP_UP)
-_SLIP_DOWN = int(rules.ContactState.SLIP_DOWN)
-_SEPARATE = int(rules.ContactState.SEPARATE)
-_TOUCH_LO, _TOUCH_HI = rules.TOUCH_BAND
-_ZENO_BAND = rules.ZENO_BAND
-_FORCE_PROBE = rules.FORCE_PROBE
-_lifts_at_once = kernel(rules.lifts_at_once)
-_R_AMBIGUOUS = np.int64(Reason.AMBIGUOUS)
-_R_INCONSISTENT = np.int64(Reason.INCONSISTENT)
-_R_KEEP_BAND = np.int64(Reason.KEEP_BAND)
-_R_STEP_UNDERFLOW = np.int64(Reason.STEP_UNDERFLOW)
-_R_TOO_MANY_CONTACTS = np.int64(Reason.TOO_MANY_CONTACTS)
-_R_TOUCH_BAND = np.int64(Reason.TOUCH_BAND)
-_R_ZENO_BAND = np.int64(Reason.ZENO_BAND)
-_KIND_IMPACT, _KIND_TOUCHDOWN, _KIND_LIFTOFF, _KIND_SLIP, _KIND_STICK = 0.0, 1.0, 2.0, 3.0, 4.0
-_YES, _NO = np.bool_(True), np.bool_(False)
 
 # the run's scalars: time, impact losses, wedge start, fall level and the joint's direction
 (T, LOSS, WEDGED, YTHR, SIGN) = range(5)
@@ -141,15 +127,7 @@ def _impulse_loss(P, S, pairs, n, states, z):
     for j in range(3):
         mid[j] = S[3 + j] + 0.5 * z[j]
     mid[3] = S[PHI_DOT] + 0.5 * z[3]
-    J = np.empty((2, 4))
-    vel = np.empty(2)
-    bias = np.empty(2)
-    loss = 0.0
-    for i in range(n):
-        if states[i] != _SEPARATE:
-            cp.pair_kinematics(P, pairs[i] // 2, pairs[i] % 2, S[2], mid, J, vel, bias)
-            loss -= z[5 + 2 * i] * vel[0] + z[6 + 2 * i] * vel[1]
-    return loss
+    return _loss_at(P, S[2], mid, pairs, n, states, z)
 
 
 @kernel
@@ -190,8 +168,7 @@ def _event(EV, n_ev, want, X, S, I, kind, k, qb, qdb, ix, iy, i_tau, i_loss, md)
     """Append one event row (the state after is the run's) and count it."""
     if want:
         qa, qda = _qv(S)
-        EV, n_ev = push_event(EV, n_ev, X[T], kind, k // 2, k % 2, qb, qdb, qa, qda, ix, iy, i_tau, i_loss,
-                              float(mode_code(md)), float(I[N_PAINLEVE]))
+        return _log_event(EV, n_ev, want, X[T], I, kind, k, qb, qdb, qa, qda, ix, iy, i_tau, i_loss, md)
     I[N_EVENTS] += 1
     return EV, n_ev
 
@@ -201,22 +178,13 @@ def _impact(P, S, X, I, md, k_hit, pairs, n):
     """The impact problem of an impact's ``pairs[:n]`` and its velocity jump; returns (ok,
     struck impulse x, y, I_tau, loss) and leaves the states to keep in ``pairs``' order in
     the returned array (-1: the impulse opened the pair)."""
-    prev = np.full(n, -1, dtype=np.int64)
-    for i in range(n):
-        j = find_pair(md, pairs[i])
-        if j >= 0:
-            prev[i] = state_of(md, j)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
-    out = _solve_impulse(P, S, pairs, n, prev, states, z, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    out = _solve_impulse(P, S, pairs, n, _prev_states(md, pairs, n), states, z, I)
+    if _unsolved(I, out):
         return False, 0.0, 0.0, 0.0, 0.0, states
     i_loss = _impulse_loss(P, S, pairs, n, states, z)
-    ix = iy = 0.0
-    for i in range(n):
-        if states[i] != _SEPARATE and pairs[i] == k_hit:
-            ix, iy = wall_sign(k_hit % 2) * z[5 + 2 * i], z[6 + 2 * i]
+    ix, iy = _struck(k_hit, pairs, n, states, z)
     S[6] += z[4] * S[PHI_DOT]
     X[LOSS] += i_loss
     _jump(S, z)
@@ -230,20 +198,10 @@ def _on_gap(P, S, X, I, md, k_hit, off, EV, n_ev, want):
     problem of every touching corner, who stays closed, the force problem, the projection
     onto the new mode, the event.  Returns (EV, n_ev)."""
     gaps = np.empty(8)
-    _gaps(P, S[0], S[2], gaps)
-    closed = np.full(4, -1, dtype=np.int64)
-    for i in range(n_contacts(md)):
-        closed[i] = pair_of(md, i)
-    pairs = np.empty(9, dtype=np.int64)
-    n = rules_joining(gaps, closed, k_hit, pairs)
-    if n < 0 or n > 4:
-        _stop(I, _R_TOUCH_BAND if n < 0 else _R_TOO_MANY_CONTACTS)
+    pairs, n, vn = _impact_pairs(P, md, k_hit, S[0], S[1], S[2], S[3], S[4], S[5], I, gaps)
+    if I[STATUS_I] != OK:
         return EV, n_ev
-    vn = _corner(P, k_hit, S[0], S[1], S[2], S[3], S[4], S[5])[2]
     zeno = P[ZENO]
-    if abs(vn + zeno) <= _ZENO_BAND * zeno:
-        _stop(I, _R_ZENO_BAND)
-        return EV, n_ev
     qb, qdb = _qv(S)
     ok, ix, iy, i_tau, i_loss, states = _impact(P, S, X, I, md, k_hit, pairs, n)
     if not ok:
@@ -260,58 +218,26 @@ def _on_gap(P, S, X, I, md, k_hit, off, EV, n_ev, want):
     EV, n_ev = _event(EV, n_ev, want, X, S, I, _KIND_IMPACT if true_impact else _KIND_TOUCHDOWN, k_hit, qb,
                       qdb, ix, iy, i_tau + rest_tau, i_loss + rest_loss, md)
     if true_impact:
-        w = k_hit % 2
-        if I[LAST_WALL] >= 0 and w != I[LAST_WALL]:
-            I[N_LEAPS] += 1
-        I[LAST_WALL] = w
+        _count_leap(I, k_hit)
     return EV, n_ev
-
-
-_joining = kernel(rules.joining_pairs)
-
-
-@kernel
-def rules_joining(gaps, closed, k_hit, pairs):
-    """Who joins an impact (rules.joining_pairs with the compiled engine's touch band)."""
-    return _joining(gaps, closed, k_hit, _TOUCH_LO, _TOUCH_HI, pairs)
 
 
 @kernel
 def _after_impact(P, S, X, I, pairs, n, states, off, gaps):
     """Who stays closed after an impact's jump (corners that rebound faster than
     zeno_velocity separate) and the force problem of those kept: the new mode."""
-    zeno = P[ZENO]
-    keep = np.empty(n, dtype=np.int64)
-    kprev = np.empty(n, dtype=np.int64)
-    nk = np.int64(0)
-    released = np.zeros(8, dtype=np.bool_)
     new = new_mode()
-    for i in range(n):
-        vn_after = _corner(P, pairs[i], S[0], S[1], S[2], S[3], S[4], S[5])[2]
-        if abs(vn_after - zeno) <= _ZENO_BAND * zeno + 1e-12:
-            _stop(I, _R_KEEP_BAND)
-            return new
-        if vn_after <= zeno:
-            keep[nk] = pairs[i]
-            kprev[nk] = states[i] if states[i] != _SEPARATE else -1
-            nk += 1
-        else:
-            released[pairs[i]] = True
-            _release(off, pairs[i], gaps[pairs[i]])
+    keep, kprev, nk, released = _kept(P, S[0], S[1], S[2], S[3], S[4], S[5], pairs, n, states, off, gaps, I)
+    if nk < 0:
+        return new
+    kst = np.empty(nk, dtype=np.int64)
     if nk > 0:
-        kst = np.empty(nk, dtype=np.int64)
         zf = np.empty(5 + 2 * nk)
         out = _solve_force(P, S, X[T], X[SIGN], keep, nk, kprev, np.full(nk, -1, dtype=np.int64), kst, zf, I)
-        if out != cp.OK:
-            _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+        if _unsolved(I, out):
             return new
-        for i in range(nk):
-            if kst[i] != _SEPARATE:
-                add_contact(new, keep[i], kst[i])
-    # a corner that touched at rest but stays open must not fire its gap guard again now
-    for i in range(n):
-        if find_pair(new, pairs[i]) < 0 and not released[pairs[i]]:
-            _release(off, pairs[i], gaps[pairs[i]])
+    _add_closed(new, keep, nk, kst)
+    _release_touched(new, pairs, n, released, off, gaps)
     return new
 
 
@@ -372,32 +298,16 @@ def _contact_states(P, S, X, I, md, guard, muted):
     prev, states)."""
     n = n_contacts(md)
     i_ev = (guard - LIFT0) % 4
-    pairs = np.empty(n, dtype=np.int64)
-    prev = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        pairs[i], prev[i] = pair_of(md, i), state_of(md, i)
-    prefer = prev.copy()
-    if guard < ONSET0:
-        prefer[i_ev] = _SEPARATE
-    elif guard < STOP0:
-        lam = _mode_forces(P, md, X[SIGN], X[T], S, 0.0)[1]
-        prefer[i_ev] = _SLIP_DOWN if lam[i_ev, 1] > 0.0 else _SLIP_UP
-    else:
-        prefer[i_ev] = _STICK
+    slip_down = False
+    if ONSET0 <= guard < STOP0:
+        slip_down = _mode_forces(P, md, X[SIGN], X[T], S, 0.0)[1][i_ev, 1] > 0.0
+    pairs, prev, prefer = _contact_problem(md, guard, i_ev, slip_down)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
     forbid = np.full(n, -1, dtype=np.int64)
     out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
-    unchanged = out == cp.OK
-    for i in range(n):
-        if states[i] != prev[i]:
-            unchanged = False
-    if unchanged:
-        if walls_touched(md) == 3 and guard < ONSET0:
-            muted[i_ev] = True  # a self-locking wedge (loop._on_contact)
-        else:
-            forbid[i_ev] = prev[i_ev]
-            out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
+    if _solve_again(out, states, prev, n, md, guard, i_ev, muted, forbid):
+        out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
     # the reference's _release_falling solves again without the exclusion
     none = np.full(n, -1, dtype=np.int64)
     for _ in range(n):
@@ -413,32 +323,16 @@ def _on_contact(P, S, X, I, md, guard, muted, off, EV, n_ev, want):
     servo's joint).  Updates the run's state and ``md``; returns (EV, n_ev)."""
     n = n_contacts(md)
     out, pairs, prev, states = _contact_states(P, S, X, I, md, guard, muted)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return EV, n_ev
     new = new_mode()
-    for i in range(n):
-        if states[i] != _SEPARATE:
-            add_contact(new, pairs[i], states[i])
+    _add_closed(new, pairs, n, states)
     rest_tau, rest_loss = _enter(P, S, X[SIGN], new)
     S[6] += rest_tau * S[PHI_DOT]
     X[LOSS] += rest_loss
     q, qd = _qv(S)
-    gaps = np.empty(8)
-    _gaps(P, S[0], S[2], gaps)
-    for i in range(n):
-        if states[i] == _SEPARATE:
-            _release(off, pairs[i], gaps[pairs[i]])
-            EV, n_ev = _event(EV, n_ev, want, X, S, I, _KIND_LIFTOFF, pairs[i], q, qd, 0.0, 0.0, 0.0, 0.0,
-                              new)
-    for i in range(n):
-        if states[i] != _SEPARATE and states[i] != prev[i]:
-            kind = _KIND_STICK if states[i] == _STICK else _KIND_SLIP
-            EV, n_ev = _event(EV, n_ev, want, X, S, I, kind, pairs[i], q, qd, 0.0, 0.0, 0.0, 0.0, new)
-    if not same_mode(new, md):
-        muted[:] = False
-    copy_mode(new, md)
-    return EV, n_ev
+    return _contact_events(P, EV, n_ev, want, X[T], S[0], S[2], I, pairs, n, states, prev, q, qd, off, muted,
+                           md, new)
 
 
 @kernel
@@ -470,47 +364,26 @@ def _start_contacts(P, S, X, I, md, off):
     """The start's contacts (reference._start_contacts with the servo's joint): corners within
     tolerances.penetration of a wall take the impact problem, then the force problem, and
     the velocities are projected onto the mode; the joint keeps the start's direction."""
-    gaps = np.empty(8)
-    _gaps(P, S[0], S[2], gaps)
-    pairs = np.empty(8, dtype=np.int64)
-    n = np.int64(0)
-    for k in range(8):
-        if abs(gaps[k]) <= P[PENETRATION]:
-            pairs[n] = k
-            n += 1
-        if abs(gaps[k]) <= 1e-9:
-            _release(off, k, gaps[k])
+    pairs, n = _start_pairs(P, S[0], S[2], off, I)
     if n == 0:
-        return
-    if n > 4:
-        _stop(I, _R_TOO_MANY_CONTACTS)
         return
     none = np.full(n, -1, dtype=np.int64)
     states = np.empty(n, dtype=np.int64)
     z = np.empty(5 + 2 * n)
     out = _solve_impulse(P, S, pairs, n, none, states, z, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return
     _jump(S, z)
-    closed = pairs[:n][states != _SEPARATE].copy()
-    nc = closed.shape[0]
+    closed, nc, st2, z2 = _closed_pairs(pairs, n, states)
     if nc == 0:
         return
-    st2 = np.empty(nc, dtype=np.int64)
-    z2 = np.empty(5 + 2 * nc)
     out = _solve_force(P, S, X[T], X[SIGN], closed, nc, none, none, st2, z2, I)
-    if out != cp.OK:
-        _stop(I, _R_AMBIGUOUS if out == cp.AMBIGUOUS else _R_INCONSISTENT)
+    if _unsolved(I, out):
         return
-    for i in range(nc):
-        if st2[i] != _SEPARATE:
-            add_contact(md, closed[i], st2[i])
+    _add_closed(md, closed, nc, st2)
     # the run's energy bookkeeping starts after this start-up projection
     _enter(P, S, X[SIGN], md)
-    mask = walls_touched(md)
-    if mask == 1 or mask == 2:
-        I[LAST_WALL] = 0 if mask == 1 else 1
+    _start_wall(I, md)
 
 
 @kernel
@@ -528,61 +401,6 @@ def _segment(P, S, X, I, md, t_stop, off, muted, record, SM, n_sm):
     X[T] = t_ev
     S[:] = y
     return guard if outcome == GUARD_FIRED else -1, nf, SM, n_sm
-
-
-@kernel
-def _bad_start(P, S, aux):
-    """True when a corner starts beyond a wall (aux: the worst corner, wall, gap)."""
-    gaps = np.empty(8)
-    _gaps(P, S[0], S[2], gaps)
-    worst = np.int64(0)
-    for k in range(8):
-        if gaps[k] < gaps[worst]:
-            worst = k
-    if gaps[worst] < -P[PENETRATION]:
-        aux[0], aux[1], aux[2] = worst // 2, worst % 2, gaps[worst]
-        return True
-    return False
-
-
-@kernel
-def _missed(P, S, md, aux):
-    """A corner outside the channel that is not in contact: a missed event (aux: corner,
-    wall, gap)."""
-    gaps = np.empty(8)
-    _gaps(P, S[0], S[2], gaps)
-    for k in range(8):
-        if find_pair(md, k) < 0 and gaps[k] < -P[PENETRATION]:
-            aux[0], aux[1], aux[2] = k // 2, k % 2, gaps[k]
-            return True
-    return False
-
-
-@kernel
-def _note_mode(modes, I, md):
-    """Keep the mode's code in first-appearance order."""
-    code = mode_code(md)
-    for i in range(I[N_MODES]):
-        if modes[i] == code:
-            return
-    if I[N_MODES] < modes.shape[0]:
-        modes[I[N_MODES]] = code
-        I[N_MODES] += 1
-
-
-@kernel
-def _ends(P, X, I, ring, n_window, max_events, leaps):
-    """The ends checked after every reset (reference._ends_after_event): chattering, the
-    event cap, the leaps asked for.  True when the run ends."""
-    if I[N_RING] >= n_window:
-        span = ring[(I[N_RING] - 1) % n_window] - ring[(I[N_RING] - n_window) % n_window]
-        if span < P[CHATTER_WIN]:
-            I[STATUS_I] = CHATTERING
-            return True
-    if I[N_EVENTS] >= max_events:
-        I[STATUS_I] = MAX_EVENTS
-        return True
-    return leaps >= 0 and I[N_LEAPS] >= leaps
 
 
 @kernel
@@ -621,7 +439,7 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
     n_window = int(P[CHATTER_N])
     ring = np.empty(n_window)
     nfev = np.int64(0)
-    if _bad_start(P, S, aux):
+    if _bad_start(P, S[0], S[2], aux):
         return (BAD_START, 0, aux, X[T], S, X[SIGN], 0, 0, nfev, EV, 0, SM, 0, modes, I[REVERSALS:].copy())
     if carry[C_HAS] == 1.0:
         _restore(carry, X, I, md, off, muted, ring, WEDGED, YTHR)
@@ -629,46 +447,15 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
         _start_contacts(P, S, X, I, md, off)
     while I[STATUS_I] == OK and X[T] < t_end:
         _note_mode(modes, I, md)
-        t_stop, jam = t_end, math.inf
-        if walls_touched(md) == 3:
-            if X[WEDGED] != X[WEDGED]:
-                X[WEDGED] = X[T]
-            jam = X[WEDGED] + P[JAMT]
-            t_stop = min(t_stop, jam)
-        else:
-            X[WEDGED] = math.nan
-        # a drive segment's blend (a controller's join) ends in a kink of phi_dddot: the
-        # integration stops there and goes on after it, so that no step spans it (loop.run,
-        # the reference's drive_kink)
-        t_brk = P[BT0] + P[BT]
-        at_break = P[BT] > 0.0 and X[T] < t_brk < t_stop
-        if at_break:
-            t_stop = t_brk
+        t_stop, jam, t_brk, at_break = _segment_stop(P, X, md, t_end, WEDGED)
         guard, nf, SM, n_sm = _segment(P, S, X, I, md, t_stop, off, muted, want_samples, SM, n_sm)
         nfev += nf
-        if I[STATUS_I] != OK:
-            break
-        if guard == -1 and at_break and X[T] >= t_brk:
-            if _missed(P, S, md, aux):
-                I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
-                break
+        missed = I[STATUS_I] == OK and _missed(P, S[0], S[2], md, aux)
+        then = _segment_end(I, aux, guard, X[T], t_brk, at_break, missed, jam, X[WEDGED], off)
+        if then == _GO_ON:
             continue  # the same mode on, its release offsets kept
-        if _missed(P, S, md, aux):
-            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 1
+        if then == _END:
             break
-        if guard == -1:
-            if jam < math.inf and X[T] >= jam - 1e-12:
-                I[STATUS_I] = JAMMED
-                aux[0] = X[WEDGED]
-            break
-        if guard == FALL:
-            I[STATUS_I] = FELL
-            break
-        if guard == TOP:
-            I[STATUS_I], I[REASON_I] = LEFT_CHANNEL, 2
-            break
-        # a guard fired: the release offsets of the last reset are spent
-        off[:] = 0.0
         if guard == JOINT:
             _on_joint(P, S, X, I, md, X[SIGN] != 0.0)
         else:
@@ -680,9 +467,7 @@ def run_servo(P, S0, t0, leaps, t_end, want_events, want_samples, max_events, n_
                 break
             ring[I[N_RING] % n_window] = X[T]
             I[N_RING] += 1
-        if _ends(P, X, I, ring, n_window, max_events, leaps):
-            if I[STATUS_I] == CHATTERING:
-                aux[0] = ring[(I[N_RING] - 1) % n_window] - ring[(I[N_RING] - n_window) % n_window]
+        if _ends(P, I, aux, ring, n_window, max_events, leaps):
             break
     aux[3] = n_window
     aux[4] = I[N_PAINLEVE]

@@ -98,6 +98,17 @@ def fields(Pv, contact, corner, wall, sign):
     return f_phi, f_e, back
 
 
+def case_start(traj, Pv, t_start, contact, corner, wall):
+    """A case's start from the run: (t0, its state s0, s0 in the tracking errors, the mode's
+    fields as :func:`fields` gives them, the joint's direction s0's)."""
+    t0, s0 = state_at(traj, t_start)
+    r0, rd0, _ = drive(Pv, t0)
+    z0 = s0.copy()
+    z0[PHI] -= r0
+    z0[PHI_DOT] -= rd0
+    return t0, s0, z0, fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
+
+
 def jacobian(f, t, y):
     """The vector field's Jacobian by forward differences."""
     f0, J = f(t, y), np.zeros((y.size, y.size))
@@ -134,12 +145,7 @@ def rejection_table(traj, Pv) -> None:
     """The third table: DOP853's rejected trials in e over the two modes of CASES."""
     print(f"\n{'mode (DOP853 in e)':<26}{'trials':>7}{'rejected':>9}  set by (count, median scale)")
     for label, t_start, contact, corner, wall, span in CASES:
-        t0, s0 = state_at(traj, t_start)
-        _, f_e, _ = fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
-        r0, rd0, _ = drive(Pv, t0)
-        z0 = s0.copy()
-        z0[PHI] -= r0
-        z0[PHI_DOT] -= rd0
+        t0, s0, z0, (_, f_e, _) = case_start(traj, Pv, t_start, contact, corner, wall)
         _TrialLog.trials = []
         solver = _TrialLog(f_e, t0, z0, t0 + span, rtol=1e-10, atol=1e-12)
         while solver.status == "running":
@@ -225,12 +231,7 @@ def main() -> None:
     print(f"{'mode':<26}{'integrator':<22}{'steps':>6}{'median h (ms)':>15}{'largest h (ms)':>16}"
           f"{'end vs rtol 1e-13':>19}")
     for label, t_start, contact, corner, wall, span in CASES:
-        t0, s0 = state_at(traj, t_start)
-        f_phi, f_e, back = fields(Pv, contact, corner, wall, float(np.sign(s0[PHI_DOT])))
-        r0, rd0, _ = drive(Pv, t0)
-        z0 = s0.copy()
-        z0[PHI] -= r0
-        z0[PHI_DOT] -= rd0
+        t0, s0, z0, (f_phi, f_e, back) = case_start(traj, Pv, t_start, contact, corner, wall)
         T = t0 + span
         ref = solve_ivp(f_phi, (t0, T), s0, method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
         runs = [("DOP853, phi", f_phi, s0, "DOP853", False), ("DOP853, e", f_e, z0, "DOP853", True)]

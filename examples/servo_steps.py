@@ -244,8 +244,8 @@ def main() -> None:
             h = np.diff(sol.t) * 1e3
             err = np.max(np.abs(end - ref)[[0, 1, 2, PHI, PHI_DOT]])
             print(f"{label:<26}{name:<22}{h.size:>6}{np.median(h):>15.3f}{h.max():>16.3f}{err:>19.1e}")
-    rejection_table(traj, Pv)
     sample_table()
+    rejection_table(traj, Pv)
 
 
 if __name__ == "__main__":

@@ -39,7 +39,8 @@ from dynaclimb.simulation.compiled.modeset import contacts_of, n_contacts, state
 __all__ = ["N_STATE", "PHI", "PHI_DOT", "E_INT", "ELECTRIC", "CURRENT", "N_ELECTRICS", "E_VOLTAGE",
            "E_TERMINAL", "E_CURRENT", "E_DI", "E_TAU", "E_TAU_FF", "E_PHI_REF", "electrics",
            "servo_forces", "servo_evaluate", "servo_rhs", "joint_guard", "joint_after",
-           "moving_acceleration", "rotor_energy", "flight_torque", "to_errors", "from_errors"]
+           "moving_acceleration", "rotor_energy", "flight_torque", "to_errors", "from_errors",
+           "reference_shift"]
 
 N_STATE = 16
 PHI, PHI_DOT, E_INT, ELECTRIC, COPPER, GEAR, JOINT_FRICTION, CURRENT = range(8, 16)
@@ -248,7 +249,7 @@ def fast_derivative(P, contact, corner, wall, sign, t, yv):
     e_dot for phi and phi_dot) in flight or on one sticking corner (:func:`fast_dynamics`),
     as a tuple of its 16 entries (servo_modes.vector_field's rhs, shifted as
     :class:`dynaclimb.simulation.error_coords.ErrorCoordinates` shifts it)."""
-    moving = sign != 0.0  # a held joint is integrated in phi (to_errors)
+    moving = sign != 0.0  # a held joint is integrated in phi (reference_shift)
     r = fast_dynamics(P, contact, corner, wall, sign, t, yv, moving)
     xdd, ydd, thdd, phidd, tau, v_t, i, di, phi_r, tau_g, phid, phid_r, phidd_r = (r[0], r[1], r[2], r[3],
                                                                                r[4], r[8], r[9], r[10],
@@ -321,15 +322,24 @@ def servo_evaluate(P, md, sign, t, yv, lam, vt):
 
 
 @inlined_kernel
+def reference_shift(P, sign, t):
+    """(phi_ref, phi_ref_dot, phi_ref_ddot) at t by which the integrator's coordinates shift
+    phi, phi_dot and their rates (:func:`to_errors`): the drive's while the joint moves
+    (``sign`` +1 or -1), zeros for a held joint (``sign`` 0), which is integrated in phi:
+    its phi' = phi_dot = 0 exactly, where e would carry phi_ref's motion and phi would drift
+    by its round-off."""
+    if sign == 0.0:
+        return 0.0, 0.0, 0.0
+    return drive(P, t)
+
+
+@inlined_kernel
 def to_errors(P, sign, t, yv):
     """The SERVO state yv in place into the integrator's coordinates: phi and phi_dot as the
     tracking errors e = phi - phi_ref(t) and e_dot = phi_dot - phi_ref_dot(t) (rad, rad/s;
-    why: :mod:`dynaclimb.simulation.error_coords`) while the joint moves (``sign`` +1 or -1).
-    A held joint (``sign`` 0) keeps phi and phi_dot: its phi' = phi_dot = 0 exactly, where
-    e would carry phi_ref's motion and phi would drift by its round-off."""
-    if sign == 0.0:
-        return
-    phi_r, phid_r, _ = drive(P, t)
+    why: :mod:`dynaclimb.simulation.error_coords`), a held joint's kept
+    (:func:`reference_shift`)."""
+    phi_r, phid_r, _ = reference_shift(P, sign, t)
     yv[PHI] -= phi_r
     yv[PHI_DOT] -= phid_r
 
@@ -337,9 +347,7 @@ def to_errors(P, sign, t, yv):
 @inlined_kernel
 def from_errors(P, sign, t, yv):
     """:func:`to_errors` undone, in place."""
-    if sign == 0.0:
-        return
-    phi_r, phid_r, _ = drive(P, t)
+    phi_r, phid_r, _ = reference_shift(P, sign, t)
     yv[PHI] += phi_r
     yv[PHI_DOT] += phid_r
 
@@ -354,9 +362,7 @@ def servo_rhs(P, md, sign, t, zv, out, lam, vt):
         for j in range(N_STATE):
             out[j] = d[j]
         return
-    phi_r, phid_r, phidd_r = drive(P, t)
-    if sign == 0.0:  # a held joint is integrated in phi (to_errors)
-        phi_r = phid_r = phidd_r = 0.0
+    phi_r, phid_r, phidd_r = reference_shift(P, sign, t)
     yv = zv.copy()
     yv[PHI] += phi_r  # from_errors, with the reference's rates kept for out[8:10]
     yv[PHI_DOT] += phid_r

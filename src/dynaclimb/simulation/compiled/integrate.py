@@ -303,9 +303,15 @@ def _path(chart, md):
     return chart == STICK, False, False, 0, 0
 
 
-@inlined_kernel
+@nrt_free_kernel
 def _any_trial(P, chart, md, cf, path, k0, t, h, y, K, yw, y_new, lam, vt, rtol, atol):
-    """A trial step of the mode by its path (:func:`_path`): its error norm."""
+    """A trial step of the mode by its path (:func:`_path`): its error norm.
+
+    Not inlined: inlined into :func:`run_mode`, which counts references, its nine array
+    arguments became nine new variables, each increfed and decrefed (atomically) at every
+    trial around the branches numba's pruning pass does not see through (gdb stack samples:
+    13 % of a servo run in those counts).  Called, it binds them without counts: the runs
+    are the same, bit for bit, paper-sim's 13 % faster and a servo drive's 2 %."""
     stick, servo_fast, contact, corner, wall = path
     if stick:
         return _stick_trial(P, k0, cf[0], cf[1], t, h, y, K, yw, y_new, rtol, atol)

@@ -13,7 +13,9 @@ from dynaclimb.analysis import metrics
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams
 
-_CONTACT = re.compile(r"([a-z]+-[a-z]+)@(left|right):(stick|slip\+|slip-)")
+_CONTACT = re.compile(r"([a-z]+-[a-z]+)@(left|right)(?:\[seg \d+\])?:(stick|slip\+|slip-)")
+"""A closed contact in a mode label: corner@wall:state, an environment's with its wall
+segment (corner@wall[seg k]:state)."""
 LEFT, RIGHT = 0, 1
 
 

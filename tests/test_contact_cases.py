@@ -20,6 +20,7 @@ rejected, a lift-off guard re-entering its mode at one instant, stick/slip chang
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -31,6 +32,7 @@ from dynaclimb.model import contact
 from dynaclimb import simulation
 from dynaclimb.model import kinematics as model
 from dynaclimb.params import ClimberParams, ParameterError, preset
+from dynaclimb.environment import Environment
 from dynaclimb.trajectory import Status
 from lawhelpers import check_stance, contacts_of, segments, vary, wall_x
 
@@ -606,6 +608,42 @@ def test_every_contact_mode_change_is_logged():
         if l0 != l1:
             assert tr.t[a1] in event_times, (
                 f"event-log law: the mode change {l0} -> {l1} at t={tr.t[a1]:.6f} s has no event")
+
+
+# paper-experiment (mu = inf) from rest with its bottom-left corner on the left wall, the drive's
+# phase set so that the top-left corner's stick lift-off (t = 0.0346 s) comes with a
+# tangential force of -1.2e-5 F_scale: separating is inconsistent, the force problem keeps the
+# mode, the exclusion forbids sticking and gives the large-mu slip, whose normal force (1.2e-9
+# F_scale) starts inside rules.START_BAND and falls -- so the release of falling forces solves
+# again.  The phase window is some 7e-5 rad wide (5.41370 to 5.41374).
+FALLING_AFTER_EXCLUSION = 5.4137377797792379
+
+
+@pytest.mark.parametrize("walls", ["planes", "environment"])
+def test_the_exclusion_holds_while_falling_forces_are_released(walls):
+    """The re-solve of a falling force keeps the reset's exclusion: a wall never pulls.
+
+    Without it the reference went back into the very stick mode the guard was leaving, whose
+    normal force then starts at -6e-16 N and falls, where no guard sees it cross: it held the
+    corner for 78 ms against a pull of up to 2.16 N, and its events parted from the compiled
+    engine's (6 against 11).  The same walls as an environment run on the scene engines."""
+    p0 = preset("paper-experiment")
+    p = vary(p0, drive={"phase": FALLING_AFTER_EXCLUSION}, start=touching_start(p0, 0, 0, 0.0))
+    if walls == "environment":
+        p = dataclasses.replace(p, environment=Environment.parallel(p.channel.d))
+    t_end = 2.0 * math.pi / p.drive.omega
+    ref = simulation.simulate(p, leaps=None, t_end=t_end, engine="reference")
+    fast = simulation.simulate(p, leaps=None, t_end=t_end, engine="compiled")
+    assert fast.stats["engine"] == "compiled", fast.stats.get("fallback_reason")
+    pulls = []
+    for a, b, label in segments(ref):
+        for corner, wall, _ in contacts_of(label):
+            normal = ref.forces[a:b, corner, 0] * (1.0 if wall == 0 else -1.0)
+            pulls.append(normal.min())
+    assert min(pulls) > -1e-9, f"a wall pulls on a closed corner: normal force {min(pulls):.3g} N"
+    assert [(e.kind, e.corner, e.wall, e.mode_after) for e in ref.events] == \
+        [(e.kind, e.corner, e.wall, e.mode_after) for e in fast.events]
+    assert max(abs(x.t - y.t) for x, y in zip(ref.events, fast.events)) < 1e-9
 
 
 # --------------------------------------------------------------------------------------------

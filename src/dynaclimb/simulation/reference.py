@@ -549,6 +549,7 @@ def _on_contact(run: _Run, kind) -> None:
     else:
         prefer[pair_ev] = ct.STICK
     sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer)
+    forbid = None
     if sol_f.ok and sol_f.contacts == contacts:
         if len({cp.wall for cp in contacts}) == 2 and guard is rules.GuardKind.LIFTOFF:
             # a wedge's wall forces are indeterminate: a squeeze along the line of
@@ -558,8 +559,9 @@ def _on_contact(run: _Run, kind) -> None:
             run.muted.add(pair_ev)
         else:
             # the guard's zero left the mode unchanged: the state being left must go
-            sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer, forbid={pair_ev: cp_ev.state})
-    sol_f = _release_falling(run, pairs, prefer, sol_f)
+            forbid = {pair_ev: cp_ev.state}
+            sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer, forbid=forbid)
+    sol_f = _release_falling(run, pairs, prefer, sol_f, forbid)
     if not sol_f.ok:
         return run.fail(Status.INCONSISTENT, f"at t={run.t:.6g} s in {run.label}: {sol_f.message}")
     new_contacts = sol_f.contacts
@@ -621,9 +623,15 @@ def _on_feature_change(run: _Run, kind) -> None:
     _enter(run, sol_f.contacts, qd)
 
 
-def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f):
+def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f, forbid: dict | None = None):
     """The contact problem again with every kept contact whose force starts at zero and
-    falls (:func:`rules.lifts_at_once`) preferred open, until none is left."""
+    falls (:func:`rules.lifts_at_once`) preferred open, until none is left.
+
+    ``forbid`` is the reset's exclusion (the state a guard's zero left unchanged), kept in
+    every solve: a falling force does not undo the reason for it.  Dropped, it let the solve
+    return the very mode the guard was leaving, whose normal force then starts at or below
+    zero and falls, where no guard sees it cross -- a wall pulling on the robot (-2.16 N for
+    78 ms in tests/test_contact_cases.py's case)."""
     sim, q, qd = run.sim, run.q, run.qd
     h = rules.FORCE_PROBE * sim.period
     phi_ddot = sim.drive.phi(run.t)[2]
@@ -639,7 +647,7 @@ def _release_falling(run: _Run, pairs: list, prefer: dict, sol_f):
         if not falling:
             return sol_f
         prefer = {**prefer, **{pair: ct.SEPARATE for pair in falling}}
-        sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer)
+        sol_f = sim.solve_force(q, qd, phi_ddot, pairs, prefer, forbid=forbid)
     return sol_f
 
 

@@ -308,12 +308,11 @@ def _contact_states(P, S, X, I, md, guard, muted):
     out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
     if _solve_again(out, states, prev, n, md, guard, i_ev, muted, forbid):
         out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
-    # the reference's _release_falling solves again without the exclusion
-    none = np.full(n, -1, dtype=np.int64)
+    # the reference's _release_falling: the exclusion kept in every solve
     for _ in range(n):
         if out != cp.OK or not _falling(P, S, X, pairs, n, states, prefer):
             break
-        out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, none, states, z, I)
+        out = _solve_force(P, S, X[T], X[SIGN], pairs, n, prefer, forbid, states, z, I)
     return out, pairs, prev, states
 
 

@@ -591,7 +591,8 @@ def _on_gap(run, kind, struck=None, leaving=None):
     _enter(run, new_contacts, qd)
 
 
-def _release_falling(run, pairs, prefer, sol_f):
+def _release_falling(run, pairs, prefer, sol_f, forbid=None):
+    """reference._release_falling: the reset's exclusion ``forbid`` kept in every solve."""
     sim, q, qd = run.sim, run.q, run.qd
     h = rules.FORCE_PROBE * sim.period
     phidd = sim.drive.phi(run.t)[2]
@@ -611,7 +612,7 @@ def _release_falling(run, pairs, prefer, sol_f):
         if not falling:
             return sol_f
         prefer = {**prefer, **{pair: SEPARATE for pair in falling}}
-        sol_f = sim.solve_force(q, qd, phidd, pairs, prefer)
+        sol_f = sim.solve_force(q, qd, phidd, pairs, prefer, forbid=forbid)
     return sol_f
 
 
@@ -632,12 +633,14 @@ def _on_contact(run, kind):
     else:
         prefer[pair_ev] = STICK
     sol_f = sim.solve_force(q, qd, phidd, pairs, prefer)
+    forbid = None
     if sol_f is not None and sol_f[0] == contacts:
         if len({cp.wall for cp in contacts}) == 2 and kind[0] == "liftoff":
             run.muted.add(pair_ev)
         else:
-            sol_f = sim.solve_force(q, qd, phidd, pairs, prefer, forbid={pair_ev: cp_ev.state})
-    sol_f = _release_falling(run, pairs, prefer, sol_f)
+            forbid = {pair_ev: cp_ev.state}
+            sol_f = sim.solve_force(q, qd, phidd, pairs, prefer, forbid=forbid)
+    sol_f = _release_falling(run, pairs, prefer, sol_f, forbid)
     if sol_f is None:
         return run.fail(Status.INCONSISTENT,
                         f"at t={run.t:.6g} s in {run.label}: no consistent contact state")

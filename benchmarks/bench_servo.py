@@ -23,7 +23,8 @@ per second (CPU time of the process), microseconds per leap, the ratio to the co
 engine, dy_leap (where the run has steady leaps to average: not the reference's few), and
 for the dynaclimb engines the right-hand-side evaluations per leap and
 the CPU time per evaluation; a last table times the compiled engine's kernels one by one
-(one right-hand side on the fast path, the twelve stage sums of a step, the guards at a
+(one right-hand side on the fast path, the twelve stage sums of a step, a whole trial step
+on the sticking stance -- its thirteen evaluations, sums and error norm --, the guards at a
 step's end) -- where a leap's time goes.
 
 ``--tolerances`` adds a table of the compiled engine at looser integrator tolerances
@@ -32,7 +33,7 @@ evaluations per leap, and how far the impact times of 40 leaps move from the def
 what the step count is spent on (the servo loop's transient, resolved to the tolerance).
 
 Usage:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_servo.py [--wn 1000]
-        [--leaps 200] [--ref-leaps 6] [--mj-leaps 40] [--mj-dt 1.25e-5] [--repeat 3]
+        [--leaps 1000] [--ref-leaps 6] [--mj-leaps 40] [--mj-dt 1.25e-5] [--repeat 5]
         [--no-mujoco] [--tolerances]
 """
 
@@ -111,7 +112,7 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
     """ns per call of the compiled engine's pieces of one step (module docstring)."""
     from numba import njit
 
-    from dynaclimb.simulation.compiled import charts, rk, servo as sv
+    from dynaclimb.simulation.compiled import charts, integrate, rk, servo as sv
     from dynaclimb.simulation.compiled.layout import pack
     from dynaclimb.simulation.compiled.modeset import add_contact, new_mode
 
@@ -131,6 +132,14 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
             for s in range(1, 13):
                 rk.stage_input(y, K, s, 1e-4, yw)
             acc += yw[3]
+        return acc
+
+    @njit(_nrt=False)
+    def trial_loop(P_, y, n, contact, K, yw, y_new):
+        acc = 0.0
+        for k in range(n):
+            acc += integrate._servo_trial(P_, contact, 1, 0, 1.0, 0.01 + 1e-9 * k, 1e-3, y, K, yw, y_new,
+                                          1e-10, 1e-12)
         return acc
 
     @njit(_nrt=False)
@@ -156,6 +165,8 @@ def kernel_times(p: P.ClimberParams, n: int = 200_000) -> list[tuple[str, float]
     for label, fn, before, after in (("one right-hand side, flight", rhs_loop, (P_, y), (False, K)),
                                      ("one right-hand side, stance", rhs_loop, (P_, y), (True, K)),
                                      ("a step's twelve stage sums", stage_loop, (y,), (K, yw)),
+                                     ("a whole trial step, stance", trial_loop, (P_, y),
+                                      (True, K.copy(), yw, np.empty(16))),
                                      ("the guards at a step's end, stance", guard_loop, (P_, y), guard_args)):
         fn(*before, 10, *after)  # compiles
         c0 = time.process_time()
@@ -197,11 +208,13 @@ def tolerance_rows(wn: float, leaps: int, repeat: int) -> list[list[str]]:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--wn", type=float, default=1000.0, help="the servo loop's frequency (rad/s)")
-    ap.add_argument("--leaps", type=int, default=200, help="leaps of the compiled runs")
+    # 1,000 leaps, best of 5: on the shared host the best of three 200-leap runs scattered by
+    # some 4 % from one invocation to the next
+    ap.add_argument("--leaps", type=int, default=1000, help="leaps of the compiled runs")
     ap.add_argument("--ref-leaps", type=int, default=6, help="leaps of the reference runs")
     ap.add_argument("--mj-leaps", type=int, default=40, help="leaps of the MuJoCo run")
     ap.add_argument("--mj-dt", type=float, default=1.25e-5, help="MuJoCo's step (s)")
-    ap.add_argument("--repeat", type=int, default=3, help="compiled runs (the best counts)")
+    ap.add_argument("--repeat", type=int, default=5, help="compiled runs (the best counts)")
     ap.add_argument("--no-mujoco", action="store_true", help="leave MuJoCo out")
     ap.add_argument("--tolerances", action="store_true",
                     help="also the compiled engine at looser tolerances (module docstring)")

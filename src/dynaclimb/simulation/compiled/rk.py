@@ -86,20 +86,34 @@ def solution(y, K, h, out):
 
 @inlined_kernel
 def error_norm(K, h, y, y_new, rtol, atol):
-    """scipy's DOP853 error norm of the step (K holds 13 stages, the last f(t + h, y_new))."""
+    """scipy's DOP853 error norm of the step (K holds 13 stages, the last f(t + h, y_new)).
+
+    The 5th- and 3rd-order estimates are formed first, in K's rows 13 and 14 (free until the
+    dense output's three stages fill them, after the step is accepted), and then scaled and
+    summed: those loops run over the state with no dependence from one entry to the next,
+    which the compiler vectorizes; every sum is taken in the order of one entry at a time."""
     n = y.shape[0]
+    w5 = K[N_STAGES + 1]
+    w3 = K[N_STAGES + 2]
+    for i in range(n):
+        w5[i] = 0.0
+        w3[i] = 0.0
+    for k in range(E_COUNT[0]):
+        j = E_COLS[0, k]
+        c5 = E5[j]
+        c3 = E3[j]
+        for i in range(n):
+            w5[i] += c5 * K[j, i]
+            w3[i] += c3 * K[j, i]
+    for i in range(n):
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        w5[i] = w5[i] / sc
+        w3[i] = w3[i] / sc
     e5 = 0.0
     e3 = 0.0
     for i in range(n):
-        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-        a5 = 0.0
-        a3 = 0.0
-        for k in range(E_COUNT[0]):
-            j = E_COLS[0, k]
-            a5 += E5[j] * K[j, i]
-            a3 += E3[j] * K[j, i]
-        e5 += (a5 / sc) ** 2
-        e3 += (a3 / sc) ** 2
+        e5 += w5[i] ** 2
+        e3 += w3[i] ** 2
     if e5 == 0.0 and e3 == 0.0:
         return 0.0
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)

@@ -103,11 +103,14 @@ def _gear(P, tau_m, sign):
 def _ff_voltage(P, tau_ff, phid, sign):
     """V: the voltage that gives the hinge torque tau_ff (actuator.feed_forward_voltage)."""
     tau_g = tau_ff + (P[M_B] * phid + P[M_TAUC] * sign)
+    # a DOP853 step's twelve stages are one chain of dependent operations, and a division
+    # on it costs its latency (some 14 cycles, a multiplication 4): the constants' quotients
+    # are formed apart from the state, off the chain (the trial step 7 % faster)
     if _drives(tau_g, sign):
-        tau_m = tau_g / (P[M_ETA] * P[M_N])
+        tau_m = tau_g * (1.0 / (P[M_ETA] * P[M_N]))
     else:
-        tau_m = tau_g * P[M_ETA] / P[M_N]
-    return P[M_R] * tau_m / P[M_KT] + P[M_KT] * P[M_N] * phid
+        tau_m = tau_g * (P[M_ETA] / P[M_N])
+    return tau_m * (P[M_R] / P[M_KT]) + P[M_KT] * P[M_N] * phid
 
 
 @kernel
@@ -181,7 +184,7 @@ def _motor(P, phi_r, phid_r, phi, phid, e_int, i_state, sign, tau_ff):
             di = 0.0  # the driver holds the current at its limit
         v_t = R * i + back_emf + L * di
     else:
-        i = min(max((v - back_emf) / R, -P[M_IMAX]), P[M_IMAX])
+        i = min(max((v - back_emf) * (1.0 / R), -P[M_IMAX]), P[M_IMAX])  # 1 / R: _ff_voltage
         v_t = R * i + back_emf
     tau_g = _gear(P, kt * i, sign)
     return v, v_t, i, di, tau_g, phi_r
